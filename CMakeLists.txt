@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.25)
+project(bpmcal VERSION 0.1.0 LANGUAGES C CXX)
+
+# ---- options ---------------------------------------------------------------
+option(BPMCAL_TESTS "Build the tests (ctest)" ON)
+option(BPMCAL_BENCH "Build the benchmarks in bench/" ON)
+option(BPMCAL_SERVICE "Build the coordinator, worker and CLI (needs gRPC, SQLite)" ON)
+set(BPMCAL_CUDA "AUTO" CACHE STRING "Build the CUDA backend: ON, OFF or AUTO (when nvcc is found)")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Determinism: no fused multiply-add contraction or fast-math, so the same source gives
+# the same bits whatever the optimiser decides (x86-64 baseline has no FMA anyway).
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>
+                    $<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
+
+# ---- CUDA (optional) -------------------------------------------------------
+set(BPMCAL_HAVE_CUDA OFF)
+if(NOT BPMCAL_CUDA STREQUAL "OFF")
+  include(CheckLanguage)
+  if(NOT CMAKE_CUDA_COMPILER AND EXISTS /usr/local/cuda/bin/nvcc)
+    set(CMAKE_CUDA_COMPILER /usr/local/cuda/bin/nvcc)
+  endif()
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    enable_language(CUDA)
+    set(CMAKE_CUDA_STANDARD 20)
+    set(CMAKE_CUDA_ARCHITECTURES 90)
+    set(BPMCAL_HAVE_CUDA ON)
+  elseif(BPMCAL_CUDA STREQUAL "ON")
+    message(FATAL_ERROR "BPMCAL_CUDA=ON but no CUDA compiler was found")
+  endif()
+endif()
+message(STATUS "bpmcal: CUDA backend ${BPMCAL_HAVE_CUDA}")
+
+# ---- dependencies (Debian 12 packages; scripts/install-deps.sh) -------------
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(absl REQUIRED)
+find_package(Protobuf REQUIRED)
+if(BPMCAL_SERVICE)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
+  find_package(SQLite3 REQUIRED)
+  find_package(spdlog REQUIRED)
+  find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+endif()
+if(BPMCAL_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+# Code version baked into run facts.
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE BPMCAL_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT BPMCAL_GIT_VERSION)
+  set(BPMCAL_GIT_VERSION "unknown")
+endif()
+set(BPMCAL_CODE_VERSION "${PROJECT_VERSION}+${BPMCAL_GIT_VERSION}")
+
+add_subdirectory(proto)
+add_subdirectory(solver)
+if(BPMCAL_SERVICE)
+  foreach(dir server worker client)
+    if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endif()
+if(BPMCAL_TESTS AND EXISTS ${CMAKE_SOURCE_DIR}/tests/CMakeLists.txt)
+  add_subdirectory(tests)
+endif()
+if(BPMCAL_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
