@@ -31,7 +31,7 @@ if(NOT BPMCAL_CUDA STREQUAL "OFF")
   check_language(CUDA)
   if(CMAKE_CUDA_COMPILER)
     enable_language(CUDA)
-    set(CMAKE_CUDA_STANDARD 20)
+    set(CMAKE_CUDA_STANDARD 17)  # CMake 3.25 knows no CUDA20 dialect; the laws need only C++17
     set(CMAKE_CUDA_ARCHITECTURES 90)
     set(BPMCAL_HAVE_CUDA ON)
   elseif(BPMCAL_CUDA STREQUAL "ON")

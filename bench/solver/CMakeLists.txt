@@ -1,0 +1,2 @@
+add_executable(bpmcal_bench_solver bench_solver.cc)
+target_link_libraries(bpmcal_bench_solver PRIVATE bpmcal_solver)

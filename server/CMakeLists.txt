@@ -1,0 +1,33 @@
+# bpmcal-coordinator: store (SQLite, migrations), queue (leases), service (gRPC handlers).
+set(MIGRATIONS_CC ${CMAKE_CURRENT_BINARY_DIR}/migrations_embedded.cc)
+file(GLOB MIGRATION_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/migrations/*.sql)
+add_custom_command(
+  OUTPUT ${MIGRATIONS_CC}
+  COMMAND ${CMAKE_COMMAND} -DMIGRATIONS_DIR=${CMAKE_SOURCE_DIR}/migrations
+          -DOUTPUT=${MIGRATIONS_CC} -P ${CMAKE_CURRENT_SOURCE_DIR}/store/embed_migrations.cmake
+  DEPENDS ${MIGRATION_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/store/embed_migrations.cmake
+  COMMENT "embedding migrations/*.sql")
+
+find_package(OpenSSL REQUIRED)  # SHA-256 of artifacts, constant-time token comparison
+
+file(GLOB STORE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc)
+add_library(bpmcal_server_store STATIC ${STORE_SRCS} ${MIGRATIONS_CC})
+target_include_directories(bpmcal_server_store PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(bpmcal_server_store PUBLIC bpmcal_grpc SQLite::SQLite3 absl::status
+                      absl::statusor absl::strings spdlog::spdlog Threads::Threads)
+
+file(GLOB QUEUE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/queue/*.cc)
+add_library(bpmcal_server_queue STATIC ${QUEUE_SRCS})
+target_link_libraries(bpmcal_server_queue PUBLIC bpmcal_server_store)
+
+file(GLOB SERVICE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cc)
+add_library(bpmcal_server_service STATIC ${SERVICE_SRCS})
+target_link_libraries(bpmcal_server_service PUBLIC bpmcal_server_queue
+                      OpenSSL::Crypto PkgConfig::GRPCPP)
+# Server reflection has no pkg-config file in Debian 12; the library sits beside grpc++.
+find_library(GRPCPP_REFLECTION_LIB grpc++_reflection REQUIRED)
+target_link_libraries(bpmcal_server_service PUBLIC ${GRPCPP_REFLECTION_LIB})
+
+add_executable(bpmcal-coordinator ${CMAKE_CURRENT_SOURCE_DIR}/main.cc
+                                  ${CMAKE_CURRENT_SOURCE_DIR}/flags.cc)
+target_link_libraries(bpmcal-coordinator PRIVATE bpmcal_server_service)

@@ -1,0 +1,138 @@
+#include "server/flags.h"
+
+#include <cstdlib>
+#include <algorithm>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+
+namespace bpmcal::server {
+
+const char kCoordinatorUsage[] = R"(usage: bpmcal-coordinator --db PATH [options]
+
+Owns the bpmcal SQLite database and job queue; serves CalibrationService (clients) and
+WorkerService (workers) over gRPC, with grpc.health.v1 health checking and reflection.
+
+  --db PATH              SQLite database (created and migrated if needed)        [required]
+  --listen ADDR          host:port to listen on (default 127.0.0.1:7400; port 0 picks one)
+  --port-file PATH       write the bound port and a newline there once serving
+  --lease-seconds N      lease period, fractional allowed (default 30)
+  --heartbeat-ms N       heartbeat interval suggested to workers (default lease/4)
+  --max-attempts N       default attempts per job before it fails for good (default 3)
+  --max-wait-ms N        cap of AcquireJob's long poll (default 30000)
+  --client-token T       token of the client role  (or env BPMCAL_CLIENT_TOKEN)
+  --worker-token T       token of the worker role  (or env BPMCAL_WORKER_TOKEN)
+                         Both are required when --listen is not a loopback address.
+                         Calls send "authorization: Bearer <token>".
+  --tls-cert FILE        PEM certificate chain (with --tls-key: serve TLS)
+  --tls-key FILE         PEM private key
+  --log-level L          debug | info | warn (default info)
+  --help                 this text
+
+Exit status: 0 after a clean shutdown (SIGTERM/SIGINT), 1 on a start-up error (bad flags,
+port in use, unreadable certificate), 2 when the database cannot be opened or migrated
+(including a schema newer than this binary).
+)";
+
+bool IsLoopbackAddress(const std::string& listen) {
+  std::string host = listen;
+  if (absl::StartsWith(host, "[")) {
+    const size_t close = host.find(']');
+    host = host.substr(1, close == std::string::npos ? std::string::npos : close - 1);
+  } else if (size_t colon = host.rfind(':'); colon != std::string::npos) {
+    host = host.substr(0, colon);
+  }
+  return host == "localhost" || host == "::1" || absl::StartsWith(host, "127.");
+}
+
+absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
+  CoordinatorFlags f;
+  bool client_token_set = false, worker_token_set = false;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      f.help = true;
+      return f;
+    }
+    if (!absl::StartsWith(arg, "--")) {
+      return absl::InvalidArgumentError(absl::StrCat("unexpected argument '", arg, "'"));
+    }
+    std::string name = arg, value;
+    bool has_value = false;
+    if (size_t eq = arg.find('='); eq != std::string::npos) {
+      name = arg.substr(0, eq);
+      value = arg.substr(eq + 1);
+      has_value = true;
+    }
+    auto next = [&]() -> absl::StatusOr<std::string> {
+      if (has_value) return value;
+      if (i + 1 >= argc) return absl::InvalidArgumentError(absl::StrCat(name, ": needs a value"));
+      return std::string(argv[++i]);
+    };
+    absl::StatusOr<std::string> v = next();
+    if (!v.ok()) return v.status();
+    auto bad = [&](const char* why) {
+      return absl::InvalidArgumentError(absl::StrCat(name, ": ", why, ", got '", *v, "'"));
+    };
+    if (name == "--db") {
+      f.db = *v;
+    } else if (name == "--listen") {
+      f.listen = *v;
+    } else if (name == "--port-file") {
+      f.port_file = *v;
+    } else if (name == "--lease-seconds") {
+      if (!absl::SimpleAtod(*v, &f.lease_seconds) || !(f.lease_seconds >= 0.05) ||
+          f.lease_seconds > 86400) {
+        return bad("must be a number of seconds in [0.05, 86400]");
+      }
+    } else if (name == "--heartbeat-ms") {
+      if (!absl::SimpleAtoi(*v, &f.heartbeat_ms) || f.heartbeat_ms < 1) return bad("must be >= 1");
+    } else if (name == "--max-attempts") {
+      if (!absl::SimpleAtoi(*v, &f.max_attempts) || f.max_attempts < 1 || f.max_attempts > 100) {
+        return bad("must be in [1, 100]");
+      }
+    } else if (name == "--max-wait-ms") {
+      if (!absl::SimpleAtoi(*v, &f.max_wait_ms) || f.max_wait_ms < 0) return bad("must be >= 0");
+    } else if (name == "--client-token") {
+      f.client_token = *v;
+      client_token_set = true;
+    } else if (name == "--worker-token") {
+      f.worker_token = *v;
+      worker_token_set = true;
+    } else if (name == "--tls-cert") {
+      f.tls_cert = *v;
+    } else if (name == "--tls-key") {
+      f.tls_key = *v;
+    } else if (name == "--log-level") {
+      if (*v != "debug" && *v != "info" && *v != "warn") return bad("must be debug, info or warn");
+      f.log_level = *v;
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat("unknown flag ", name, " (see --help)"));
+    }
+  }
+  if (!client_token_set) {
+    if (const char* e = std::getenv("BPMCAL_CLIENT_TOKEN")) f.client_token = e;
+  }
+  if (!worker_token_set) {
+    if (const char* e = std::getenv("BPMCAL_WORKER_TOKEN")) f.worker_token = e;
+  }
+  if (f.db.empty()) return absl::InvalidArgumentError("--db: required");
+  if (f.tls_cert.empty() != f.tls_key.empty()) {
+    return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
+  }
+  if (!IsLoopbackAddress(f.listen) && (f.client_token.empty() || f.worker_token.empty())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--listen ", f.listen, " is not a loopback address: --client-token and --worker-token "
+        "(or BPMCAL_CLIENT_TOKEN / BPMCAL_WORKER_TOKEN) are required"));
+  }
+  if (!f.client_token.empty() && f.client_token == f.worker_token) {
+    return absl::InvalidArgumentError("--client-token and --worker-token must differ (roles)");
+  }
+  if (f.heartbeat_ms < 0) {
+    f.heartbeat_ms = std::max<int64_t>(1, static_cast<int64_t>(f.lease_seconds * 1000 / 4));
+  }
+  return f;
+}
+
+}  // namespace bpmcal::server

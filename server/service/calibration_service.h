@@ -1,0 +1,47 @@
+// CalibrationService (CLI -> coordinator): thin handlers that check the client role, validate
+// the request, call the queue/store and translate the answer. No SQL here.
+// Thread-safe; `queue`, `store` and `auth` must outlive the service.
+#pragma once
+
+#include "bpmcal/v1/service.grpc.pb.h"
+#include "server/queue/job_queue.h"
+#include "server/service/auth.h"
+#include "server/store/sqlite_store.h"
+
+namespace bpmcal::server {
+
+// Largest artifact PutArtifact accepts; SQLite's default SQLITE_MAX_LENGTH is 1e9 bytes.
+inline constexpr size_t kMaxArtifactBytes = 512u << 20;
+
+class CalibrationServiceImpl final : public v1::CalibrationService::Service {
+ public:
+  CalibrationServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth,
+                         const Clock* clock)
+      : queue_(queue), store_(store), auth_(auth), clock_(clock) {}
+
+  grpc::Status SubmitSimulation(grpc::ServerContext* ctx, const v1::SubmitSimulationRequest* req,
+                                v1::SubmitSimulationResponse* resp) override;
+  grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
+                      v1::GetJobResponse* resp) override;
+  grpc::Status ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
+                        v1::ListJobsResponse* resp) override;
+  grpc::Status GetJobResult(grpc::ServerContext* ctx, const v1::GetJobResultRequest* req,
+                            v1::GetJobResultResponse* resp) override;
+  grpc::Status CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
+                         v1::CancelJobResponse* resp) override;
+  grpc::Status ListWorkers(grpc::ServerContext* ctx, const v1::ListWorkersRequest* req,
+                           v1::ListWorkersResponse* resp) override;
+  grpc::Status PutArtifact(grpc::ServerContext* ctx,
+                           grpc::ServerReader<v1::PutArtifactChunk>* reader,
+                           v1::PutArtifactResponse* resp) override;
+
+ private:
+  absl::StatusOr<JobRecord> LoadJob(const std::string& id);
+
+  JobQueue* const queue_;
+  SqliteStore* const store_;
+  const TokenAuth* const auth_;
+  const Clock* const clock_;
+};
+
+}  // namespace bpmcal::server

@@ -1,0 +1,104 @@
+#include "server/service/coordinator_server.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/security/server_credentials.h"
+#include "grpcpp/server_builder.h"
+#include "server/service/calibration_service.h"
+#include "server/service/worker_service.h"
+#include "spdlog/spdlog.h"
+
+namespace bpmcal::server {
+
+absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
+    std::unique_ptr<SqliteStore> store, ServerOptions options) {
+  std::unique_ptr<CoordinatorServer> s(new CoordinatorServer());
+  if (options.clock == nullptr) {
+    s->owned_clock_ = std::make_unique<SystemClock>();
+    options.clock = s->owned_clock_.get();
+  }
+  s->clock_ = options.clock;
+  s->store_ = std::move(store);
+  absl::StatusOr<std::unique_ptr<JobQueue>> queue =
+      JobQueue::Create(s->store_.get(), s->clock_, options.queue);
+  if (!queue.ok()) return queue.status();
+  s->queue_ = std::move(*queue);
+  s->auth_ = std::make_unique<TokenAuth>(options.client_token, options.worker_token);
+  s->calibration_ = std::make_unique<CalibrationServiceImpl>(s->queue_.get(), s->store_.get(),
+                                                             s->auth_.get(), s->clock_);
+  s->worker_ =
+      std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get());
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  std::shared_ptr<grpc::ServerCredentials> creds;
+  if (!options.tls_cert_pem.empty()) {
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({options.tls_key_pem, options.tls_cert_pem});
+    creds = grpc::SslServerCredentials(ssl);
+  } else {
+    creds = grpc::InsecureServerCredentials();
+  }
+  builder.AddListeningPort(options.listen, creds, &s->port_);
+  builder.RegisterService(s->calibration_.get());
+  builder.RegisterService(s->worker_.get());
+  builder.SetMaxReceiveMessageSize(options.max_message_bytes);
+  builder.SetMaxSendMessageSize(options.max_message_bytes);
+  s->server_ = builder.BuildAndStart();
+  if (!s->server_ || s->port_ == 0) {
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen,
+                                               " (address in use or invalid?)"));
+  }
+  // Expire leases promptly: within ~5% of a lease period, at most every 100 ms.
+  s->tick_ms_ = std::clamp<int64_t>(options.queue.lease_ms / 20, 5, 100);
+  s->ticker_ = std::thread([p = s.get()] { p->TickerLoop(); });
+  spdlog::info("coordinator serving on {} (port {}), lease {} ms, schema v{}, tls {}, auth {}",
+               options.listen, s->port_, options.queue.lease_ms, s->store_->schema_version(),
+               options.tls_cert_pem.empty() ? "off" : "on",
+               options.client_token.empty() && options.worker_token.empty() ? "off" : "on");
+  return s;
+}
+
+CoordinatorServer::~CoordinatorServer() { Shutdown(std::chrono::seconds(5)); }
+
+void CoordinatorServer::TickerLoop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!stopping_) {
+    cv_.wait_for(lock, std::chrono::milliseconds(tick_ms_));
+    if (stopping_) break;
+    lock.unlock();
+    queue_->ExpireLeases();
+    lock.lock();
+  }
+}
+
+void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopped_) return;
+    stopped_ = true;
+  }
+  spdlog::info("coordinator shutting down (grace {} ms)", grace.count());
+  if (server_) {
+    if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
+    queue_->Shutdown();  // long polls answer now (empty), so they do not hold the shutdown
+    server_->Shutdown(std::chrono::system_clock::now() + grace);
+    server_->Wait();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+  server_.reset();
+  queue_.reset();
+  store_.reset();  // drains queued writes, checkpoints, closes
+  spdlog::info("coordinator stopped; database closed");
+}
+
+}  // namespace bpmcal::server

@@ -1,0 +1,40 @@
+// WorkerService (bpmcal-worker -> coordinator): thin handlers over JobQueue; worker role.
+// Thread-safe; `queue`, `store` and `auth` must outlive the service.
+#pragma once
+
+#include "bpmcal/v1/service.grpc.pb.h"
+#include "server/queue/job_queue.h"
+#include "server/service/auth.h"
+#include "server/store/sqlite_store.h"
+
+namespace bpmcal::server {
+
+// FetchArtifact chunk size: well under the default 4 MiB gRPC message limit of clients.
+inline constexpr size_t kArtifactChunkBytes = 1u << 20;
+
+class WorkerServiceImpl final : public v1::WorkerService::Service {
+ public:
+  WorkerServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth)
+      : queue_(queue), store_(store), auth_(auth) {}
+
+  grpc::Status RegisterWorker(grpc::ServerContext* ctx, const v1::RegisterWorkerRequest* req,
+                              v1::RegisterWorkerResponse* resp) override;
+  // Long poll: waits up to min(wait_ms, --max-wait-ms, the call's deadline - 50 ms).
+  grpc::Status AcquireJob(grpc::ServerContext* ctx, const v1::AcquireJobRequest* req,
+                          v1::AcquireJobResponse* resp) override;
+  grpc::Status Heartbeat(grpc::ServerContext* ctx, const v1::HeartbeatRequest* req,
+                         v1::HeartbeatResponse* resp) override;
+  grpc::Status CompleteJob(grpc::ServerContext* ctx, const v1::CompleteJobRequest* req,
+                           v1::CompleteJobResponse* resp) override;
+  grpc::Status FailJob(grpc::ServerContext* ctx, const v1::FailJobRequest* req,
+                       v1::FailJobResponse* resp) override;
+  grpc::Status FetchArtifact(grpc::ServerContext* ctx, const v1::FetchArtifactRequest* req,
+                             grpc::ServerWriter<v1::ArtifactChunk>* writer) override;
+
+ private:
+  JobQueue* const queue_;
+  SqliteStore* const store_;
+  const TokenAuth* const auth_;
+};
+
+}  // namespace bpmcal::server

@@ -1,0 +1,108 @@
+// SqliteStore: the coordinator's database. The only writer of the SQLite file.
+//
+// Concurrency contract
+// - One writer connection, owned by one writer thread. Submit() queues a batch; the writer
+//   thread takes every batch queued so far and applies them in ONE transaction
+//   (BEGIN IMMEDIATE ... COMMIT: group commit), each batch inside its own SAVEPOINT so a
+//   failing batch is rolled back alone. A group is committed with synchronous=FULL if any of
+//   its batches asks for Durability::kDurable, else NORMAL. Callers are answered (their
+//   future made ready) only after the commit returned, i.e. after the fsync for FULL.
+//   Measured here: FULL ~210 us/commit, NORMAL ~26 us/commit (python sqlite3, WAL, one row),
+//   which is why grouping matters at thousands of results per second.
+// - Reads use a pool of read-only connections (WAL readers never block the writer) and see
+//   committed data only.
+// - All methods are thread-safe. The destructor drains queued batches, then closes.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "server/store/job_store.h"
+#include "server/store/sqlite_util.h"
+
+namespace bpmcal::server {
+
+struct JobFilter {
+  v1::JobState state = v1::JOB_STATE_UNSPECIFIED;  // UNSPECIFIED = any
+  std::string campaign_id;                         // "" = any
+  uint32_t limit = 100;
+};
+
+struct StoredResult {
+  std::string lease_id;
+  std::string result_blob;  // serialized bpmcal.v1.SimulationResult
+};
+
+struct Artifact {
+  std::string kind;
+  std::string bytes;
+};
+
+class SqliteStore final : public JobStore {
+ public:
+  // Opens (creating if missing) the database at `path`, sets WAL, busy_timeout and applies the
+  // embedded migrations. FAILED_PRECONDITION if the schema is newer than this binary's;
+  // INTERNAL for an unreadable file or a failing migration.
+  static absl::StatusOr<std::unique_ptr<SqliteStore>> Open(const std::string& path);
+  ~SqliteStore() override;
+
+  std::shared_future<absl::Status> Submit(WriteBatch batch) override;
+  absl::StatusOr<std::vector<JobRecord>> LoadActiveJobs() override;
+  absl::StatusOr<std::vector<WorkerRecord>> LoadWorkers() override;
+  absl::StatusOr<int64_t> MaxJobSeq() override;
+  absl::StatusOr<std::optional<JobRecord>> FindJob(const std::string& id) override;
+  absl::StatusOr<std::optional<JobRecord>> FindJobByIdempotencyKey(
+      const std::string& key) override;
+  absl::StatusOr<std::string> LoadSpec(const std::string& id) override;
+
+  // Newest first (by seq).
+  absl::StatusOr<std::vector<JobRecord>> ListJobs(const JobFilter& filter);
+  // NOT_FOUND if the job has no recorded result.
+  absl::StatusOr<StoredResult> GetResult(const std::string& job_id);
+  absl::StatusOr<std::optional<Artifact>> GetArtifact(const std::string& sha256);
+  // Number of write groups committed and batches applied (for logs and tests of grouping).
+  struct WriteStats {
+    uint64_t groups = 0;
+    uint64_t batches = 0;
+  };
+  WriteStats GetWriteStats();
+  int schema_version() const { return schema_version_; }
+
+ private:
+  struct Pending {
+    WriteBatch batch;
+    std::promise<absl::Status> done;
+  };
+  class Writer;  // the writer connection and its prepared statements
+
+  SqliteStore(std::string path, SqliteDb writer_db, int schema_version);
+  void WriterLoop();
+  // Runs fn(sqlite3*) on an idle read-only connection (opening one if none is idle).
+  template <typename T, typename Fn>
+  absl::StatusOr<T> WithReader(Fn&& fn);
+
+  const std::string path_;
+  const int schema_version_;
+  std::unique_ptr<Writer> writer_;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Pending> pending_;  // guarded by mu_
+  bool stopping_ = false;        // guarded by mu_
+  WriteStats stats_;             // guarded by mu_
+
+  std::mutex readers_mu_;
+  std::vector<SqliteDb> idle_readers_;  // guarded by readers_mu_
+
+  std::thread thread_;  // last: started after everything above is initialised
+};
+
+}  // namespace bpmcal::server

@@ -1,0 +1,137 @@
+// Neighbour lists of the CPU backend: Verlet pair list, particle–wall candidates, the
+// per-particle incidence CSR, and the rebuild rule.
+//
+// STALENESS BOUND (the one place it is written down). Let s be the skin, δ_i = |x_i − x_i^build|
+// the displacement of particle i since the last build, δ = max_i δ_i, and Δ_w the distance a
+// plane wall has moved along its normal since the last build (cylinders are fixed: Δ_w = 0).
+// At a build, every particle pair with surface gap ≤ s and every particle–wall pair with gap ≤ s
+// is listed. Since then, a pair's gap has shrunk by at most δ_i + δ_j ≤ 2δ and a particle–wall
+// gap by at most δ + Δ_w. So no unlisted pair can touch while 2δ ≤ s and δ + max_w Δ_w ≤ s.
+// The lists are rebuilt, before the loads are evaluated, on the first step where either bound
+// is exceeded; hence every contact is always seen. (Rebuilds are rare: the piston at 3 mm/s and
+// Δt = 5e-8 s moves 0.15 nm per step, i.e. one rebuild per ~1e5 steps for a 15 µm skin.)
+#include <algorithm>
+#include <cmath>
+
+#include "solver/backend/cpu/system.h"
+
+namespace bpmcal {
+
+double CpuSystem::WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const {
+  const CpuWall& wall = walls_[w];
+  if (wall.kind == CpuWall::kPlane) {
+    // Gap along the unit normal n from the moving point p(t) = p0 + v t.
+    *normal = wall.normal;
+    return radius_[i] - Dot(x_[i] - WallPoint(w), wall.normal);
+  }
+  // Inside of a vertical cylinder: radial distance ρ from the axis; the wall normal at the
+  // contact points from the wall towards the axis, n = −ρ̂.
+  const double dx = x_[i].x - wall.point.x, dy = x_[i].y - wall.point.y;
+  const double rho = std::sqrt(dx * dx + dy * dy);
+  *normal = rho > 0.0 ? Vec3{-dx / rho, -dy / rho, 0.0} : Vec3{1.0, 0.0, 0.0};
+  return radius_[i] + rho - wall.radius;
+}
+
+bool CpuSystem::NeedsRebuild(double max_disp2) const {
+  const double delta = std::sqrt(max_disp2);
+  if (2.0 * delta > skin_) return true;
+  double wall_move = 0.0;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    if (walls_[w].kind != CpuWall::kPlane) continue;
+    wall_move = std::max(wall_move,
+                         std::fabs(Dot(WallPoint(w) - wall_point_build_[w], walls_[w].normal)));
+  }
+  return delta + wall_move > skin_;
+}
+
+void CpuSystem::Rebuild() {
+  ++rebuilds_;
+  const std::size_t n = x_.size();
+  // Particle pairs within r_i + r_j + s, ascending (i, j) (CellGrid's order). Springs of pairs
+  // that persist are carried over by a merge of the two sorted lists.
+  std::vector<Pair> fresh;
+  fresh.reserve(pairs_.size() + 16);
+  if (n > 1) {
+    grid_.Build(x_.data(), n, 2.0 * r_max_ + skin_);
+    grid_.ForEachPair([&](std::uint32_t i, std::uint32_t j, double dist) {
+      if (dist > radius_[i] + radius_[j] + skin_) return;
+      std::int32_t bond = -1;
+      for (std::uint32_t e = bond_start_[i]; e < bond_start_[i + 1]; ++e) {
+        if (bond_of_[e].first == j) {
+          bond = static_cast<std::int32_t>(bond_of_[e].second);
+          break;
+        }
+      }
+      fresh.push_back({i, j, bond});
+    });
+  }
+  std::vector<Vec3> springs(fresh.size());
+  for (std::size_t a = 0, b = 0; a < fresh.size() && b < pairs_.size();) {
+    const auto ka = std::make_pair(fresh[a].i, fresh[a].j);
+    const auto kb = std::make_pair(pairs_[b].i, pairs_[b].j);
+    if (ka == kb) springs[a++] = pair_spring_[b++];
+    else if (ka < kb) ++a;
+    else ++b;
+  }
+  pairs_ = std::move(fresh);
+  pair_spring_ = std::move(springs);
+
+  std::vector<WallPair> fresh_w;
+  for (std::uint32_t w = 0; w < walls_.size(); ++w) {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      Vec3 nrm;
+      if (WallOverlap(w, i, &nrm) >= -skin_) fresh_w.push_back({w, i});
+    }
+  }
+  std::vector<Vec3> springs_w(fresh_w.size());
+  for (std::size_t a = 0, b = 0; a < fresh_w.size() && b < wall_pairs_.size();) {
+    const auto ka = std::make_pair(fresh_w[a].wall, fresh_w[a].i);
+    const auto kb = std::make_pair(wall_pairs_[b].wall, wall_pairs_[b].i);
+    if (ka == kb) springs_w[a++] = wall_spring_[b++];
+    else if (ka < kb) ++a;
+    else ++b;
+  }
+  wall_pairs_ = std::move(fresh_w);
+  wall_spring_ = std::move(springs_w);
+
+  x_build_ = x_;
+  wall_point_build_.resize(walls_.size());
+  for (std::size_t w = 0; w < walls_.size(); ++w) wall_point_build_[w] = WallPoint(w);
+  const std::size_t slots = 2 * (bond_i_.size() + pairs_.size() + wall_pairs_.size());
+  slot_f_.assign(slots, Vec3{});
+  slot_m_.assign(slots, Vec3{});
+  BuildIncidence();
+}
+
+void CpuSystem::BuildIncidence() {
+  const std::size_t n = x_.size();
+  const std::size_t nb = bond_i_.size(), np = pairs_.size();
+  std::vector<std::uint32_t> count(n + 1, 0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    ++count[bond_i_[b] + 1];
+    ++count[bond_j_[b] + 1];
+  }
+  for (const Pair& p : pairs_) {
+    ++count[p.i + 1];
+    ++count[p.j + 1];
+  }
+  for (const WallPair& p : wall_pairs_) ++count[p.i + 1];
+  inc_start_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) inc_start_[i + 1] = inc_start_[i] + count[i + 1];
+  inc_.resize(inc_start_[n]);
+  std::vector<std::uint32_t> fill(inc_start_.begin(), inc_start_.end() - 1);
+  // Order of each particle's entries: bonds ascending, pairs ascending, walls ascending.
+  for (std::size_t b = 0; b < nb; ++b) {
+    inc_[fill[bond_i_[b]]++] = static_cast<std::uint32_t>(2 * b);
+    inc_[fill[bond_j_[b]]++] = static_cast<std::uint32_t>(2 * b + 1);
+  }
+  for (std::size_t k = 0; k < np; ++k) {
+    inc_[fill[pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nb + k));
+    inc_[fill[pairs_[k].j]++] = static_cast<std::uint32_t>(2 * (nb + k) + 1);
+  }
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    inc_[fill[wall_pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nb + np + k));
+  }
+}
+
+}  // namespace bpmcal

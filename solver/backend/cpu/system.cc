@@ -1,0 +1,346 @@
+#include "solver/backend/cpu/system.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+
+namespace bpmcal {
+namespace {
+
+Vec3 ToVec(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+double OrDefault(bool has, double value, double fallback) { return has ? value : fallback; }
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& scene,
+                                                             const CpuSystemOptions& options) {
+  std::unique_ptr<CpuSystem> s(new CpuSystem());
+  if (!(options.time_step_s > 0.0)) return absl::InvalidArgumentError("time step must be > 0");
+  if (!(options.skin_m > 0.0)) return absl::InvalidArgumentError("Verlet skin must be > 0");
+  s->dt_ = options.time_step_s;
+  s->skin_ = options.skin_m;
+  s->threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
+  s->domain_min_ = options.domain_min;
+  s->domain_max_ = options.domain_max;
+  s->gravity_ = ToVec(scene.gravity_m_s2());
+  s->bonded_contact_ = scene.bonded_contact() == v1::BONDED_CONTACT_UNSPECIFIED
+                           ? static_cast<int>(v1::BONDED_CONTACT_AFTER_YIELD)
+                           : static_cast<int>(scene.bonded_contact());
+
+  const std::size_t nm = scene.materials_size();
+  s->n_materials_ = nm;
+  const std::size_t n = scene.particles_size();
+  s->x_.resize(n);
+  s->v_.resize(n);
+  s->w_.resize(n);
+  s->f_.assign(n, Vec3{});
+  s->m_.assign(n, Vec3{});
+  s->radius_.resize(n);
+  s->mass_.resize(n);
+  s->inv_mass_.resize(n);
+  s->inv_inertia_.resize(n);
+  s->material_.resize(n);
+  s->agglomerate_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const v1::Particle& p = scene.particles(i);
+    if (p.material() >= nm) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("scene.particles[", i, "].material: no such material"));
+    }
+    const double r = p.radius_m();
+    const double rho = scene.materials(p.material()).density_kg_m3();
+    const double mass = rho * (4.0 / 3.0) * M_PI * r * r * r;
+    s->x_[i] = ToVec(p.position_m());
+    s->v_[i] = ToVec(p.velocity_m_s());
+    s->w_[i] = ToVec(p.angular_velocity_rad_s());
+    s->radius_[i] = r;
+    s->mass_[i] = mass;
+    s->inv_mass_[i] = 1.0 / mass;
+    s->inv_inertia_[i] = 1.0 / (0.4 * mass * r * r);  // solid sphere: I = (2/5) m r²
+    s->material_[i] = p.material();
+    s->agglomerate_[i] = p.agglomerate();
+    s->r_max_ = std::max(s->r_max_, r);
+  }
+
+  // Contact constants per material pair.
+  const v1::ContactLaw& pc = scene.particle_contact();
+  const v1::ContactLaw& wc = scene.wall_contact();
+  s->pp_params_.resize(nm * nm);
+  for (std::size_t a = 0; a < nm; ++a) {
+    for (std::size_t b = 0; b < nm; ++b) {
+      const v1::Material& ma = scene.materials(a);
+      const v1::Material& mb = scene.materials(b);
+      s->pp_params_[a * nm + b] = MakeContactParams(
+          ma.youngs_modulus_pa(), ma.poisson_ratio(), mb.youngs_modulus_pa(), mb.poisson_ratio(),
+          pc.restitution(), pc.sliding_friction(), pc.rolling_friction());
+    }
+  }
+
+  // Walls.
+  for (int w = 0; w < scene.walls_size(); ++w) {
+    const v1::Wall& in = scene.walls(w);
+    CpuWall wall;
+    wall.name = in.name();
+    wall.material = in.material();
+    if (wall.material >= nm) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("scene.walls[", w, "].material: no such material"));
+    }
+    if (in.has_cylinder()) {
+      wall.kind = CpuWall::kCylinder;
+      wall.point = ToVec(in.cylinder().axis_point_m());
+      wall.radius = in.cylinder().radius_m();
+    } else {
+      wall.kind = CpuWall::kPlane;
+      wall.point = ToVec(in.plane().point_m());
+      const Vec3 nrm = ToVec(in.plane().normal());
+      const double len = Norm(nrm);
+      if (!(len > 0.0)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("scene.walls[", w, "].plane.normal: must not be zero"));
+      }
+      wall.normal = nrm / len;
+      wall.velocity = ToVec(in.velocity_m_s());
+    }
+    s->walls_.push_back(wall);
+  }
+  s->pw_params_.resize(s->walls_.size() * nm);
+  for (std::size_t w = 0; w < s->walls_.size(); ++w) {
+    const v1::Material& mw = scene.materials(s->walls_[w].material);
+    for (std::size_t a = 0; a < nm; ++a) {
+      const v1::Material& ma = scene.materials(a);
+      s->pw_params_[w * nm + a] = MakeContactParams(
+          ma.youngs_modulus_pa(), ma.poisson_ratio(), mw.youngs_modulus_pa(), mw.poisson_ratio(),
+          wc.restitution(), wc.sliding_friction(), wc.rolling_friction());
+    }
+  }
+  s->wall_force_.assign(s->walls_.size(), Vec3{});
+
+  // Bonds.
+  const v1::BondLaw& bl = scene.bond_law();
+  BondParams& bp = s->bond_params_;
+  bp.youngs_modulus = bl.youngs_modulus_pa();
+  bp.shear_modulus = bl.youngs_modulus_pa() / (2.0 * (1.0 + bl.poisson_ratio()));
+  bp.viscous_ratio = bl.viscous_ratio();
+  bp.law.yield_strain = bl.yield_strain();
+  bp.law.softening_ratio = bl.softening_ratio();
+  bp.law.interlocking_ratio = bl.interlocking_ratio();
+  bp.law.tension_yield_strain =
+      OrDefault(bl.has_tension_yield_strain(), bl.tension_yield_strain(), 0.05);
+  bp.law.tension_softening_ratio =
+      OrDefault(bl.has_tension_softening_ratio(), bl.tension_softening_ratio(), 0.0);
+  bp.law.tension_interlocking_ratio =
+      OrDefault(bl.has_tension_interlocking_ratio(), bl.tension_interlocking_ratio(), 0.1);
+  bp.law.break_strain = OrDefault(bl.has_break_strain(), bl.break_strain(), 0.5);
+  bp.law.elastic_only = bl.elastic_only();
+  const std::size_t nb = scene.bonds_size();
+  s->bond_i_.resize(nb);
+  s->bond_j_.resize(nb);
+  s->bond_shape_.resize(nb);
+  s->bond_hist_.assign(nb, BondHistory{});
+  s->bond_stress_.assign(nb, 0.0);
+  std::vector<std::uint32_t> degree(n + 1, 0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const v1::Bond& in = scene.bonds(b);
+    const std::uint32_t i = in.i(), j = in.j();
+    if (i >= n || j >= n || i == j) {
+      return absl::InvalidArgumentError(absl::StrCat("scene.bonds[", b, "]: bad particle index"));
+    }
+    const Vec3 d = s->x_[i] - s->x_[j];
+    const double dist = Norm(d);
+    const double rb = in.radius_m() > 0.0 ? in.radius_m() : scene.default_bond_radius_m();
+    BondShape& sh = s->bond_shape_[b];
+    sh.l0 = in.initial_length_m() > 0.0 ? in.initial_length_m() : dist;
+    sh.area = M_PI * rb * rb;
+    sh.inertia = 0.25 * M_PI * rb * rb * rb * rb;
+    sh.m_eff = s->mass_[i] * s->mass_[j] / (s->mass_[i] + s->mass_[j]);
+    s->bond_i_[b] = i;
+    s->bond_j_[b] = j;
+    s->bond_hist_[b].axis = d / dist;
+    ++degree[i + 1];
+    ++degree[j + 1];
+  }
+  s->bond_start_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) s->bond_start_[i + 1] = s->bond_start_[i] + degree[i + 1];
+  s->bond_of_.resize(s->bond_start_[n]);
+  std::vector<std::uint32_t> fill(s->bond_start_.begin(), s->bond_start_.end() - 1);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const std::uint32_t i = s->bond_i_[b], j = s->bond_j_[b];
+    s->bond_of_[fill[i]++] = {j, static_cast<std::uint32_t>(b)};
+    s->bond_of_[fill[j]++] = {i, static_cast<std::uint32_t>(b)};
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    std::sort(s->bond_of_.begin() + s->bond_start_[i], s->bond_of_.begin() + s->bond_start_[i + 1]);
+  }
+
+  s->Rebuild();
+  s->rebuilds_ = 0;  // the initial build is not a rebuild
+  s->ComputeLoads();
+  return s;
+}
+
+int CpuSystem::FindWall(const std::string& name) const {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    if (walls_[w].name == name) return static_cast<int>(w);
+  }
+  return -1;
+}
+
+std::int64_t CpuSystem::Step(std::string* cause) {
+  const std::int64_t n = static_cast<std::int64_t>(x_.size());
+  const double dt = dt_;
+  const Vec3 g = gravity_;
+  double max_disp2 = 0.0;
+  std::int64_t bad = std::numeric_limits<std::int64_t>::max();
+  // Drift: deterministic per particle; max and min reductions are order-independent.
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : max_disp2) \
+    reduction(min : bad)
+  for (std::int64_t i = 0; i < n; ++i) {
+    v_[i] += dt * (inv_mass_[i] * f_[i] + g);
+    w_[i] += (dt * inv_inertia_[i]) * m_[i];
+    x_[i] += dt * v_[i];
+    const Vec3 p = x_[i];
+    const double sum = p.x + p.y + p.z + v_[i].x + v_[i].y + v_[i].z + w_[i].x + w_[i].y + w_[i].z;
+    if (!std::isfinite(sum) || p.x < domain_min_.x || p.y < domain_min_.y ||
+        p.z < domain_min_.z || p.x > domain_max_.x || p.y > domain_max_.y || p.z > domain_max_.z) {
+      bad = std::min(bad, i);
+    }
+    max_disp2 = std::max(max_disp2, Norm2(p - x_build_[i]));
+  }
+  ++steps_;
+  time_ = static_cast<double>(steps_) * dt_;  // no accumulated rounding in t
+  if (bad != std::numeric_limits<std::int64_t>::max()) {
+    if (cause != nullptr) {
+      const Vec3 p = x_[bad];
+      const double sum = p.x + p.y + p.z + v_[bad].x + v_[bad].y + v_[bad].z + w_[bad].x +
+                         w_[bad].y + w_[bad].z;
+      *cause = std::isfinite(sum)
+                   ? absl::StrCat("particle ", bad, " left the domain at (", p.x, ", ", p.y,
+                                  ", ", p.z, ") m")
+                   : absl::StrCat("particle ", bad, " has a non-finite state");
+    }
+    return bad;
+  }
+  if (NeedsRebuild(max_disp2)) {
+    Rebuild();
+  }
+  ComputeLoads();
+  return -1;
+}
+
+void CpuSystem::ComputeBond(std::size_t b) {
+  const std::uint32_t i = bond_i_[b], j = bond_j_[b];
+  const BondLoads l = BeamBond(bond_params_, bond_shape_[b], x_[i], x_[j], v_[i], v_[j], w_[i],
+                               w_[j], dt_, &bond_hist_[b]);
+  bond_stress_[b] = l.normal_stress;
+  slot_f_[2 * b] = l.force_i;
+  slot_m_[2 * b] = l.moment_i;
+  slot_f_[2 * b + 1] = -l.force_i;
+  slot_m_[2 * b + 1] = l.moment_j;
+}
+
+void CpuSystem::ComputePair(std::size_t k) {
+  const Pair& pr = pairs_[k];
+  const std::size_t s = 2 * (bond_i_.size() + k);
+  bool skip = false;
+  if (pr.bond >= 0) {
+    const std::uint8_t st = bond_hist_[pr.bond].law.state;
+    if (bonded_contact_ == v1::BONDED_CONTACT_AFTER_YIELD) skip = st == kBondIntact;
+    if (bonded_contact_ == v1::BONDED_CONTACT_NEVER) skip = st != kBondRemoved;
+  }
+  const std::uint32_t i = pr.i, j = pr.j;
+  const Vec3 d = x_[i] - x_[j];
+  const double rs = radius_[i] + radius_[j];
+  const double dist2 = Norm2(d);
+  if (skip || dist2 >= rs * rs) {
+    pair_spring_[k] = Vec3{};  // separated (or not in contact mode): history dropped
+    slot_f_[s] = slot_m_[s] = slot_f_[s + 1] = slot_m_[s + 1] = Vec3{};
+    return;
+  }
+  const double dist = std::sqrt(dist2);
+  ContactKinematics c;
+  c.n = d / dist;
+  c.overlap = rs - dist;
+  c.r_i = radius_[i];
+  c.r_j = radius_[j];
+  c.r_eff = radius_[i] * radius_[j] / rs;
+  c.m_eff = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+  c.v_i = v_[i];
+  c.w_i = w_[i];
+  c.v_j = v_[j];
+  c.w_j = w_[j];
+  const ContactLoads l = HertzMindlinContact(pp_params_[material_[i] * n_materials_ + material_[j]],
+                                             c, dt_, &pair_spring_[k]);
+  slot_f_[s] = l.force_i;
+  slot_m_[s] = l.moment_i;
+  slot_f_[s + 1] = -l.force_i;
+  slot_m_[s + 1] = l.moment_j;
+}
+
+void CpuSystem::ComputeWallPair(std::size_t k) {
+  const WallPair& wp = wall_pairs_[k];
+  const std::size_t s = 2 * (bond_i_.size() + pairs_.size() + k);
+  Vec3 normal;
+  const double overlap = WallOverlap(wp.wall, wp.i, &normal);
+  if (!(overlap > 0.0)) {
+    wall_spring_[k] = Vec3{};
+    slot_f_[s] = slot_m_[s] = Vec3{};
+    return;
+  }
+  const std::uint32_t i = wp.i;
+  const CpuWall& wall = walls_[wp.wall];
+  ContactKinematics c;
+  c.n = normal;
+  c.overlap = overlap;
+  c.r_i = radius_[i];
+  c.r_j = 0.0;
+  c.r_eff = radius_[i];
+  c.m_eff = mass_[i];
+  c.v_i = v_[i];
+  c.w_i = w_[i];
+  c.v_j = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
+  const ContactLoads l = HertzMindlinContact(pw_params_[wp.wall * n_materials_ + material_[i]],
+                                             c, dt_, &wall_spring_[k]);
+  slot_f_[s] = l.force_i;
+  slot_m_[s] = l.moment_i;
+}
+
+void CpuSystem::ComputeLoads() {
+  const std::int64_t nb = static_cast<std::int64_t>(bond_i_.size());
+  const std::int64_t np = static_cast<std::int64_t>(pairs_.size());
+  const std::int64_t nw = static_cast<std::int64_t>(wall_pairs_.size());
+  const std::int64_t n = static_cast<std::int64_t>(x_.size());
+#pragma omp parallel num_threads(threads_)
+  {
+    // Barrier after the bonds: a pair's contact mode reads its bond's state of this step.
+#pragma omp for schedule(static)
+    for (std::int64_t b = 0; b < nb; ++b) ComputeBond(b);
+#pragma omp for schedule(static) nowait
+    for (std::int64_t k = 0; k < np; ++k) ComputePair(k);
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k);
+    // Fixed-order reduction per particle (see the header's determinism note).
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
+      Vec3 f, m;
+      for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
+        f += slot_f_[inc_[e]];
+        m += slot_m_[inc_[e]];
+      }
+      f_[i] = f;
+      m_[i] = m;
+    }
+  }
+  for (Vec3& wf : wall_force_) wf = Vec3{};
+  const std::size_t base = 2 * (bond_i_.size() + pairs_.size());
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    wall_force_[wall_pairs_[k].wall] -= slot_f_[base + 2 * k];
+  }
+}
+
+}  // namespace bpmcal

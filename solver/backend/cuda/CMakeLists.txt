@@ -1,0 +1,9 @@
+# CUDA backend (built when nvcc is found). Compiles the model laws of solver/model/ unchanged.
+# -fmad=false: no fused multiply-add contraction, like -ffp-contract=off on the host, so a law
+# evaluated here gives the same bits as on the CPU (the agreement test checks it).
+find_package(CUDAToolkit REQUIRED)
+add_library(bpmcal_cuda STATIC law_kernels.cu)
+target_include_directories(bpmcal_cuda PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(bpmcal_cuda PUBLIC bpmcal_model CUDA::cudart_static)
+target_compile_options(bpmcal_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-fmad=false --expt-relaxed-constexpr>)
+set_target_properties(bpmcal_cuda PROPERTIES CUDA_ARCHITECTURES "90" CUDA_SEPARABLE_COMPILATION OFF)

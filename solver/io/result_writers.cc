@@ -1,0 +1,148 @@
+#include "solver/io/result_writers.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "google/protobuf/util/json_util.h"
+
+namespace bpmcal {
+namespace {
+
+absl::Status WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot create file"));
+  out << text;
+  out.close();
+  if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
+  return absl::OkStatus();
+}
+
+std::string Json(double v) { return std::isfinite(v) ? FormatDouble(v) : "null"; }
+
+std::string MessageJson(const google::protobuf::Message& m) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.always_print_primitive_fields = true;  // a zero count is a fact, not an omission
+  options.preserve_proto_field_names = true;
+  std::string out;
+  (void)google::protobuf::util::MessageToJsonString(m, &out, options);
+  return out;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+void AppendVec(std::string& row, const v1::Vec3& v) {
+  absl::StrAppend(&row, ",", FormatDouble(v.x()), ",", FormatDouble(v.y()), ",",
+                  FormatDouble(v.z()));
+}
+
+}  // namespace
+
+std::string FormatDouble(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string& path) {
+  std::string text = "time_s,displacement_m,piston_force_n,bottom_force_n,strain,stress_pa\n";
+  for (const v1::CurvePoint& p : result.curve()) {
+    absl::StrAppend(&text, FormatDouble(p.time_s()), ",", FormatDouble(p.displacement_m()), ",",
+                    FormatDouble(p.piston_force_n()), ",", FormatDouble(p.bottom_force_n()), ",",
+                    FormatDouble(p.strain()), ",", FormatDouble(p.stress_pa()), "\n");
+  }
+  return WriteFile(path, text);
+}
+
+absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::string& path) {
+  const auto& edges = result.histogram_edges_pa();
+  const int bins = std::max(0, edges.size() - 1);
+  std::string text = "time_s,displacement_m,intact,quasi_broken_compression,quasi_broken_tension,removed";
+  for (int b = 0; b < bins; ++b)
+    absl::StrAppend(&text, ",bin_", FormatDouble(edges[b]), "_", FormatDouble(edges[b + 1]), "_pa");
+  text += "\n";
+  for (int k = 0; k < result.bond_stats_size(); ++k) {
+    const v1::BondStatsSample& s = result.bond_stats(k);
+    if (s.stress_histogram_size() != bins) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": bond_stats[", k, "] has ", s.stress_histogram_size(),
+                       " histogram bins, the edges give ", bins));
+    }
+    absl::StrAppend(&text, FormatDouble(s.time_s()), ",", FormatDouble(s.displacement_m()), ",",
+                    s.intact(), ",", s.quasi_broken_compression(), ",", s.quasi_broken_tension(),
+                    ",", s.removed());
+    for (std::uint32_t c : s.stress_histogram()) absl::StrAppend(&text, ",", c);
+    text += "\n";
+  }
+  return WriteFile(path, text);
+}
+
+absl::Status WriteStatesCsv(const v1::SimulationResult& result, const std::string& path,
+                            const std::string& walls_path) {
+  std::string text =
+      "time_s,index,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,"
+      "fx_n,fy_n,fz_n,mx_n_m,my_n_m,mz_n_m\n";
+  std::string walls = "time_s,wall,fx_n,fy_n,fz_n\n";
+  for (const v1::StateSample& s : result.states()) {
+    for (const v1::ParticleState& p : s.particles()) {
+      std::string row = absl::StrCat(FormatDouble(s.time_s()), ",", p.index());
+      AppendVec(row, p.position_m());
+      AppendVec(row, p.velocity_m_s());
+      AppendVec(row, p.angular_velocity_rad_s());
+      AppendVec(row, p.force_n());
+      AppendVec(row, p.moment_n_m());
+      absl::StrAppend(&text, row, "\n");
+    }
+    for (const v1::WallForce& w : s.walls()) {
+      std::string row = absl::StrCat(FormatDouble(s.time_s()), ",", w.name());
+      AppendVec(row, w.force_n());
+      absl::StrAppend(&walls, row, "\n");
+    }
+  }
+  if (absl::Status st = WriteFile(path, text); !st.ok()) return st;
+  return WriteFile(walls_path, walls);
+}
+
+absl::Status WriteSummaryJson(const v1::SimulationResult& result,
+                              const std::vector<std::string>& inputs, const std::string& path) {
+  std::string text = "{\n";
+  absl::StrAppend(&text, "  \"stop_reason\": ",
+                  JsonString(v1::StopReason_Name(result.facts().stop_reason())), ",\n");
+  absl::StrAppend(&text, "  \"facts\": ", MessageJson(result.facts()), ",\n");
+  absl::StrAppend(&text, "  \"structure\": ", MessageJson(result.structure()), ",\n");
+  absl::StrAppend(&text, "  \"curve_points\": ", result.curve_size(), ",\n");
+  double peak = 0.0;
+  for (const v1::CurvePoint& p : result.curve()) peak = std::max(peak, p.piston_force_n());
+  absl::StrAppend(&text, "  \"peak_piston_force_n\": ", Json(peak), ",\n");
+  absl::StrAppend(&text, "  \"final\": ",
+                  result.curve().empty() ? "null" : MessageJson(*result.curve().rbegin()), ",\n");
+  absl::StrAppend(&text, "  \"final_bond_counts\": ",
+                  result.bond_stats().empty() ? "null" : MessageJson(*result.bond_stats().rbegin()),
+                  ",\n");
+  std::vector<std::string> quoted;
+  for (const std::string& in : inputs) quoted.push_back(JsonString(in));
+  absl::StrAppend(&text, "  \"inputs\": [", absl::StrJoin(quoted, ", "), "]\n}\n");
+  return WriteFile(path, text);
+}
+
+}  // namespace bpmcal

@@ -1,0 +1,44 @@
+// Writers for one simulation's outputs (physics.md §3): curve CSV, bond-statistics CSV,
+// particle-state CSV (dynamic runs) and the summary JSON.
+//
+// Common contract: numbers are written in the shortest form that reads back to the same
+// double (std::to_chars), so a CSV parsed back equals the result bit for bit; non-finite
+// values are written as "nan"/"inf" in CSV and null in JSON. Each function writes one file,
+// replacing it; errors are INTERNAL/PERMISSION_DENIED naming the path. Thread-safe for
+// different paths.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "bpmcal/v1/result.pb.h"
+
+namespace bpmcal {
+
+// Columns: time_s,displacement_m,piston_force_n,bottom_force_n,strain,stress_pa
+// (one row per CurvePoint).
+absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string& path);
+
+// Columns: time_s,displacement_m,intact,quasi_broken_compression,quasi_broken_tension,removed,
+// then one column per stress-histogram bin named "bin_<lo>_<hi>_pa" from histogram_edges_pa
+// (counts of bonds whose normal stress F_nb / A, tension +, is in [lo, hi); outside values go to
+// the first / last bin). Rows whose histogram length differs from the edges' bins are refused.
+absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::string& path);
+
+// Dynamic runs. Columns: time_s,index,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,
+// wz_rad_s,fx_n,fy_n,fz_n,mx_n_m,my_n_m,mz_n_m (one row per particle per StateSample), and a
+// second file `walls_path`: time_s,wall,fx_n,fy_n,fz_n.
+absl::Status WriteStatesCsv(const v1::SimulationResult& result, const std::string& path,
+                            const std::string& walls_path);
+
+// Summary JSON: {"stop_reason", "facts" (RunFacts), "structure" (StructureStats), "curve_points",
+// "peak_piston_force_n", "final" (last curve point), "final_bond_counts", "inputs" (the given
+// file names)}. Protobuf JSON with proto field names for the messages.
+absl::Status WriteSummaryJson(const v1::SimulationResult& result,
+                              const std::vector<std::string>& inputs, const std::string& path);
+
+// Shortest round-trip decimal form of v ("nan", "inf", "-inf" when not finite).
+std::string FormatDouble(double v);
+
+}  // namespace bpmcal

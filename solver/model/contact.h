@@ -1,0 +1,133 @@
+// Hertz–Mindlin contact with Tsuji damping, Coulomb sliding and constant-torque rolling
+// resistance (physics.md §2.1). One function serves particle–particle and particle–wall
+// contacts: a wall is a "particle j" with r_j = 0, ω_j = 0, the wall's velocity as v_j, and
+// r* = r_i, m* = m_i. Written once for the CPU and CUDA backends (no std::, no allocation).
+#pragma once
+
+#include <cmath>
+
+#include "solver/model/hd.h"
+#include "solver/model/vec3.h"
+
+namespace bpmcal {
+
+// Material-pair constants of one contact type, precomputed on the host (MakeContactParams).
+struct ContactParams {
+  double e_star = 0.0;        // E* [Pa]: 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j
+  double g_star = 0.0;        // G* [Pa]: 1/G* = (2−ν_i)/G_i + (2−ν_j)/G_j, G = E/(2(1+ν))
+  double alpha = 0.0;         // α = ln C_r / sqrt(π² + ln² C_r) ≤ 0 [-]
+  double sqrt_kt_kn = 0.0;    // sqrt(k_t/k_n) = sqrt(4 G*/E*) [-]
+  double mu_s = 0.0;          // sliding friction μ_s [-]
+  double mu_r = 0.0;          // rolling friction μ_r [-] (times r_i: a length)
+};
+
+// Geometry and kinematics of one touching pair. n is the unit normal from j to i (for a wall:
+// the wall normal pointing at the particle); overlap ξ_n = r_i + r_j − |x_i − x_j| > 0 [m].
+struct ContactKinematics {
+  Vec3 n;
+  double overlap = 0.0;  // ξ_n [m]
+  double r_i = 0.0;      // [m]
+  double r_j = 0.0;      // [m] (0 for a wall)
+  double r_eff = 0.0;    // r* [m]
+  double m_eff = 0.0;    // m* [kg]
+  Vec3 v_i, w_i;         // velocity [m/s], spin [rad/s] of i
+  Vec3 v_j, w_j;         // of j (wall: its translation velocity, zero spin)
+};
+
+// Loads of one contact. On j: force −force_i and moment moment_j.
+struct ContactLoads {
+  Vec3 force_i;              // [N]
+  Vec3 moment_i;             // [N m]
+  Vec3 moment_j;             // [N m]
+  double normal_elastic = 0.0;  // |F_n,el| = (2/3) k_n ξ_n [N]
+};
+
+// Builds the pair constants. Host side; inputs E > 0 [Pa], 0 ≤ ν < 0.5, 0 < C_r ≤ 1.
+inline ContactParams MakeContactParams(double e_i, double nu_i, double e_j, double nu_j,
+                                       double restitution, double mu_s, double mu_r) {
+  ContactParams p;
+  const double g_i = e_i / (2.0 * (1.0 + nu_i));
+  const double g_j = e_j / (2.0 * (1.0 + nu_j));
+  p.e_star = 1.0 / ((1.0 - nu_i * nu_i) / e_i + (1.0 - nu_j * nu_j) / e_j);
+  p.g_star = 1.0 / ((2.0 - nu_i) / g_i + (2.0 - nu_j) / g_j);
+  const double ln_cr = std::log(restitution);
+  p.alpha = ln_cr / std::sqrt(M_PI * M_PI + ln_cr * ln_cr);
+  p.sqrt_kt_kn = std::sqrt(4.0 * p.g_star / p.e_star);
+  p.mu_s = mu_s;
+  p.mu_r = mu_r;
+  return p;
+}
+
+// One contact step. `spring` (never null) is the pair's tangential spring ξ_t [m]: it is first
+// rotated into the current tangent plane and rescaled to its old length, then ξ_t += v_t Δt;
+// on sliding it is reset to −F_t/k_t. dt = Δt [s] > 0.
+//
+//   k_n = 2 E* sqrt(ξ_n r*),  k_t = 8 G* sqrt(ξ_n r*)                              [N/m]
+//   a_i = −(r_i − ξ_n/2) n,   a_j = +(r_j − ξ_n/2) n                                [m]
+//   v_rel = (v_i + ω_i × a_i) − (v_j + ω_j × a_j),  v_n = v_rel·n,  v_t = v_rel − v_n n
+//   F_n = [(2/3) k_n ξ_n + 2 sqrt(5/6) α sqrt(k_n m*) v_n] n
+//   F_s = −k_t ξ_t,  F_d = 2 sqrt(5/6) α sqrt(k_t m*) v_t
+//   |F_s| ≤ μ_s |F_n|: F_t = F_s + F_d;  else F_t = μ_s |F_n| F_s/|F_s|, ξ_t = −F_t/k_t
+//   τ_i = −μ_r r_i |F_n,el| ω_i/|ω_i|  (zero when ω_i = 0), same for j
+//   on i: F_n + F_t, a_i × F_t + τ_i;   on j: −(F_n + F_t), a_j × (−F_t) + τ_j
+//
+// Choice (as MUSEN): F_n is NOT clipped at zero while the spheres overlap. With the Tsuji form
+// the damping is then a linear function of v_n with the Hertz-scaled coefficient, so the
+// restitution of a binary impact equals C_r for any impact speed; clipping would make it
+// speed dependent. Near separation the pair may pull slightly (a tiny attractive tail).
+BPMCAL_HD BPMCAL_INLINE ContactLoads HertzMindlinContact(const ContactParams& p,
+                                                         const ContactKinematics& c, double dt,
+                                                         Vec3* spring) {
+  // 2 sqrt(5/6): Tsuji et al. (1992) in the form used by MUSEN / Thornton's review.
+  const double kTsuji = 1.8257418583505538;  // 2 * sqrt(5/6)
+  const Vec3 n = c.n;
+  const double root = sqrt(c.overlap * c.r_eff);
+  const double k_n = 2.0 * p.e_star * root;
+  const double k_t = 8.0 * p.g_star * root;
+  const Vec3 a_i = -(c.r_i - 0.5 * c.overlap) * n;
+  const Vec3 a_j = (c.r_j - 0.5 * c.overlap) * n;
+  const Vec3 v_rel = (c.v_i + Cross(c.w_i, a_i)) - (c.v_j + Cross(c.w_j, a_j));
+  const double v_n = Dot(v_rel, n);
+  const Vec3 v_t = v_rel - v_n * n;
+
+  const double c_n = kTsuji * p.alpha * sqrt(k_n * c.m_eff);  // [N s/m], ≤ 0
+  const double c_t = c_n * p.sqrt_kt_kn;                      // 2 sqrt(5/6) α sqrt(k_t m*)
+  const double f_el = (2.0 / 3.0) * k_n * c.overlap;          // = (4/3) E* sqrt(r*) ξ^1.5
+  const double f_n = f_el + c_n * v_n;
+
+  // Rotate the stored spring into the tangent plane, keeping its length.
+  Vec3 xi = *spring;
+  const double len2_old = Norm2(xi);
+  if (len2_old > 0.0) {
+    xi -= Dot(xi, n) * n;
+    const double len2_new = Norm2(xi);
+    xi = len2_new > 0.0 ? sqrt(len2_old / len2_new) * xi : Vec3{};
+  }
+  xi += dt * v_t;
+
+  const Vec3 f_s = -k_t * xi;
+  const double fs2 = Norm2(f_s);
+  const double f_lim = p.mu_s * fabs(f_n);
+  Vec3 f_t;
+  if (fs2 <= f_lim * f_lim) {
+    f_t = f_s + c_t * v_t;
+  } else {
+    f_t = (f_lim / sqrt(fs2)) * f_s;
+    xi = (-1.0 / k_t) * f_t;
+  }
+  *spring = xi;
+
+  ContactLoads out;
+  out.normal_elastic = f_el;
+  out.force_i = f_n * n + f_t;
+  out.moment_i = Cross(a_i, f_t);
+  out.moment_j = Cross(a_j, -f_t);
+  const double roll = p.mu_r * f_el;
+  const double wi2 = Norm2(c.w_i);
+  if (roll > 0.0 && wi2 > 0.0) out.moment_i -= (roll * c.r_i / sqrt(wi2)) * c.w_i;
+  const double wj2 = Norm2(c.w_j);
+  if (roll > 0.0 && wj2 > 0.0 && c.r_j > 0.0) out.moment_j -= (roll * c.r_j / sqrt(wj2)) * c.w_j;
+  return out;
+}
+
+}  // namespace bpmcal

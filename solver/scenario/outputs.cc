@@ -1,0 +1,92 @@
+#include "solver/scenario/outputs.h"
+
+#include <algorithm>
+
+namespace bpmcal::internal {
+
+std::vector<double> HistogramEdges(const v1::BondHistogram& h, const v1::BondLaw& law) {
+  const std::uint32_t bins = h.bins() > 0 ? h.bins() : 40;
+  double lo = h.min_pa(), hi = h.max_pa();
+  if (lo == 0.0 && hi == 0.0) {
+    const double eps = law.yield_strain() > 0.0 ? law.yield_strain() : 0.1;
+    hi = 2.0 * law.youngs_modulus_pa() * eps;
+    lo = -hi;
+    if (!(hi > lo)) hi = 1.0, lo = -1.0;
+  }
+  std::vector<double> edges(bins + 1);
+  for (std::uint32_t k = 0; k <= bins; ++k) edges[k] = lo + (hi - lo) * k / bins;
+  return edges;
+}
+
+void AddBondSample(const CpuSystem& sys, const std::vector<double>& edges, double displacement_m,
+                   v1::SimulationResult* result) {
+  v1::BondStatsSample* s = result->add_bond_stats();
+  s->set_time_s(sys.time());
+  s->set_displacement_m(displacement_m);
+  const std::size_t bins = edges.size() - 1;
+  std::vector<std::uint32_t> hist(bins, 0);
+  std::uint32_t count[4] = {0, 0, 0, 0};
+  const double lo = edges.front(), width = (edges.back() - edges.front()) / bins;
+  for (std::size_t b = 0; b < sys.bond_count(); ++b) {
+    const std::uint8_t st = sys.bond_history()[b].law.state;
+    ++count[st < 4 ? st : 3];
+    if (st == kBondRemoved) continue;
+    const double x = (sys.bond_stress()[b] - lo) / width;
+    const long k = x < 0.0 ? 0 : std::min(static_cast<long>(x), static_cast<long>(bins) - 1);
+    ++hist[k];
+  }
+  s->set_intact(count[kBondIntact]);
+  s->set_quasi_broken_compression(count[kBondQuasiBrokenCompression]);
+  s->set_quasi_broken_tension(count[kBondQuasiBrokenTension]);
+  s->set_removed(count[kBondRemoved]);
+  for (std::uint32_t v : hist) s->add_stress_histogram(v);
+}
+
+namespace {
+void SetVec(const Vec3& a, v1::Vec3* out) {
+  out->set_x(a.x);
+  out->set_y(a.y);
+  out->set_z(a.z);
+}
+}  // namespace
+
+void AddStateSample(const CpuSystem& sys, const v1::DynamicRun& dyn,
+                    v1::SimulationResult* result) {
+  v1::StateSample* s = result->add_states();
+  s->set_time_s(sys.time());
+  auto add = [&](std::uint32_t i) {
+    v1::ParticleState* p = s->add_particles();
+    p->set_index(i);
+    SetVec(sys.positions()[i], p->mutable_position_m());
+    SetVec(sys.velocities()[i], p->mutable_velocity_m_s());
+    SetVec(sys.spins()[i], p->mutable_angular_velocity_rad_s());
+    SetVec(sys.forces()[i], p->mutable_force_n());
+    SetVec(sys.moments()[i], p->mutable_moment_n_m());
+  };
+  if (dyn.particles_size() == 0) {
+    for (std::uint32_t i = 0; i < sys.particle_count(); ++i) add(i);
+  } else {
+    for (std::uint32_t i : dyn.particles()) add(i);
+  }
+  for (std::size_t w = 0; w < sys.wall_count(); ++w) {
+    v1::WallForce* wf = s->add_walls();
+    wf->set_name(sys.wall(w).name);
+    SetVec(sys.wall_force(w), wf->mutable_force_n());
+  }
+}
+
+void CurveRecorder::Offer(const v1::CurvePoint& p, bool force, v1::SimulationResult* result) {
+  if (!force && p.displacement_m() < next_) return;
+  if (static_cast<std::uint32_t>(result->curve_size()) >= max_points_) {
+    // Thin: keep points 0, 2, 4, ... and double the increment.
+    auto* curve = result->mutable_curve();
+    int w = 0;
+    for (int r = 0; r < curve->size(); r += 2) curve->SwapElements(w++, r);
+    while (curve->size() > w) curve->RemoveLast();
+    increment_ *= 2.0;
+  }
+  *result->add_curve() = p;
+  next_ = p.displacement_m() + increment_;
+}
+
+}  // namespace bpmcal::internal

@@ -1,0 +1,96 @@
+// Time-step estimate (physics.md §2.3).
+//
+//   Rayleigh time  T_R = π r sqrt(ρ/G) / (0.1631 ν + 0.8766)   (Li et al. 2005; G = E/(2(1+ν)))
+//   oscillator     T_k = 2 sqrt(m/k)   (leapfrog on m ẍ = −k x is stable iff ω Δt < 2)
+//   Δt_limit = min(T_R over particles, T_k over the stiffest bond and contact modes)
+//   RecommendedTimeStep = kTimeStepSafety × Δt_limit
+// Bond modes use m = the lighter particle (k against a fixed partner: the conservative
+// single-spring bound of physics.md), with k ∈ {k_nb, α_b k_nb, α_bt k_nb, k_tb}; rotational
+// modes compare E_b I_b/L0, G_b J_b/L0 and the shear-arm coupling k_tb (L0/2)² with I = 0.4 m r².
+// Contacts use the Hertz k_n = 2E* sqrt(ξ r*) and k_t = 8G* sqrt(ξ r*) at ξ = 0.05 r* with m*.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "solver/scenario/internal.h"
+#include "solver/scenario/run.h"
+
+namespace bpmcal {
+namespace internal {
+namespace {
+
+double Mass(const v1::Scene& s, const v1::Particle& p) {
+  const double r = p.radius_m();
+  return s.materials(p.material()).density_kg_m3() * (4.0 / 3.0) * M_PI * r * r * r;
+}
+
+double EStar(double e1, double nu1, double e2, double nu2) {
+  return 1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2);
+}
+double GStar(double e1, double nu1, double e2, double nu2) {
+  const double g1 = e1 / (2.0 * (1.0 + nu1)), g2 = e2 / (2.0 * (1.0 + nu2));
+  return 1.0 / ((2.0 - nu1) / g1 + (2.0 - nu2) / g2);
+}
+
+}  // namespace
+
+double StabilityLimit(const v1::Scene& s) {
+  double limit = std::numeric_limits<double>::infinity();
+  auto osc = [&](double m, double k) {
+    if (k > 0.0 && m > 0.0) limit = std::min(limit, 2.0 * std::sqrt(m / k));
+  };
+  // Particles: Rayleigh time and the stiffest contact with a like particle and with each wall.
+  for (const v1::Particle& p : s.particles()) {
+    const v1::Material& mat = s.materials(p.material());
+    const double r = p.radius_m(), nu = mat.poisson_ratio(), e = mat.youngs_modulus_pa();
+    const double g = e / (2.0 * (1.0 + nu));
+    limit = std::min(limit, M_PI * r * std::sqrt(mat.density_kg_m3() / g) / (0.1631 * nu + 0.8766));
+    const double m = Mass(s, p);
+    const double r_pp = 0.5 * r;
+    const double root_pp = std::sqrt(kReferenceOverlap * r_pp * r_pp);
+    osc(0.5 * m, 2.0 * EStar(e, nu, e, nu) * root_pp);
+    osc(0.5 * m, 8.0 * GStar(e, nu, e, nu) * root_pp);
+    for (const v1::Wall& w : s.walls()) {
+      const v1::Material& mw = s.materials(w.material());
+      const double root = std::sqrt(kReferenceOverlap) * r;
+      osc(m, 2.0 * EStar(e, nu, mw.youngs_modulus_pa(), mw.poisson_ratio()) * root);
+      osc(m, 8.0 * GStar(e, nu, mw.youngs_modulus_pa(), mw.poisson_ratio()) * root);
+    }
+  }
+  // Bonds.
+  const v1::BondLaw& bl = s.bond_law();
+  const double eb = bl.youngs_modulus_pa();
+  const double gb = eb / (2.0 * (1.0 + bl.poisson_ratio()));
+  const double alpha = bl.elastic_only() ? 1.0 : std::max(1.0, bl.interlocking_ratio());
+  const double alpha_t = bl.has_tension_interlocking_ratio() ? bl.tension_interlocking_ratio() : 0.1;
+  const double a_max = std::max(alpha, bl.elastic_only() ? 1.0 : alpha_t);
+  for (const v1::Bond& b : s.bonds()) {
+    const v1::Particle& pi = s.particles(b.i());
+    const v1::Particle& pj = s.particles(b.j());
+    const double rb = b.radius_m() > 0.0 ? b.radius_m() : s.default_bond_radius_m();
+    const double dx = pi.position_m().x() - pj.position_m().x();
+    const double dy = pi.position_m().y() - pj.position_m().y();
+    const double dz = pi.position_m().z() - pj.position_m().z();
+    const double l0 = b.initial_length_m() > 0.0 ? b.initial_length_m()
+                                                  : std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double area = M_PI * rb * rb, inertia = 0.25 * M_PI * rb * rb * rb * rb;
+    const double m = std::min(Mass(s, pi), Mass(s, pj));
+    const double r = std::min(pi.radius_m(), pj.radius_m());
+    const double rot_i = 0.4 * m * r * r;
+    const double k_n = eb * area / l0, k_t = gb * area / l0;
+    osc(m, a_max * k_n);
+    osc(m, k_t);
+    osc(rot_i, eb * inertia / l0);
+    osc(rot_i, gb * 2.0 * inertia / l0);
+    osc(rot_i, k_t * 0.25 * l0 * l0);
+  }
+  return limit;
+}
+
+}  // namespace internal
+
+double RecommendedTimeStep(const v1::Scene& prepared_scene) {
+  return internal::kTimeStepSafety * internal::StabilityLimit(prepared_scene);
+}
+
+}  // namespace bpmcal

@@ -1,0 +1,16 @@
+# Physics validation of the kernel through its public API (solver/scenario/run.h):
+# impacts vs Hertz, restitution, friction, rolling resistance, momentum, bonded-pair
+# oscillations, determinism, end-to-end compaction. Label "physics"; each binary runs in
+# seconds. docs/validation.md tabulates theory, tolerance and measured error.
+add_library(bpmcal_physics_testing STATIC physics_testing.cc)
+target_link_libraries(bpmcal_physics_testing PUBLIC bpmcal_solver GTest::gtest)
+
+set(BPMCAL_PHYSICS_TESTS impact friction momentum bond_oscillation determinism compaction)
+foreach(name ${BPMCAL_PHYSICS_TESTS})
+  add_executable(physics_${name}_test ${name}_test.cc)
+  target_link_libraries(physics_${name}_test PRIVATE bpmcal_physics_testing GTest::gtest_main)
+  gtest_discover_tests(physics_${name}_test
+                       TEST_PREFIX "physics."
+                       PROPERTIES LABELS physics TIMEOUT 120
+                       DISCOVERY_MODE PRE_TEST)
+endforeach()

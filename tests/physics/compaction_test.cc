@@ -1,0 +1,138 @@
+// A short end-to-end compaction of a coarse agglomerate through RunSimulation (issue 2):
+// the force rises monotonically at first, bonds yield, the run stops at the stop force.
+//
+// Structure: the paper's bead envelope (D = 3.28 mm) packed with coarse particles
+// (r = 328 µm, 2.15× the paper's 152.5 µm; φ = 0.555 → N ≈ 69), bond radius
+// r_b = 0.803 r (the paper's 122.5/152.5), Table 2 laws (physics.md §5), C_r = 0.5.
+// Loading: piston at 0.1 m/s (the paper: 3 mm/s). Quasi-static all the same: the
+// agglomerate's lowest elastic period is ~2π√(M/k) with M ≈ 1e-6 kg and k ≳ 100 N/m, i.e.
+// ≲ 0.6 ms, while the run lasts ~10 ms; and v_p is < 1e-3 of the bond's wave speed
+// √(E_b/ρ) ≈ 200 m/s. Hence the force balance checked below.
+#include <algorithm>
+#include <cmath>
+
+#include "gtest/gtest.h"
+#include "solver/scenario/run.h"
+#include "tests/physics/physics_testing.h"
+
+namespace bpmcal {
+namespace {
+
+constexpr double kPistonVelocity = 0.1;  // m/s
+constexpr double kStopForce = 0.3;       // N, see the test for why
+
+v1::Scene CoarseBead() {
+  v1::Scene scene;
+  physics_testing::AddMaterial(&scene, "aerogel", 5e6, 0.2, 90.0);   // E_p, ν, ρ_p
+  physics_testing::AddMaterial(&scene, "steel", 210e9, 0.3, 7800.0);  // plates
+  physics_testing::SetContactLaw(scene.mutable_particle_contact(), 0.5, 0.4, 0.2);
+  physics_testing::SetContactLaw(scene.mutable_wall_contact(), 0.5, 0.4, 0.2);
+  v1::BondLaw* bond = scene.mutable_bond_law();
+  bond->set_youngs_modulus_pa(4e6);
+  bond->set_poisson_ratio(0.2);
+  bond->set_yield_strain(0.0352);
+  bond->set_softening_ratio(-0.9);
+  bond->set_interlocking_ratio(30);
+  v1::AgglomerateSpec* agg = scene.mutable_agglomerate();
+  agg->set_diameter_m(3.28e-3);
+  agg->set_particle_radius_m(328e-6);
+  agg->set_solid_fraction(0.555);
+  agg->set_seed(1);
+  agg->set_bond_radius_m(0.803 * 328e-6);
+  return scene;
+}
+
+TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
+  const v1::Scene bead = CoarseBead();
+  auto prepared = PrepareScene(bead, nullptr);
+  ASSERT_TRUE(prepared.ok()) << prepared.status();
+  ASSERT_GT(prepared->bonds_size(), prepared->particles_size());
+
+  v1::SimulationSpec spec;
+  *spec.mutable_scene() = bead;
+  v1::Scenario* sc = spec.mutable_scenario();
+  sc->set_name("coarse-bead");
+  const double dt = RecommendedTimeStep(*prepared);
+  ASSERT_GT(dt, 0.0);
+  sc->set_time_step_s(dt);
+  sc->mutable_compaction()->set_piston_velocity_m_s(kPistonVelocity);
+  sc->mutable_compaction()->set_piston_material(1);
+  sc->mutable_compaction()->set_sample_displacement_m(2e-6);
+  sc->mutable_stop()->set_max_force_n(kStopForce);
+  // Safety nets that must not be reached first: 80 % of D and 50 ms of model time.
+  sc->mutable_stop()->set_max_displacement_m(0.8 * 3.28e-3);
+  sc->mutable_stop()->set_max_time_s(0.05);
+
+  auto result = RunSimulation(spec);
+  ASSERT_TRUE(result.ok()) << result.status();
+  const v1::RunFacts& facts = result->facts();
+  ASSERT_GT(result->curve_size(), 20);
+
+  // 1. It stopped at the stop force, and the last curve point is that stop: F ≥ F_stop.
+  EXPECT_EQ(facts.stop_reason(), v1::STOP_REASON_FORCE);
+  const v1::CurvePoint& last = result->curve(result->curve_size() - 1);
+  EXPECT_GE(last.piston_force_n(), kStopForce);
+
+  // 2. Kinematics: displacement counts from first contact at the piston speed,
+  //    d = v_p (t − t_fc), to within one step of travel either side (v_p Δt) plus round-off.
+  for (const v1::CurvePoint& p : result->curve()) {
+    EXPECT_NEAR(p.displacement_m(), kPistonVelocity * (p.time_s() - facts.first_contact_time_s()),
+                2.0 * kPistonVelocity * dt + 1e-12)
+        << "t = " << p.time_s();
+  }
+
+  // 3. Force rises monotonically at first: up to the first bond yield (first bond-stats
+  //    sample with a quasi-broken bond) the structure is linear elastic plus Hertz contacts
+  //    with the plates, both stiffening, so F(d) must not decrease. Allowance: 2 % of the
+  //    largest force in that range for the rattle of a discrete packing under a moving plate.
+  double d_yield = last.displacement_m();
+  for (const v1::BondStatsSample& b : result->bond_stats()) {
+    if (b.quasi_broken_compression() + b.quasi_broken_tension() + b.removed() > 0) {
+      d_yield = b.displacement_m();
+      break;
+    }
+  }
+  double f_max_elastic = 0.0;
+  int elastic_points = 0;
+  for (const v1::CurvePoint& p : result->curve()) {
+    if (p.displacement_m() > d_yield) break;
+    f_max_elastic = std::max(f_max_elastic, p.piston_force_n());
+    ++elastic_points;
+  }
+  EXPECT_GE(elastic_points, 5) << "the first yield came too early to see the elastic rise";
+  double running_max = 0.0;
+  for (int k = 0; k < elastic_points; ++k) {
+    const double f = result->curve(k).piston_force_n();
+    EXPECT_GE(f, running_max - 0.02 * f_max_elastic) << "d = " << result->curve(k).displacement_m();
+    running_max = std::max(running_max, f);
+  }
+  EXPECT_GT(f_max_elastic, 0.0);
+
+  // 4. Bonds yielded: quasi-broken bonds at the end; the states always add up to the total.
+  ASSERT_GT(result->bond_stats_size(), 2);
+  const v1::BondStatsSample& end_stats = result->bond_stats(result->bond_stats_size() - 1);
+  EXPECT_GT(end_stats.quasi_broken_compression(), 0u);
+  for (const v1::BondStatsSample& b : result->bond_stats()) {
+    EXPECT_EQ(b.intact() + b.quasi_broken_compression() + b.quasi_broken_tension() + b.removed(),
+              static_cast<std::uint32_t>(prepared->bonds_size()));
+    // The histogram counts every bond that is not removed, once.
+    std::uint64_t in_bins = 0;
+    for (std::uint32_t c : b.stress_histogram()) in_bins += c;
+    EXPECT_EQ(in_bins, b.intact() + b.quasi_broken_compression() + b.quasi_broken_tension());
+  }
+  EXPECT_EQ(result->histogram_edges_pa_size(), end_stats.stress_histogram_size() + 1);
+
+  // 5. Quasi-static force balance: over the last 20 % of the curve, the mean bottom-plate force
+  //    equals the mean piston force (the bead's inertia, M a, is negligible, see the header).
+  //    Tolerance 5 % for the dynamics of yielding bonds (local, fast releases of load).
+  const int from = result->curve_size() * 4 / 5;
+  double piston = 0.0, bottom = 0.0;
+  for (int k = from; k < result->curve_size(); ++k) {
+    piston += result->curve(k).piston_force_n();
+    bottom += result->curve(k).bottom_force_n();
+  }
+  EXPECT_NEAR(bottom, piston, 0.05 * piston);
+}
+
+}  // namespace
+}  // namespace bpmcal

@@ -1,0 +1,144 @@
+// Determinism (architecture.md principle 2, run.h contract): a simulation is a pure function
+// of its spec. Same spec → the same bits; 1, 2 or 4 OpenMP threads → the same bits; the same
+// agglomerate seed → the same structure; another seed → another structure and curve.
+// "The same bits" is checked on the deterministic protobuf serialization of the whole
+// SimulationResult, after clearing only the facts that describe the run environment
+// (wall time, steps/s, thread count, device string). There is no tolerance: one flipped bit
+// fails.
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "gtest/gtest.h"
+#include "solver/scenario/run.h"
+#include "tests/physics/physics_testing.h"
+
+namespace bpmcal {
+namespace {
+
+using physics_testing::DeterministicBytes;
+
+// A ~32-particle agglomerate (D = 1.2 mm, r = 150 µm, φ = 0.5) with the Table 2 laws of
+// physics.md §5, compacted at 0.05 m/s by 60 µm (5 % of D: the first bonds reach their
+// yield strain ε_y = 3.5 %), Δt = 5e-8 s: ~30,000 steps, well under a second.
+v1::SimulationSpec CompactionSpec(std::uint64_t seed) {
+  v1::SimulationSpec spec;
+  v1::Scene* scene = spec.mutable_scene();
+  physics_testing::AddMaterial(scene, "aerogel", 5e6, 0.2, 90.0);
+  physics_testing::AddMaterial(scene, "steel", 210e9, 0.3, 7800.0);
+  physics_testing::SetContactLaw(scene->mutable_particle_contact(), 0.5, 0.4, 0.2);
+  physics_testing::SetContactLaw(scene->mutable_wall_contact(), 0.5, 0.4, 0.2);
+  v1::BondLaw* bond = scene->mutable_bond_law();
+  bond->set_youngs_modulus_pa(4e6);
+  bond->set_poisson_ratio(0.2);
+  bond->set_yield_strain(0.0352);
+  bond->set_softening_ratio(-0.9);
+  bond->set_interlocking_ratio(30);
+  v1::AgglomerateSpec* agg = scene->mutable_agglomerate();
+  agg->set_diameter_m(1.2e-3);
+  agg->set_particle_radius_m(150e-6);
+  agg->set_solid_fraction(0.5);
+  agg->set_seed(seed);
+  agg->set_bond_radius_m(120e-6);
+  v1::Scenario* sc = spec.mutable_scenario();
+  sc->set_name("determinism");
+  sc->set_time_step_s(5e-8);
+  sc->mutable_compaction()->set_piston_velocity_m_s(0.05);
+  sc->mutable_compaction()->set_piston_material(1);
+  sc->mutable_compaction()->set_sample_displacement_m(1e-6);
+  sc->mutable_stop()->set_max_displacement_m(60e-6);
+  sc->mutable_stop()->set_max_time_s(0.01);  // safety net; the displacement stop comes first
+  return spec;
+}
+
+std::string RunBytes(const v1::SimulationSpec& spec, int threads) {
+  RunOptions options;
+  options.threads = threads;
+  auto result = RunSimulation(spec, options);
+  EXPECT_TRUE(result.ok()) << result.status();
+  if (!result.ok()) return "";
+  EXPECT_GT(result->curve_size(), 10);  // the comparison is about a real curve
+  physics_testing::ClearNondeterministicFacts(&*result);
+  return DeterministicBytes(*result);
+}
+
+TEST(DeterminismTest, SameSpecTwiceGivesIdenticalBits) {
+  const v1::SimulationSpec spec = CompactionSpec(3);
+  const std::string a = RunBytes(spec, 0);
+  const std::string b = RunBytes(spec, 0);
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "two runs of one spec differ";
+}
+
+TEST(DeterminismTest, ThreadCountDoesNotChangeCompaction) {
+  const v1::SimulationSpec spec = CompactionSpec(3);
+  const std::string one = RunBytes(spec, 1);
+  ASSERT_FALSE(one.empty());
+  EXPECT_TRUE(one == RunBytes(spec, 2)) << "1 vs 2 threads differ";
+  EXPECT_TRUE(one == RunBytes(spec, 4)) << "1 vs 4 threads differ";
+}
+
+// A dynamic run whose particles all move (random velocities on a bonded agglomerate, with
+// contacts between bonded neighbours allowed), recorded at several times: states must be
+// bit-identical for 1, 2 and 4 threads.
+TEST(DeterminismTest, ThreadCountDoesNotChangeDynamicStates) {
+  const v1::SimulationSpec compaction = CompactionSpec(5);
+  v1::Scene scene = compaction.scene();
+  scene.set_bonded_contact(v1::BONDED_CONTACT_ALWAYS);
+  auto prepared = PrepareScene(scene, nullptr);
+  ASSERT_TRUE(prepared.ok()) << prepared.status();
+  std::mt19937_64 gen(99);
+  auto uniform = [&gen] { return static_cast<double>(gen() >> 11) * 0x1.0p-52 - 1.0; };
+  for (v1::Particle& p : *prepared->mutable_particles()) {
+    *p.mutable_velocity_m_s() = physics_testing::ToProto({uniform(), uniform(), uniform()});
+    *p.mutable_angular_velocity_rad_s() =
+        physics_testing::ToProto({1e4 * uniform(), 1e4 * uniform(), 1e4 * uniform()});
+  }
+  const double dt = 5e-8;
+  const v1::SimulationSpec spec =
+      physics_testing::MakeDynamicSpec(*prepared, dt, 3000 * dt, {1000 * dt, 3000 * dt});
+  auto one = RunSimulation(spec, {.threads = 1});
+  ASSERT_TRUE(one.ok()) << one.status();
+  ASSERT_EQ(one->states_size(), 2);
+  for (int threads : {2, 4}) {
+    auto many = RunSimulation(spec, {.threads = threads});
+    ASSERT_TRUE(many.ok()) << many.status();
+    ASSERT_EQ(many->states_size(), 2);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_TRUE(DeterministicBytes(one->states(k)) == DeterministicBytes(many->states(k)))
+          << "state " << k << ": 1 vs " << threads << " threads differ";
+    }
+  }
+}
+
+TEST(DeterminismTest, AgglomerateSeedDecidesTheStructure) {
+  const v1::Scene scene3 = CompactionSpec(3).scene();
+  auto a = PrepareScene(scene3, nullptr);
+  auto b = PrepareScene(scene3, nullptr);
+  auto c = PrepareScene(CompactionSpec(4).scene(), nullptr);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  ASSERT_GT(a->particles_size(), 0);
+  EXPECT_TRUE(DeterministicBytes(*a) == DeterministicBytes(*b)) << "same seed, other structure";
+  // Another seed: at least the particle positions must differ (a random packing).
+  bool differ = a->particles_size() != c->particles_size();
+  for (int i = 0; !differ && i < a->particles_size(); ++i) {
+    differ = DeterministicBytes(a->particles(i).position_m()) !=
+             DeterministicBytes(c->particles(i).position_m());
+  }
+  EXPECT_TRUE(differ) << "seeds 3 and 4 gave the same packing";
+}
+
+TEST(DeterminismTest, OtherSeedGivesOtherCurve) {
+  auto a = RunSimulation(CompactionSpec(3), {.threads = 1});
+  auto c = RunSimulation(CompactionSpec(4), {.threads = 1});
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(c.ok()) << c.status();
+  bool differ = a->curve_size() != c->curve_size();
+  for (int k = 0; !differ && k < a->curve_size(); ++k) {
+    differ = a->curve(k).piston_force_n() != c->curve(k).piston_force_n();
+  }
+  EXPECT_TRUE(differ) << "seeds 3 and 4 gave the same force curve";
+}
+
+}  // namespace
+}  // namespace bpmcal

@@ -1,0 +1,73 @@
+// The CPU backend behind JobRunner: a thin adapter over bpmcal::RunSimulation (run.h).
+#include <omp.h>
+#include <unistd.h>
+
+#include <exception>
+#include <memory>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "solver/scenario/run.h"
+#include "solver/version.h"
+#include "worker/job_runner.h"
+
+namespace bpmcal::worker {
+namespace {
+
+class CpuJobRunner final : public JobRunner {
+ public:
+  explicit CpuJobRunner(int threads)
+      : threads_(threads > 0 ? threads : omp_get_max_threads()) {}
+
+  v1::Capabilities Capabilities() const override {
+    v1::Capabilities caps;
+    caps.set_backend(v1::BACKEND_CPU);
+    caps.set_device_name(absl::StrCat("cpu x", threads_, " threads"));
+    // Device memory of a CPU worker = physical RAM in bytes (sysconf), 0 when unknown.
+    const long pages = sysconf(_SC_PHYS_PAGES);
+    const long page_size = sysconf(_SC_PAGE_SIZE);
+    if (pages > 0 && page_size > 0) {
+      caps.set_device_memory_bytes(static_cast<uint64_t>(pages) * static_cast<uint64_t>(page_size));
+    }
+    caps.set_threads(static_cast<uint32_t>(threads_));
+    caps.set_version(CodeVersion());
+    return caps;
+  }
+
+  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
+                                           const RunControl& control) override {
+    RunOptions options;
+    options.threads = threads_;
+    if (control.on_progress) {
+      options.on_progress = [&control](const RunProgress& p) {
+        v1::JobProgress progress;
+        progress.set_fraction(p.fraction);
+        progress.set_model_time_s(p.model_time_s);
+        progress.set_steps_per_s(p.steps_per_s);
+        progress.set_steps(p.steps);
+        control.on_progress(progress);
+      };
+    }
+    if (control.cancelled) options.cancelled = control.cancelled;
+    // run.h promises no exception escapes; guard anyway (e.g. std::bad_alloc in a huge
+    // scene) so that a job fails instead of the worker.
+    try {
+      return RunSimulation(spec, options);
+    } catch (const std::exception& e) {
+      return absl::InternalError(absl::StrCat("solver threw: ", e.what()));
+    } catch (...) {
+      return absl::InternalError("solver threw an unknown exception");
+    }
+  }
+
+ private:
+  const int threads_;
+};
+
+}  // namespace
+
+std::unique_ptr<JobRunner> MakeCpuJobRunner(int threads) {
+  return std::make_unique<CpuJobRunner>(threads);
+}
+
+}  // namespace bpmcal::worker

@@ -1,0 +1,59 @@
+#include "worker/flags.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+namespace bpmcal::worker {
+namespace {
+
+absl::StatusOr<WorkerFlags> Parse(std::vector<std::string> args,
+                                  std::map<std::string, std::string> env = {}) {
+  return ParseWorkerFlags(args, [env](const char* name) -> const char* {
+    auto it = env.find(name);
+    return it == env.end() ? nullptr : it->second.c_str();
+  });
+}
+
+TEST(WorkerFlagsTest, DefaultsAndEnvironment) {
+  auto f = Parse({}, {{"BPMCAL_SERVER", "10.0.0.1:9000"}, {"BPMCAL_WORKER_TOKEN", "w"}});
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_EQ(f->server, "10.0.0.1:9000");
+  EXPECT_EQ(f->config.token, "w");
+  EXPECT_EQ(f->config.max_batch, 1u);
+  EXPECT_EQ(f->config.worker_id, f->config.hostname + ":cpu");  // documented default
+  auto g = Parse({});
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(g->server, "127.0.0.1:7400");
+}
+
+TEST(WorkerFlagsTest, FlagsOverrideEnvironment) {
+  auto f = Parse({"--server", "h:1", "--token=t2", "--id", "w7", "--max-batch", "4",
+                  "--drain-seconds", "1.5", "--threads", "2"},
+                 {{"BPMCAL_SERVER", "x:2"}, {"BPMCAL_WORKER_TOKEN", "t1"}});
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_EQ(f->server, "h:1");
+  EXPECT_EQ(f->config.token, "t2");
+  EXPECT_EQ(f->config.worker_id, "w7");
+  EXPECT_EQ(f->config.max_batch, 4u);
+  EXPECT_EQ(f->config.drain.count(), 1500);  // 1.5 s in ms
+  EXPECT_EQ(f->threads, 2);
+}
+
+TEST(WorkerFlagsTest, BadInputNamesTheFlag) {
+  auto a = Parse({"--max-batch", "0"});
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.status().message().find("--max-batch"), std::string::npos) << a.status();
+  auto b = Parse({"--frobnicate", "1"});
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.status().message().find("--frobnicate"), std::string::npos);
+  auto c = Parse({"--drain-seconds", "-1"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("--drain-seconds"), std::string::npos);
+  auto d = Parse({"--server"});
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.status().message().find("needs a value"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bpmcal::worker

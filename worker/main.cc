@@ -1,0 +1,92 @@
+// bpmcal-worker: see worker/flags.cc (--help) and docs/service.md.
+#include <pthread.h>
+#include <signal.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <thread>
+
+#include "client/connection.h"
+#include "spdlog/sinks/stdout_color_sinks.h"
+#include "spdlog/spdlog.h"
+#include "worker/flags.h"
+#include "worker/worker.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitOther = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitAuth = 7;
+
+int Main(int argc, char** argv) {
+  // Block SIGTERM/SIGINT in every thread (gRPC and OpenMP threads inherit the mask) and take
+  // them with sigwait on one thread, where a normal function may be called.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  std::vector<std::string> args(argv + 1, argv + argc);
+  auto flags = bpmcal::worker::ParseWorkerFlags(args, [](const char* n) { return std::getenv(n); });
+  if (!flags.ok()) {
+    std::fprintf(stderr, "bpmcal-worker: %s\n", std::string(flags.status().message()).c_str());
+    return kExitUsage;
+  }
+  if (flags->help) {
+    std::fputs(bpmcal::worker::WorkerUsage().c_str(), stdout);
+    return kExitOk;
+  }
+  auto logger = spdlog::stderr_color_mt("bpmcal-worker");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(flags->log_level));
+  spdlog::flush_on(spdlog::level::info);
+
+  if (flags->backend != "cpu") {
+    spdlog::error("event=bad_backend backend={} reason=\"the CUDA backend is not built into "
+                  "this worker yet\"", flags->backend);
+    return kExitUsage;
+  }
+  bpmcal::client::ConnectionOptions connection;
+  connection.server = flags->server;
+  connection.token = flags->config.token;
+  connection.tls_ca_file = flags->tls_ca_file;
+  auto channel = bpmcal::client::MakeChannel(connection);
+  if (!channel.ok()) {
+    spdlog::error("event=bad_connection error=\"{}\"", channel.status().ToString());
+    return kExitUsage;
+  }
+  bpmcal::worker::Worker worker(flags->config, bpmcal::v1::WorkerService::NewStub(*channel),
+                                bpmcal::worker::MakeCpuJobRunner(flags->threads));
+  std::thread([&worker, signals] {
+    int signal_number = 0;
+    while (sigwait(&signals, &signal_number) == 0) {
+      spdlog::info("event=signal signal={}", signal_number);
+      worker.RequestShutdown();
+    }
+  }).detach();
+  spdlog::info("event=starting worker={} server={} tls={} max_batch={}", flags->config.worker_id,
+               flags->server, !flags->tls_ca_file.empty(), flags->config.max_batch);
+  const absl::Status status = worker.Run();
+  if (!status.ok()) {
+    spdlog::error("event=exit worker={} error=\"{}\"", flags->config.worker_id, status.ToString());
+    const bool auth = status.code() == absl::StatusCode::kUnauthenticated ||
+                      status.code() == absl::StatusCode::kPermissionDenied;
+    return auth ? kExitAuth : kExitOther;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bpmcal-worker: fatal: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "bpmcal-worker: fatal: unknown exception\n");
+  }
+  return kExitOther;
+}

@@ -1,0 +1,282 @@
+#include "worker/worker.h"
+
+#include <cstdlib>
+#include <functional>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "client/connection.h"
+#include "spdlog/spdlog.h"
+
+namespace bpmcal::worker {
+namespace {
+
+using std::chrono::milliseconds;
+
+bool IsAuthError(grpc::StatusCode code) {
+  return code == grpc::StatusCode::UNAUTHENTICATED ||
+         code == grpc::StatusCode::PERMISSION_DENIED;
+}
+
+// Codes after which the same request may succeed later: the coordinator is away or busy.
+bool IsTransient(grpc::StatusCode code) {
+  return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED ||
+         code == grpc::StatusCode::ABORTED || code == grpc::StatusCode::INTERNAL ||
+         code == grpc::StatusCode::UNKNOWN || code == grpc::StatusCode::RESOURCE_EXHAUSTED;
+}
+
+// Solver outcomes that re-running cannot change: the same spec gives the same bits.
+bool IsPermanentSolverError(absl::StatusCode code) {
+  return code == absl::StatusCode::kInvalidArgument ||
+         code == absl::StatusCode::kFailedPrecondition || code == absl::StatusCode::kAborted ||
+         code == absl::StatusCode::kOutOfRange;
+}
+
+uint64_t SeedFrom(const std::string& s) {
+  uint64_t h = 1469598103934665603ULL;  // FNV-1a 64
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+const std::string& JobName(const v1::Lease& lease) {
+  return lease.job_name().empty() ? lease.spec().scenario().name() : lease.job_name();
+}
+
+}  // namespace
+
+Worker::Worker(WorkerConfig config, std::unique_ptr<v1::WorkerService::StubInterface> stub,
+               std::unique_ptr<JobRunner> runner)
+    : config_(std::move(config)), stub_(std::move(stub)), runner_(std::move(runner)),
+      worker_id_(config_.worker_id) {}
+
+void Worker::RequestShutdown() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (shutdown_.exchange(true)) return;
+  drain_deadline_ = std::chrono::steady_clock::now() + config_.drain;
+  if (acquire_context_ != nullptr) acquire_context_->TryCancel();
+  shutdown_cv_.notify_all();
+  spdlog::info("event=shutdown_requested worker={} drain_ms={}", config_.worker_id,
+               config_.drain.count());
+}
+
+bool Worker::PastDrainDeadline() const {
+  if (!shutdown_.load()) return false;
+  std::lock_guard<std::mutex> lock(mu_);
+  return std::chrono::steady_clock::now() >= drain_deadline_;
+}
+
+void Worker::SleepUnlessShutdown(milliseconds delay) {
+  std::unique_lock<std::mutex> lock(mu_);
+  shutdown_cv_.wait_for(lock, delay, [this] { return shutdown_.load(); });
+}
+
+absl::Status Worker::Run() {
+  Backoff backoff(milliseconds(100), milliseconds(5000), 0.2, SeedFrom(config_.worker_id));
+  while (!ShutdownRequested()) {
+    if (!registered_) {
+      const absl::Status status = Register();
+      if (!status.ok()) {
+        if (IsAuthError(static_cast<grpc::StatusCode>(status.code()))) return status;
+        const milliseconds delay = backoff.Next();
+        spdlog::warn("event=register_failed worker={} error=\"{}\" retry_in_ms={}",
+                     config_.worker_id, status.ToString(), delay.count());
+        SleepUnlessShutdown(delay);
+        continue;
+      }
+      backoff.Reset();
+    }
+    absl::StatusOr<v1::AcquireJobResponse> batch = Acquire();
+    if (!batch.ok()) {
+      const auto code = static_cast<grpc::StatusCode>(batch.status().code());
+      if (IsAuthError(code)) return batch.status();
+      if (code == grpc::StatusCode::CANCELLED && ShutdownRequested()) break;
+      // Whatever went wrong, register again before the next poll: after a coordinator
+      // restart (or a fresh database) this worker may be unknown to it.
+      registered_ = false;
+      const milliseconds delay = backoff.Next();
+      spdlog::warn("event=acquire_failed worker={} error=\"{}\" retry_in_ms={}", worker_id_,
+                   batch.status().ToString(), delay.count());
+      SleepUnlessShutdown(delay);
+      continue;
+    }
+    backoff.Reset();
+    if (batch->leases_size() > 0) RunBatch(*batch);
+  }
+  spdlog::info("event=stopped worker={} completed={} failed={} abandoned={}", worker_id_,
+               counters_.completed.load(), counters_.failed.load(), counters_.abandoned.load());
+  return absl::OkStatus();
+}
+
+absl::Status Worker::Register() {
+  v1::RegisterWorkerRequest request;
+  request.set_worker_id(config_.worker_id);
+  request.set_hostname(config_.hostname);
+  *request.mutable_capabilities() = runner_->Capabilities();
+  request.mutable_capabilities()->set_max_batch(config_.max_batch);
+  v1::RegisterWorkerResponse response;
+  grpc::ClientContext context;
+  client::PrepareContext(&context, config_.token, milliseconds(5000));
+  const grpc::Status status = stub_->RegisterWorker(&context, request, &response);
+  if (!status.ok()) return client::ToAbsl(status);
+  if (!response.worker_id().empty()) worker_id_ = response.worker_id();
+  if (response.heartbeat_interval_ms() > 0) {
+    heartbeat_interval_ = milliseconds(response.heartbeat_interval_ms());
+  } else if (response.lease_seconds() > 0) {
+    heartbeat_interval_ = milliseconds(response.lease_seconds() * 1000 / 4);
+  }
+  registered_ = true;
+  counters_.registrations++;
+  spdlog::info("event=registered worker={} heartbeat_ms={} lease_s={} backend={} threads={}",
+               worker_id_, heartbeat_interval_.count(), response.lease_seconds(),
+               v1::Backend_Name(request.capabilities().backend()),
+               request.capabilities().threads());
+  return absl::OkStatus();
+}
+
+absl::StatusOr<v1::AcquireJobResponse> Worker::Acquire() {
+  v1::AcquireJobRequest request;
+  request.set_worker_id(worker_id_);
+  request.set_max_jobs(config_.max_batch);
+  request.set_wait_ms(config_.poll_wait_ms);
+  v1::AcquireJobResponse response;
+  grpc::ClientContext context;
+  // The long poll may take wait_ms; allow 5 s more for the reply before calling it lost.
+  client::PrepareContext(&context, config_.token, milliseconds(config_.poll_wait_ms + 5000));
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (shutdown_.load()) return absl::CancelledError("shutting down");
+    acquire_context_ = &context;
+  }
+  const grpc::Status status = stub_->AcquireJob(&context, request, &response);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    acquire_context_ = nullptr;
+  }
+  if (!status.ok()) return client::ToAbsl(status);
+  return response;
+}
+
+void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
+  Heartbeater heartbeater(stub_.get(), worker_id_, config_.token, heartbeat_interval_);
+  std::vector<std::shared_ptr<LeaseState>> states;
+  for (const v1::Lease& lease : batch.leases()) states.push_back(heartbeater.Track(lease.lease_id()));
+  // CPU backend: one job at a time with all threads; the others stay leased (and heartbeated).
+  for (int i = 0; i < batch.leases_size(); ++i) {
+    const v1::Lease& lease = batch.leases(i);
+    if (ShutdownRequested()) {
+      Fail(lease, "worker shutting down", /*retryable=*/true);
+    } else {
+      RunLease(lease, *states[i]);
+    }
+    heartbeater.Untrack(lease.lease_id());
+  }
+}
+
+void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
+  const std::string& name = JobName(lease);
+  if (!config_.fault_crash_on_job_name.empty() && name == config_.fault_crash_on_job_name) {
+    spdlog::critical("event=fault_injection_abort worker={} job={} name={}", worker_id_,
+                     lease.job_id(), name);
+    spdlog::default_logger()->flush();
+    std::abort();
+  }
+  spdlog::info("event=job_started worker={} job={} lease={} attempt={} name={}", worker_id_,
+               lease.job_id(), lease.lease_id(), lease.attempt(), name);
+  RunControl control;
+  control.on_progress = [&state](const v1::JobProgress& p) { state.SetProgress(p); };
+  control.cancelled = [this, &state] {
+    return state.cancel.load() || state.invalid.load() || PastDrainDeadline();
+  };
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<v1::SimulationResult> result = runner_->Run(lease.spec(), control);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  if (state.invalid.load()) {
+    counters_.abandoned++;
+    spdlog::warn("event=job_abandoned worker={} job={} lease={} reason=\"lease no longer valid\"",
+                 worker_id_, lease.job_id(), lease.lease_id());
+    return;
+  }
+  if (result.ok()) {
+    spdlog::info("event=job_finished worker={} job={} lease={} wall_s={:.3f} steps={}",
+                 worker_id_, lease.job_id(), lease.lease_id(), wall_s, result->facts().steps());
+    Complete(lease, *result);
+    return;
+  }
+  const absl::Status& status = result.status();
+  spdlog::warn("event=job_error worker={} job={} lease={} wall_s={:.3f} error=\"{}\"", worker_id_,
+               lease.job_id(), lease.lease_id(), wall_s, status.ToString());
+  if (status.code() == absl::StatusCode::kCancelled) {
+    if (state.cancel.load()) {
+      Fail(lease, "cancelled by coordinator", /*retryable=*/false);
+    } else if (ShutdownRequested()) {
+      Fail(lease, "worker shutting down", /*retryable=*/true);
+    } else {
+      Fail(lease, status.ToString(), /*retryable=*/true);
+    }
+    return;
+  }
+  Fail(lease, status.ToString(), /*retryable=*/!IsPermanentSolverError(status.code()));
+}
+
+grpc::Status Worker::ReportWithRetry(const std::string& what, const std::string& lease_id,
+                                     const std::function<grpc::Status()>& call) {
+  Backoff backoff(milliseconds(100), milliseconds(5000), 0.2, SeedFrom(lease_id));
+  const auto give_up = std::chrono::steady_clock::now() + config_.report_retry_budget;
+  for (int attempt = 1;; ++attempt) {
+    const grpc::Status status = call();
+    if (status.ok() || !IsTransient(status.error_code())) return status;
+    const milliseconds delay = backoff.Next();
+    if (std::chrono::steady_clock::now() + delay >= give_up) {
+      spdlog::error("event={}_gave_up worker={} lease={} attempts={} error=\"{}\"", what,
+                    worker_id_, lease_id, attempt, status.error_message());
+      return status;
+    }
+    spdlog::warn("event={}_retry worker={} lease={} attempt={} error=\"{}\" retry_in_ms={}", what,
+                 worker_id_, lease_id, attempt, status.error_message(), delay.count());
+    // Not interrupted by shutdown: a finished result is worth the wait.
+    std::this_thread::sleep_for(delay);
+  }
+}
+
+void Worker::Complete(const v1::Lease& lease, const v1::SimulationResult& result) {
+  v1::CompleteJobRequest request;
+  request.set_worker_id(worker_id_);
+  request.set_lease_id(lease.lease_id());
+  *request.mutable_result() = result;
+  v1::CompleteJobResponse response;
+  const grpc::Status status = ReportWithRetry("complete", lease.lease_id(), [&] {
+    grpc::ClientContext context;
+    client::PrepareContext(&context, config_.token, milliseconds(10000));
+    return stub_->CompleteJob(&context, request, &response);
+  });
+  if (status.ok()) {
+    counters_.completed++;
+    spdlog::info("event=job_completed worker={} job={} lease={} recorded={}", worker_id_,
+                 lease.job_id(), lease.lease_id(), response.recorded());
+  } else if (!IsTransient(status.error_code()) && !IsAuthError(status.error_code())) {
+    // The coordinator refused the result itself (e.g. too large): the job cannot succeed.
+    Fail(lease, absl::StrCat("coordinator refused the result: ", status.error_message()), false);
+  }
+}
+
+void Worker::Fail(const v1::Lease& lease, const std::string& error, bool retryable) {
+  v1::FailJobRequest request;
+  request.set_worker_id(worker_id_);
+  request.set_lease_id(lease.lease_id());
+  request.set_error(error);
+  request.set_retryable(retryable);
+  v1::FailJobResponse response;
+  const grpc::Status status = ReportWithRetry("fail", lease.lease_id(), [&] {
+    grpc::ClientContext context;
+    client::PrepareContext(&context, config_.token, milliseconds(10000));
+    return stub_->FailJob(&context, request, &response);
+  });
+  counters_.failed++;
+  spdlog::info("event=job_failed worker={} job={} lease={} retryable={} error=\"{}\" ok={} state={}",
+               worker_id_, lease.job_id(), lease.lease_id(), retryable, error, status.ok(),
+               v1::JobState_Name(response.state()));
+}
+
+}  // namespace bpmcal::worker

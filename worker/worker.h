@@ -1,0 +1,107 @@
+// bpmcal-worker's main loop: register, long-poll AcquireJob, run each leased job through a
+// JobRunner while heartbeating, report CompleteJob/FailJob with retries keyed by lease id.
+//
+// Failure handling (docs/service.md "Worker"):
+// - coordinator unreachable / restarted: back off (100 ms doubling to 5 s, jittered), register
+//   again, continue; a result that is ready is uploaded with the same lease id until accepted
+//   or the retry budget is spent (a duplicate is answered OK by the coordinator).
+// - heartbeat says cancel: the run is stopped, FailJob(retryable=false, "cancelled by
+//   coordinator"). Lease no longer valid: the run is stopped and abandoned (no report).
+// - divergence or a bad spec (ABORTED, INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE):
+//   FailJob(retryable=false, reason); other solver errors: FailJob(retryable=true).
+// - RequestShutdown: no new jobs; the running job may finish within the drain period, else it
+//   is stopped and handed back with FailJob(retryable=true, "worker shutting down"); leases of
+//   the batch not yet started are handed back the same way.
+// - UNAUTHENTICATED / PERMISSION_DENIED: Run returns that status (a wrong token is not
+//   something retrying fixes).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "bpmcal/v1/service.grpc.pb.h"
+#include "worker/backoff.h"
+#include "worker/heartbeat.h"
+#include "worker/job_runner.h"
+
+namespace bpmcal::worker {
+
+struct WorkerConfig {
+  std::string worker_id;      // stable name, e.g. "host:cpu"; must not be empty
+  std::string hostname;
+  std::string token;          // worker-role token; empty = none
+  uint32_t max_batch = 1;     // AcquireJob.max_jobs (>= 1)
+  uint32_t poll_wait_ms = 10000;                      // AcquireJob.wait_ms (long-poll bound)
+  std::chrono::milliseconds drain{30000};             // grace period after RequestShutdown
+  std::chrono::milliseconds report_retry_budget{120000};  // Complete/FailJob retries, total
+  // TEST-ONLY fault injection: abort() when starting a job whose name (Lease.job_name, or
+  // the spec's scenario.name) equals this. Empty = off.
+  std::string fault_crash_on_job_name;
+};
+
+struct WorkerCounters {
+  std::atomic<uint64_t> completed{0};    // CompleteJob accepted (recorded or duplicate)
+  std::atomic<uint64_t> failed{0};       // FailJob sent (any reason)
+  std::atomic<uint64_t> abandoned{0};    // lease lost while running
+  std::atomic<uint64_t> registrations{0};
+};
+
+class Worker {
+ public:
+  // `stub` and `runner` are owned. The stub's channel should have a short reconnect backoff
+  // (client::MakeChannel does).
+  Worker(WorkerConfig config, std::unique_ptr<v1::WorkerService::StubInterface> stub,
+         std::unique_ptr<JobRunner> runner);
+
+  // Runs until RequestShutdown (returns OK once the current batch is finished or handed back)
+  // or until the coordinator refuses the token (returns UNAUTHENTICATED/PERMISSION_DENIED).
+  // Call once, from one thread.
+  absl::Status Run();
+
+  // Thread-safe; not async-signal-safe (call it from a signal-waiting thread, not a handler).
+  // Idempotent: the drain deadline is set by the first call.
+  void RequestShutdown();
+
+  const WorkerCounters& counters() const { return counters_; }
+
+ private:
+  absl::Status Register();
+  absl::StatusOr<v1::AcquireJobResponse> Acquire();
+  void RunBatch(const v1::AcquireJobResponse& batch);
+  void RunLease(const v1::Lease& lease, LeaseState& state);
+  // Retries `call` (one RPC attempt, returns its status) on transient codes with backoff
+  // until OK, a permanent error or the report budget is spent.
+  grpc::Status ReportWithRetry(const std::string& what, const std::string& lease_id,
+                               const std::function<grpc::Status()>& call);
+  void Complete(const v1::Lease& lease, const v1::SimulationResult& result);
+  void Fail(const v1::Lease& lease, const std::string& error, bool retryable);
+  bool ShutdownRequested() const { return shutdown_.load(); }
+  bool PastDrainDeadline() const;
+  // Sleeps `delay` or until RequestShutdown, whichever is first.
+  void SleepUnlessShutdown(std::chrono::milliseconds delay);
+
+  const WorkerConfig config_;
+  std::unique_ptr<v1::WorkerService::StubInterface> stub_;
+  std::unique_ptr<JobRunner> runner_;
+  WorkerCounters counters_;
+
+  bool registered_ = false;  // Run's thread only
+  std::string worker_id_;    // as confirmed by the coordinator; Run's thread only
+  std::chrono::milliseconds heartbeat_interval_{1000};  // Run's thread only
+
+  std::atomic<bool> shutdown_{false};
+  mutable std::mutex mu_;
+  std::condition_variable shutdown_cv_;
+  std::chrono::steady_clock::time_point drain_deadline_;  // guarded by mu_
+  grpc::ClientContext* acquire_context_ = nullptr;        // guarded by mu_; in-flight poll
+};
+
+}  // namespace bpmcal::worker

@@ -1,0 +1,310 @@
+// The worker's loop against an in-process fake coordinator and a fake JobRunner: completion
+// retries keyed by lease id, divergence, cancel, lost lease, drain on shutdown, batches,
+// reconnect, refused token. Real processes against the real coordinator: tests/integration.
+#include "worker/worker.h"
+
+#include <gtest/gtest.h>
+#include <grpcpp/grpcpp.h>
+
+#include <deque>
+#include <set>
+#include <thread>
+
+namespace bpmcal::worker {
+namespace {
+
+using std::chrono::milliseconds;
+
+struct FailCall {
+  std::string lease_id, error;
+  bool retryable;
+};
+
+class FakeCoordinator final : public v1::WorkerService::Service {
+ public:
+  grpc::Status RegisterWorker(grpc::ServerContext*, const v1::RegisterWorkerRequest* req,
+                              v1::RegisterWorkerResponse* resp) override {
+    std::lock_guard<std::mutex> lock(mu);
+    ++registrations;
+    if (refuse_token) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "no token");
+    max_batch_seen = req->capabilities().max_batch();
+    resp->set_worker_id(req->worker_id());
+    resp->set_lease_seconds(2);
+    resp->set_heartbeat_interval_ms(20);
+    return grpc::Status::OK;
+  }
+  grpc::Status AcquireJob(grpc::ServerContext*, const v1::AcquireJobRequest*,
+                          v1::AcquireJobResponse* resp) override {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      if (acquire_unavailable > 0) {
+        --acquire_unavailable;
+        return grpc::Status(grpc::StatusCode::UNAVAILABLE, "coordinator restarting");
+      }
+      if (!batches.empty()) {
+        for (auto& lease : batches.front()) *resp->add_leases() = lease;
+        batches.pop_front();
+        return grpc::Status::OK;
+      }
+    }
+    std::this_thread::sleep_for(milliseconds(20));  // a short "long poll"
+    return grpc::Status::OK;
+  }
+  grpc::Status Heartbeat(grpc::ServerContext*, const v1::HeartbeatRequest* req,
+                         v1::HeartbeatResponse* resp) override {
+    std::lock_guard<std::mutex> lock(mu);
+    heartbeats[req->lease_id()]++;
+    last_progress[req->lease_id()] = req->progress();
+    resp->set_cancel(cancel.count(req->lease_id()) > 0);
+    resp->set_lease_valid(invalid.count(req->lease_id()) == 0);
+    return grpc::Status::OK;
+  }
+  grpc::Status CompleteJob(grpc::ServerContext*, const v1::CompleteJobRequest* req,
+                           v1::CompleteJobResponse* resp) override {
+    std::lock_guard<std::mutex> lock(mu);
+    complete_calls.push_back(req->lease_id());
+    if (complete_unavailable > 0) {
+      --complete_unavailable;
+      return grpc::Status(grpc::StatusCode::UNAVAILABLE, "try again");
+    }
+    resp->set_recorded(true);
+    completed_steps.push_back(req->result().facts().steps());
+    return grpc::Status::OK;
+  }
+  grpc::Status FailJob(grpc::ServerContext*, const v1::FailJobRequest* req,
+                       v1::FailJobResponse* resp) override {
+    std::lock_guard<std::mutex> lock(mu);
+    fails.push_back({req->lease_id(), req->error(), req->retryable()});
+    resp->set_state(req->retryable() ? v1::JOB_STATE_QUEUED : v1::JOB_STATE_FAILED);
+    return grpc::Status::OK;
+  }
+
+  void AddBatch(std::vector<std::string> names) {
+    std::vector<v1::Lease> batch;
+    for (auto& name : names) {
+      v1::Lease lease;
+      lease.set_job_id("J" + std::to_string(next_id));
+      lease.set_lease_id("L" + std::to_string(next_id++));
+      lease.set_attempt(1);
+      lease.set_job_name(name);
+      lease.mutable_spec()->mutable_scenario()->set_name(name);
+      batch.push_back(lease);
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    batches.push_back(batch);
+  }
+
+  std::mutex mu;
+  int next_id = 1;
+  std::deque<std::vector<v1::Lease>> batches;
+  std::set<std::string> cancel, invalid;
+  int complete_unavailable = 0, acquire_unavailable = 0, registrations = 0;
+  bool refuse_token = false;
+  uint32_t max_batch_seen = 0;
+  std::map<std::string, int> heartbeats;
+  std::map<std::string, v1::JobProgress> last_progress;
+  std::vector<std::string> complete_calls;
+  std::vector<uint64_t> completed_steps;
+  std::vector<FailCall> fails;
+};
+
+// Behaviour by job name: "ok" runs 5 steps of 20 ms; "diverge" returns ABORTED; "long" runs
+// until cancelled (at most 20 s).
+class FakeRunner final : public JobRunner {
+ public:
+  v1::Capabilities Capabilities() const override {
+    v1::Capabilities caps;
+    caps.set_backend(v1::BACKEND_CPU);
+    caps.set_threads(1);
+    return caps;
+  }
+  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
+                                           const RunControl& control) override {
+    started++;
+    const std::string& name = spec.scenario().name();
+    if (name == "diverge") {
+      return absl::AbortedError("diverged at step 3: non-finite position of particle 1");
+    }
+    const int steps = name == "long" ? 1000 : 5;
+    for (int i = 1; i <= steps; ++i) {
+      std::this_thread::sleep_for(milliseconds(20));
+      v1::JobProgress p;
+      p.set_fraction(static_cast<double>(i) / steps);
+      p.set_steps(i);
+      control.on_progress(p);
+      if (control.cancelled()) return absl::CancelledError("cancelled at step " + std::to_string(i));
+    }
+    v1::SimulationResult result;
+    result.mutable_facts()->set_steps(steps);
+    return result;
+  }
+  std::atomic<int> started{0};
+};
+
+class WorkerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.RegisterService(&fake_);
+    server_ = builder.BuildAndStart();
+    ASSERT_NE(port, 0);
+    address_ = "127.0.0.1:" + std::to_string(port);
+  }
+  void TearDown() override {
+    if (worker_) worker_->RequestShutdown();
+    if (thread_.joinable()) thread_.join();
+    server_->Shutdown();
+  }
+  void Start(WorkerConfig config = {}) {
+    config.worker_id = "test:cpu";
+    config.poll_wait_ms = 50;
+    config.report_retry_budget = milliseconds(10000);
+    auto runner = std::make_unique<FakeRunner>();
+    runner_ = runner.get();
+    auto channel = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
+    worker_ = std::make_unique<Worker>(config, v1::WorkerService::NewStub(channel), std::move(runner));
+    thread_ = std::thread([this] { run_status_ = worker_->Run(); });
+  }
+  // Polls `done` (under the fake's mutex) every 10 ms for up to 10 s.
+  bool WaitFor(const std::function<bool()>& done) {
+    for (int i = 0; i < 1000; ++i) {
+      {
+        std::lock_guard<std::mutex> lock(fake_.mu);
+        if (done()) return true;
+      }
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    return false;
+  }
+  void StopAndJoin() {
+    worker_->RequestShutdown();
+    thread_.join();
+  }
+
+  FakeCoordinator fake_;
+  std::unique_ptr<grpc::Server> server_;
+  std::string address_;
+  FakeRunner* runner_ = nullptr;
+  std::unique_ptr<Worker> worker_;
+  std::thread thread_;
+  absl::Status run_status_;
+};
+
+TEST_F(WorkerTest, CompletionIsRetriedWithTheSameLeaseId) {
+  // Two UNAVAILABLE answers, then OK: exactly 3 CompleteJob calls, all for lease L1, and the
+  // result carries the runner's 5 steps.
+  fake_.complete_unavailable = 2;
+  fake_.AddBatch({"ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L1", "L1"}));
+  EXPECT_EQ(fake_.completed_steps[0], 5u);
+  EXPECT_TRUE(fake_.fails.empty());
+  EXPECT_EQ(worker_->counters().completed.load(), 1u);
+  // The run takes ~100 ms and the completion retries >= 200 ms at a 20 ms heartbeat period:
+  // expect several heartbeats for L1 (>= 2 allows for a slow, shared machine), and the last
+  // one reports the final progress fraction 1.
+  EXPECT_GE(fake_.heartbeats["L1"], 2);
+  EXPECT_DOUBLE_EQ(fake_.last_progress["L1"].fraction(), 1.0);
+  EXPECT_TRUE(run_status_.ok()) << run_status_;
+}
+
+TEST_F(WorkerTest, DivergenceFailsTheJobForGoodAndTheWorkerLivesOn) {
+  fake_.AddBatch({"diverge"});
+  fake_.AddBatch({"ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  ASSERT_EQ(fake_.fails.size(), 1u);
+  EXPECT_EQ(fake_.fails[0].lease_id, "L1");
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_NE(fake_.fails[0].error.find("diverged at step 3"), std::string::npos) << fake_.fails[0].error;
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L2"}));
+}
+
+TEST_F(WorkerTest, HeartbeatCancelStopsTheRunAndFailsItNonRetryable) {
+  fake_.cancel.insert("L1");
+  fake_.AddBatch({"long"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1; }));  // long job would take 20 s
+  StopAndJoin();
+  EXPECT_EQ(fake_.fails[0].error, "cancelled by coordinator");
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_TRUE(fake_.complete_calls.empty());
+}
+
+TEST_F(WorkerTest, LostLeaseIsAbandonedWithoutReport) {
+  fake_.invalid.insert("L1");
+  fake_.AddBatch({"long"});
+  fake_.AddBatch({"ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(worker_->counters().abandoned.load(), 1u);
+  EXPECT_TRUE(fake_.fails.empty());  // nothing reported for L1
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L2"}));
+}
+
+TEST_F(WorkerTest, ShutdownHandsBackAJobThatOutlivesTheDrainPeriod) {
+  WorkerConfig config;
+  config.drain = milliseconds(100);
+  fake_.AddBatch({"long"});
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return runner_->started.load() == 1; }));
+  const auto t0 = std::chrono::steady_clock::now();
+  StopAndJoin();
+  // Drain 100 ms + one 20 ms step: well under the job's 20 s; allow 5 s for a loaded machine.
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  ASSERT_EQ(fake_.fails.size(), 1u);
+  EXPECT_EQ(fake_.fails[0].error, "worker shutting down");
+  EXPECT_TRUE(fake_.fails[0].retryable);
+  EXPECT_TRUE(run_status_.ok());
+}
+
+TEST_F(WorkerTest, ShutdownLetsAShortJobFinishWithinTheDrainPeriod) {
+  WorkerConfig config;
+  config.drain = milliseconds(10000);
+  fake_.AddBatch({"ok", "ok"});  // the second lease of the batch is handed back unstarted
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return runner_->started.load() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.completed_steps.size(), 1u);
+  ASSERT_EQ(fake_.fails.size(), 1u);
+  EXPECT_EQ(fake_.fails[0].lease_id, "L2");
+  EXPECT_TRUE(fake_.fails[0].retryable);
+  EXPECT_EQ(runner_->started.load(), 1);
+}
+
+TEST_F(WorkerTest, BatchIsRunInOrder) {
+  WorkerConfig config;
+  config.max_batch = 3;
+  fake_.AddBatch({"ok", "ok", "ok"});
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 3; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L2", "L3"}));
+  EXPECT_EQ(fake_.max_batch_seen, 3u);  // advertised in the capabilities
+}
+
+TEST_F(WorkerTest, RegistersAgainAfterTheCoordinatorWasAway) {
+  // Two failed polls -> two more registrations (1 initial + 2), then the job runs.
+  fake_.acquire_unavailable = 2;
+  fake_.AddBatch({"ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.registrations, 3);
+}
+
+TEST_F(WorkerTest, RefusedTokenEndsRunWithThatStatus) {
+  fake_.refuse_token = true;
+  Start();
+  thread_.join();
+  EXPECT_EQ(run_status_.code(), absl::StatusCode::kUnauthenticated);
+}
+
+}  // namespace
+}  // namespace bpmcal::worker
