@@ -1,5 +1,8 @@
 #include "server/flags.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include <cstdlib>
 #include <algorithm>
 
@@ -43,7 +46,12 @@ bool IsLoopbackAddress(const std::string& listen) {
   } else if (size_t colon = host.rfind(':'); colon != std::string::npos) {
     host = host.substr(0, colon);
   }
-  return host == "localhost" || host == "::1" || absl::StartsWith(host, "127.");
+  if (host == "localhost") return true;
+  // A literal address, never a name that merely starts like one ("127.0.0.1.example.com").
+  in_addr v4;
+  if (inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6;
+  return inet_pton(AF_INET6, host.c_str(), &v6) == 1 && IN6_IS_ADDR_LOOPBACK(&v6);
 }
 
 absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {

@@ -30,7 +30,8 @@ extern const char kCoordinatorUsage[];
 // without both tokens. Reads the token environment variables when the flags are absent.
 absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv);
 
-// True for 127.0.0.0/8, ::1 and "localhost" (host part of "host:port" / "[v6]:port").
+// True for a literal address in 127.0.0.0/8, ::1, or "localhost" (the host part of
+// "host:port" or "[v6]:port").
 bool IsLoopbackAddress(const std::string& listen);
 
 }  // namespace bpmcal::server

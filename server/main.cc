@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "absl/synchronization/mutex.h"
 #include "server/flags.h"
 #include "server/service/coordinator_server.h"
 #include "spdlog/spdlog.h"
@@ -54,6 +55,9 @@ int main(int argc, char** argv) {
     std::fputs(bpmcal::server::kCoordinatorUsage, stdout);
     return 0;
   }
+  // Debian's Abseil is built with mutex deadlock detection on; gRPC's absl::Mutex calls then
+  // spend measurable time in GraphCycles bookkeeping (seen in perf on the dispatch path).
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   spdlog::set_level(flags->log_level == "debug"  ? spdlog::level::debug
                     : flags->log_level == "warn" ? spdlog::level::warn
                                                  : spdlog::level::info);

@@ -1,5 +1,7 @@
 #include "worker/worker.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <thread>
@@ -180,10 +182,27 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
     spdlog::default_logger()->flush();
     std::abort();
   }
+  // A later lease of a batch may have been cancelled or lost while it waited its turn.
+  if (state.invalid.load()) {
+    counters_.abandoned++;
+    spdlog::warn("event=job_abandoned worker={} job={} lease={} reason=\"lost before start\"",
+                 worker_id_, lease.job_id(), lease.lease_id());
+    return;
+  }
+  if (state.cancel.load()) {
+    Fail(lease, "cancelled by coordinator", /*retryable=*/false);
+    return;
+  }
   spdlog::info("event=job_started worker={} job={} lease={} attempt={} name={}", worker_id_,
                lease.job_id(), lease.lease_id(), lease.attempt(), name);
   RunControl control;
-  control.on_progress = [&state](const v1::JobProgress& p) { state.SetProgress(p); };
+  control.on_progress = [&state](const v1::JobProgress& p) {
+    // The coordinator refuses a fraction outside [0, 1] (and NaN) as INVALID_ARGUMENT.
+    v1::JobProgress clamped = p;
+    const double f = p.fraction();
+    clamped.set_fraction(std::isfinite(f) ? std::clamp(f, 0.0, 1.0) : 0.0);
+    state.SetProgress(clamped);
+  };
   control.cancelled = [this, &state] {
     return state.cancel.load() || state.invalid.load() || PastDrainDeadline();
   };

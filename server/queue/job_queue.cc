@@ -13,6 +13,8 @@ namespace {
 
 // A poison job must not loop forever, nor may a client ask for unbounded retries.
 constexpr uint32_t kMaxMaxAttempts = 100;
+// Larger specs (big explicit scenes) are read back from the store when leased.
+constexpr size_t kMaxCachedSpecBytes = 1 << 20;
 
 // "<job id>/<hex>" -> "<job id>"; "" when malformed.
 std::string JobIdOfLease(const std::string& lease_id) {
@@ -65,6 +67,7 @@ void JobQueue::EraseLiveLocked(const std::string& job_id) {
   if (it == live_.end()) return;
   queued_.erase(it->second.seq);
   expiry_.erase({it->second.lease_expires_ms, job_id});
+  specs_.erase(job_id);
   live_.erase(it);
 }
 
@@ -163,6 +166,7 @@ absl::StatusOr<JobRecord> JobQueue::Submit(NewJob in) {
   job.max_attempts = in.max_attempts ? in.max_attempts : options_.default_max_attempts;
   job.created_ms = job.updated_ms = now;
   WriteBatch batch;
+  if (in.spec_blob.size() <= kMaxCachedSpecBytes) specs_[job.id] = in.spec_blob;
   batch.mutations.push_back(InsertJob{job, std::move(in.spec_blob)});
   batch.mutations.push_back(Event(now, "submitted", job));
   std::shared_future<absl::Status> f = SubmitLocked(std::move(batch));
@@ -174,6 +178,7 @@ absl::StatusOr<JobRecord> JobQueue::Submit(NewJob in) {
   if (!s.ok()) {
     std::lock_guard<std::mutex> relock(mu_);
     keys_.erase(job.idempotency_key);
+    specs_.erase(job.id);
     return s;
   }
   work_cv_.notify_all();
@@ -244,18 +249,34 @@ absl::StatusOr<std::vector<LeaseGrant>> JobQueue::Acquire(const std::string& wor
     work_cv_.wait_until(lock, deadline);
     --w->second.polling;
   }
+  std::vector<std::optional<std::string>> cached;
+  bool all_cached = true;
+  for (const JobRecord& j : leased) {
+    auto spec = specs_.find(j.id);
+    cached.push_back(spec == specs_.end() ? std::nullopt : std::optional(spec->second));
+    all_cached = all_cached && cached.back().has_value();
+  }
   std::shared_future<absl::Status> f = SubmitLocked(std::move(batch));
   lock.unlock();
-  std::vector<std::string> ids;
-  for (const JobRecord& j : leased) ids.push_back(j.id);
-  if (absl::Status s = WaitCommitted(f, ids); !s.ok()) return s;
+  if (!all_cached) {  // the store's copy is read after our own commit, which follows the insert
+    std::vector<std::string> ids;
+    for (const JobRecord& j : leased) ids.push_back(j.id);
+    if (absl::Status s = WaitCommitted(f, ids); !s.ok()) return s;
+  }
   std::vector<LeaseGrant> grants;
-  for (JobRecord& j : leased) {
-    absl::StatusOr<std::string> spec = store_->LoadSpec(j.id);
-    if (!spec.ok()) return spec.status();  // the lease expires and the job is retried
+  for (size_t i = 0; i < leased.size(); ++i) {
+    JobRecord& j = leased[i];
+    std::string spec;
+    if (cached[i]) {
+      spec = std::move(*cached[i]);
+    } else {
+      absl::StatusOr<std::string> stored = store_->LoadSpec(j.id);
+      if (!stored.ok()) return stored.status();  // the lease expires and the job is retried
+      spec = std::move(*stored);
+    }
     spdlog::debug("job={} lease={} worker={} leased attempt {}/{}", j.id, j.lease_id, worker_id,
                   j.attempts, j.max_attempts);
-    grants.push_back(LeaseGrant{std::move(j), std::move(*spec)});
+    grants.push_back(LeaseGrant{std::move(j), std::move(spec)});
   }
   return grants;
 }

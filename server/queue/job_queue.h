@@ -100,6 +100,10 @@ class JobQueue {
   // UNSPECIFIED or equal to the worker's; min device memory <= the worker's. Waits up to
   // min(wait_ms, max_wait_ms) for one to arrive; an empty vector means none came.
   // NOT_FOUND if worker_id is not registered.
+  // The lease is answered before its (relaxed) commit when the specs are in memory: that is
+  // safe because a lease the database never saw only makes the job run again (its
+  // Complete/Heartbeat then find no live lease), and every later mutation of the job is
+  // submitted after it, so the database never sees them out of order.
   absl::StatusOr<std::vector<LeaseGrant>> Acquire(const std::string& worker_id,
                                                   uint32_t max_jobs, int64_t wait_ms);
 
@@ -174,6 +178,9 @@ class JobQueue {
   std::unordered_map<std::string, JobRecord> live_;          // QUEUED/LEASED, by id
   std::map<int64_t, std::string> queued_;                    // seq -> id, FIFO order
   std::unordered_map<std::string, std::string> keys_;        // idempotency key -> job id
+  // Specs of live jobs submitted in this process, up to kMaxCachedSpecBytes each, so that
+  // Acquire needs neither a read nor to wait for the lease's commit (see Acquire).
+  std::unordered_map<std::string, std::string> specs_;
   std::set<std::pair<int64_t, std::string>> expiry_;    // (lease expiry, id) of LEASED jobs
   std::unordered_map<std::string, WorkerState> workers_;
   std::mt19937_64 rng_;

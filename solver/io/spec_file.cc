@@ -1,12 +1,18 @@
 #include "solver/io/spec_file.h"
 
+#include <fcntl.h>
+#include <stdlib.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
 #include "google/protobuf/util/json_util.h"
 #include "solver/scenario/run.h"
@@ -16,15 +22,15 @@ namespace {
 
 // Protobuf 3.21 reports "(a.b[2].c): reason" for a bad value and "(a.b[2]) name: Cannot find
 // field." for an unknown one; anything else is a syntax error. Rewritten as "field: reason".
-std::string Reword(std::string_view msg, const std::string& prefix) {
+std::string Reword(absl::string_view msg, const std::string& prefix) {
   if (absl::ConsumePrefix(&msg, "(")) {
     const size_t close = msg.find(')');
-    if (close != std::string_view::npos) {
+    if (close != absl::string_view::npos) {
       std::string path = std::string(msg.substr(0, close));
-      std::string_view rest = msg.substr(close + 1);
+      absl::string_view rest = msg.substr(close + 1);
       if (absl::ConsumePrefix(&rest, " ")) {  // unknown field: "(parent) name: Cannot find field."
         const size_t colon = rest.find(':');
-        if (colon != std::string_view::npos && absl::StrContains(rest, "Cannot find field")) {
+        if (colon != absl::string_view::npos && absl::StrContains(rest, "Cannot find field")) {
           return absl::StrCat(prefix, path, path.empty() ? "" : ".", rest.substr(0, colon),
                               ": unknown field (see docs/scene-format.md)");
         }
@@ -34,9 +40,21 @@ std::string Reword(std::string_view msg, const std::string& prefix) {
       return absl::StrCat(prefix, path, ": ", rest);
     }
   }
-  if (absl::ConsumePrefix(&msg, ": ")) return absl::StrCat("invalid JSON: ", msg);
-  // Syntax errors end with a snippet of the rest of the input on its own lines; keep them.
-  return absl::StrCat("invalid JSON: ", msg);
+  // Unknown field at the top level: "name: Cannot find field."
+  if (const size_t colon = msg.find(": Cannot find field."); colon != absl::string_view::npos &&
+                                                             msg.find(' ') == colon + 1) {
+    return absl::StrCat(prefix, msg.substr(0, colon), ": unknown field (see docs/scene-format.md)");
+  }
+  absl::ConsumePrefix(&msg, ": ");
+  // Syntax errors: a reason line, then a snippet of the input at the error and a caret line.
+  const size_t eol = msg.find('\n');
+  std::string out = absl::StrCat("invalid JSON: ", msg.substr(0, eol));
+  if (eol != absl::string_view::npos) {
+    absl::string_view snippet = msg.substr(eol + 1);
+    snippet = snippet.substr(0, snippet.find('\n'));
+    if (!snippet.empty()) absl::StrAppend(&out, " (at: ", snippet.substr(0, 40), ")");
+  }
+  return out;
 }
 
 absl::Status WithFile(const std::string& path, const absl::Status& status) {
@@ -86,6 +104,30 @@ std::string ToJson(const google::protobuf::Message& message) {
   // Cannot fail for our messages (no Any fields); an empty string would be caught by callers.
   (void)google::protobuf::util::MessageToJsonString(message, &out, options);
   return out;
+}
+
+absl::Status WriteFileAtomically(const std::string& path, const std::string& text) {
+  std::string temp = path + ".partial-XXXXXX";
+  const int fd = ::mkstemp(temp.data());
+  if (fd < 0) {
+    return absl::PermissionDeniedError(
+        absl::StrCat(path, ": cannot create file: ", std::strerror(errno)));
+  }
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  const bool ok = done == text.size() && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(temp.c_str());
+    return absl::InternalError(absl::StrCat(path, ": write failed: ", std::strerror(err)));
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<v1::SimulationSpec> LoadSpecFile(const std::string& path) {

@@ -42,4 +42,8 @@ absl::StatusOr<std::string> ReadFileToString(const std::string& path);
 // reads like a hand-written file and parses back to the same message).
 std::string ToJson(const google::protobuf::Message& message);
 
+// Writes `text` to `path` via a temporary sibling file that is renamed into place, so `path`
+// is either the old file or the complete new one. Errors name the path.
+absl::Status WriteFileAtomically(const std::string& path, const std::string& text);
+
 }  // namespace bpmcal

@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "solver/model/hd.h"
+#include "solver/model/real.h"
 
 namespace bpmcal {
 
@@ -40,7 +41,8 @@ struct AerogelState {
   double plastic_strain = 0.0;  // ε_p
 };
 
-// Evaluates f(ε) and advances `s` (never null) by one strain increment.
+// Evaluates f(ε) and advances the state (s, ε_p) by one strain increment; T is double or a
+// SIMD pack (real.h), the state s is carried as a T holding 0..3 (the enum values above).
 // Branches (first match wins), with ε the current strain:
 //   elastic_only:                  f = ε                                   (no state change)
 //   removed:                       f = 0
@@ -56,49 +58,50 @@ struct AerogelState {
 //                                  interlocking: no compressive resistance, tension stiffness
 //                                  α_b E_b A / L0 as soon as the gap opens again)
 //   quasi_broken_tension:          ε_p = max(ε_p, ε); f = α_bt (ε − ε_p) ≤ 0
-// Non-finite ε gives a non-finite f (the caller's divergence check catches it).
+// Written branch-free (every branch is evaluated and Select picks one), so SIMD lanes follow
+// exactly the scalar path. Non-finite ε gives a non-finite f (the divergence check catches it).
+template <class T>
+BPMCAL_HD BPMCAL_INLINE T AerogelLaw(const AerogelParams& p, T eps, T* state, T* plastic) {
+  if (p.elastic_only) return eps;
+  const T s = *state, ep = *plastic;
+  const T zero(0.0);
+  // Intact branches.
+  const T over_c = eps + p.yield_strain;  // < 0 on the softening branch
+  const T ep_c = over_c * (1.0 - p.softening_ratio);
+  const T f_c = -p.yield_strain + p.softening_ratio * over_c;
+  const T over_t = eps - p.tension_yield_strain;  // > 0 on the tension branch
+  const T ep_t = over_t * (1.0 - p.tension_softening_ratio);
+  const T f_t = p.tension_yield_strain + p.tension_softening_ratio * over_t;
+  const auto soft = eps < -p.yield_strain;
+  const auto ten = And(Not(soft), eps > p.tension_yield_strain);
+  const auto to_qbc = And(soft, f_c >= 0.0);
+  const auto to_qbt = And(ten, f_t <= 0.0);
+  const auto to_qb = Or(to_qbc, to_qbt);
+  T f_i = Select(soft, f_c, Select(ten, f_t, eps - ep));
+  T ep_i = Select(soft, ep_c, Select(ten, ep_t, ep));
+  ep_i = Select(to_qb, eps, ep_i);
+  f_i = Select(to_qb, zero, f_i);
+  const auto to_removed = And(Not(to_qb), f_i > p.break_strain);
+  f_i = Select(to_removed, zero, f_i);
+  const T s_i = Select(to_qbc, T(1.0), Select(to_qbt, T(2.0), Select(to_removed, T(3.0), zero)));
+  // Quasi-broken branches: ratchet of ε_p, then interlocking.
+  const T ep_qc = Select(eps < ep, eps, ep);
+  const T ep_qt = Select(eps > ep, eps, ep);
+  const T f_qc = p.interlocking_ratio * (eps - ep_qc);
+  const T f_qt = p.tension_interlocking_ratio * (eps - ep_qt);
+  const auto intact = s == 0.0, qbc = s == 1.0, qbt = s == 2.0;
+  *plastic = Select(intact, ep_i, Select(qbc, ep_qc, Select(qbt, ep_qt, ep)));
+  *state = Select(intact, s_i, s);
+  return Select(intact, f_i, Select(qbc, f_qc, Select(qbt, f_qt, zero)));
+}
+
+// Scalar form over AerogelState (never null); same law, same bits.
 BPMCAL_HD BPMCAL_INLINE double AerogelNormalLaw(const AerogelParams& p, double eps,
                                                 AerogelState* s) {
-  if (p.elastic_only) return eps;
-  switch (s->state) {
-    case kBondIntact: {
-      double f;
-      if (eps < -p.yield_strain) {
-        const double over = eps + p.yield_strain;  // < 0
-        s->plastic_strain = over * (1.0 - p.softening_ratio);
-        f = -p.yield_strain + p.softening_ratio * over;
-        if (f >= 0.0) {
-          s->state = kBondQuasiBrokenCompression;
-          s->plastic_strain = eps;
-          return 0.0;
-        }
-      } else if (eps > p.tension_yield_strain) {
-        const double over = eps - p.tension_yield_strain;  // > 0
-        s->plastic_strain = over * (1.0 - p.tension_softening_ratio);
-        f = p.tension_yield_strain + p.tension_softening_ratio * over;
-        if (f <= 0.0) {
-          s->state = kBondQuasiBrokenTension;
-          s->plastic_strain = eps;
-          return 0.0;
-        }
-      } else {
-        f = eps - s->plastic_strain;
-      }
-      if (f > p.break_strain) {
-        s->state = kBondRemoved;
-        return 0.0;
-      }
-      return f;
-    }
-    case kBondQuasiBrokenCompression:
-      if (eps < s->plastic_strain) s->plastic_strain = eps;
-      return p.interlocking_ratio * (eps - s->plastic_strain);
-    case kBondQuasiBrokenTension:
-      if (eps > s->plastic_strain) s->plastic_strain = eps;
-      return p.tension_interlocking_ratio * (eps - s->plastic_strain);
-    default:
-      return 0.0;
-  }
+  double state = s->state;
+  const double f = AerogelLaw(p, eps, &state, &s->plastic_strain);
+  s->state = static_cast<std::uint8_t>(state);
+  return f;
 }
 
 }  // namespace bpmcal

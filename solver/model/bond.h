@@ -6,6 +6,7 @@
 
 #include "solver/model/aerogel_law.h"
 #include "solver/model/hd.h"
+#include "solver/model/real.h"
 #include "solver/model/vec3.h"
 
 namespace bpmcal {
@@ -18,30 +19,62 @@ struct BondParams {
   AerogelParams law;
 };
 
-// Per-bond constants, set once at creation.
-struct BondShape {
-  double l0 = 0.0;       // L0 [m], initial centre distance
-  double area = 0.0;     // A = π r_b² [m²]
-  double inertia = 0.0;  // I_b = π r_b⁴ / 4 [m⁴]; J_b = 2 I_b
-  double m_eff = 0.0;    // m* = m_i m_j / (m_i + m_j) [kg] (viscous damping only)
+// Per-bond constants, set once at creation by MakeBondShape (stiffnesses precomputed so the
+// per-step kernel does no divisions by L0). T = double, or a SIMD pack in the CPU backend.
+template <class T>
+struct BondShapeT {
+  T l0 = T(0.0);       // L0 [m], initial centre distance
+  T inv_l0 = T(0.0);   // 1/L0 [1/m]
+  T ea = T(0.0);       // E_b A [N], A = π r_b²
+  T k_t = T(0.0);      // G_b A/L0 [N/m]
+  T k_tw = T(0.0);     // G_b J_b/L0 [N m/rad], J_b = 2 I_b
+  T k_be = T(0.0);     // E_b I_b/L0 [N m/rad], I_b = π r_b⁴/4
+  T c_n = T(0.0);      // ζ 2 sqrt(E_b A/L0 m*) [N s/m] (0 unless viscous damping is on)
+  T c_t = T(0.0);      // ζ 2 sqrt(k_t m*) [N s/m]
 };
+using BondShape = BondShapeT<double>;
+
+// Host/device: the constants of a bond of radius r_b [m] and initial length l0 [m] between
+// particles of reduced mass m_eff [kg]. r_b, l0 > 0.
+BPMCAL_HD BPMCAL_INLINE BondShape MakeBondShape(const BondParams& p, double r_b, double l0,
+                                                double m_eff) {
+  BondShape s{};
+  const double area = M_PI * r_b * r_b;
+  const double inertia = 0.25 * M_PI * r_b * r_b * r_b * r_b;
+  s.l0 = l0;
+  s.inv_l0 = 1.0 / l0;
+  s.ea = p.youngs_modulus * area;
+  s.k_t = p.shear_modulus * area / l0;
+  s.k_tw = p.shear_modulus * 2.0 * inertia / l0;
+  s.k_be = p.youngs_modulus * inertia / l0;
+  if (p.viscous_ratio > 0.0) {
+    s.c_n = p.viscous_ratio * 2.0 * sqrt(s.ea / l0 * m_eff);
+    s.c_t = p.viscous_ratio * 2.0 * sqrt(s.k_t * m_eff);
+  }
+  return s;
+}
 
 // Per-bond history, rotated with the bond every step.
-struct BondHistory {
-  Vec3 shear;           // ξ_b [m], ⊥ n
-  double twist = 0.0;   // M_tw = twist · n [N m] (kept as a scalar: M_tw stays along n exactly)
-  Vec3 bend;            // M_be [N m], ⊥ n
-  Vec3 axis;            // n_prev, unit; set to (x_i − x_j)/|x_i − x_j| at creation
-  AerogelState law;
+template <class T>
+struct BondHistoryT {
+  V3<T> shear{};     // ξ_b [m], ⊥ n
+  T twist = T(0.0);         // M_tw = twist · n [N m] (kept as a scalar: M_tw stays along n exactly)
+  V3<T> bend{};      // M_be [N m], ⊥ n
+  V3<T> axis{};      // n_prev, unit; set to (x_i − x_j)/|x_i − x_j| at creation
+  T state = T(0.0);         // aerogel-law state s (kBondIntact ... kBondRemoved as a number)
+  T plastic = T(0.0);       // ε_p [-]
 };
+using BondHistory = BondHistoryT<double>;
 
-struct BondLoads {
-  Vec3 force_i;               // on i [N]; on j: −force_i
-  Vec3 moment_i;              // [N m]
-  Vec3 moment_j;              // [N m]
-  double normal_stress = 0.0;  // σ = E_b f(ε) = |F_nb|/A signed, tension + [Pa]
-  double strain = 0.0;         // ε [-]
+template <class T>
+struct BondLoadsT {
+  V3<T> force_i{};   // on i [N]; on j: −force_i
+  V3<T> moment_i{};  // [N m]
+  V3<T> moment_j{};  // [N m]
+  T normal_stress = T(0.0);  // σ = E_b f(ε) = |F_nb|/A signed, tension + [Pa]
+  T strain = T(0.0);         // ε [-]
 };
+using BondLoads = BondLoadsT<double>;
 
 // Rotates v by the rotation taking unit vector a onto unit vector b (axis a × b, exact angle),
 // without trigonometry: with k = a × b (|k| = sin θ) and c = a·b = cos θ, Rodrigues' formula is
@@ -84,59 +117,75 @@ BPMCAL_HD BPMCAL_INLINE Vec3 RotateAbout(Vec3 n, double phi, Vec3 v) {
 //   on i: F = F_nb + F_t,  M_i = M_tw + M_be + (−d/2) × F_t
 //   on j: −F,              M_j = −(M_tw + M_be) + (d/2) × (−F_t)
 // Σ forces = 0 and Σ moments about any point = d × F_nb = 0 (F_nb ∥ d) by construction.
-BPMCAL_HD BPMCAL_INLINE BondLoads BeamBond(const BondParams& p, const BondShape& s, Vec3 x_i,
-                                           Vec3 x_j, Vec3 v_i, Vec3 v_j, Vec3 w_i, Vec3 w_j,
-                                           double dt, BondHistory* h) {
-  BondLoads out;
-  if (h->law.state == kBondRemoved) return out;
-  const Vec3 d = x_i - x_j;
-  const double len = Norm(d);
-  const Vec3 n = (1.0 / len) * d;
-  const Vec3 w_mean = 0.5 * (w_i + w_j);
+template <class T>
+BPMCAL_HD BPMCAL_INLINE BondLoadsT<T> BeamBondT(const BondParams& p, const BondShapeT<T>& s,
+                                                V3<T> x_i, V3<T> x_j, V3<T> v_i, V3<T> v_j,
+                                                V3<T> w_i, V3<T> w_j, double dt,
+                                                BondHistoryT<T>* h) {
+  const V3<T> d = x_i - x_j;
+  const T len2 = Norm2(d);
+  const T inv_len = 1.0 / Sqrt(len2);
+  const T len = len2 * inv_len;
+  const V3<T> n = inv_len * d;
+  const V3<T> w_mean = 0.5 * (w_i + w_j);
 
-  // Objective rotation of the history with the bond.
-  Vec3 shear = RotateOnto(h->axis, n, h->shear);
-  Vec3 bend = RotateOnto(h->axis, n, h->bend);
-  const double phi = Dot(w_mean, n) * dt;
-  shear = RotateAbout(n, phi, shear);
-  bend = RotateAbout(n, phi, bend);
+  // Objective rotation of the history with the bond: swing n_prev -> n (RotateOnto, shared
+  // k and 1/(1 + c) for both vectors; skipped for a flip c ≤ −1 + 1e-12), then the twist about
+  // n (RotateAbout's Cayley form; its (n·v) n term is dropped because the projection below
+  // removes it anyway).
+  const V3<T> k = Cross(h->axis, n);
+  const T c = Dot(h->axis, n);
+  const auto swing = c > -1.0 + 1e-12;
+  const T q = 1.0 / (1.0 + c);
+  V3<T> shear = Select(swing, c * h->shear + Cross(k, h->shear) + (Dot(k, h->shear) * q) * k,
+                       h->shear);
+  V3<T> bend = Select(swing, c * h->bend + Cross(k, h->bend) + (Dot(k, h->bend) * q) * k,
+                      h->bend);
+  const T t = 0.5 * Dot(w_mean, n) * dt;
+  const T inv = 1.0 / (1.0 + t * t);
+  const T ct = (1.0 - t * t) * inv, st = 2.0 * t * inv;
+  shear = ct * shear + st * Cross(n, shear);
+  bend = ct * bend + st * Cross(n, bend);
   shear -= Dot(shear, n) * n;
   bend -= Dot(bend, n) * n;
   h->axis = n;
 
-  const Vec3 v_b = (v_i - v_j) - Cross(w_mean, d);
-  const double v_bn = Dot(v_b, n);
-  const Vec3 v_bt = v_b - v_bn * n;
-  const Vec3 dw = w_i - w_j;
-  const double dw_n = Dot(dw, n);
-  const Vec3 dw_be = dw - dw_n * n;
+  const V3<T> v_b = (v_i - v_j) - Cross(w_mean, d);
+  const T v_bn = Dot(v_b, n);
+  const V3<T> v_bt = v_b - v_bn * n;
+  const V3<T> dw = w_i - w_j;
+  const T dw_n = Dot(dw, n);
+  const V3<T> dw_be = dw - dw_n * n;
 
-  const double inv_l0 = 1.0 / s.l0;
-  const double k_t = p.shear_modulus * s.area * inv_l0;
   shear += dt * v_bt;
-  h->twist -= p.shear_modulus * (2.0 * s.inertia) * inv_l0 * dw_n * dt;
-  bend -= (p.youngs_modulus * s.inertia * inv_l0 * dt) * dw_be;
+  h->twist = h->twist - s.k_tw * dw_n * dt;
+  bend -= (s.k_be * dt) * dw_be;
   h->shear = shear;
   h->bend = bend;
 
-  const double eps = (len - s.l0) * inv_l0;
-  const double f = AerogelNormalLaw(p.law, eps, &h->law);
-  if (h->law.state == kBondRemoved) return out;
-  double f_normal = -p.youngs_modulus * s.area * f;  // along n, on i
-  Vec3 f_t = -k_t * shear;
-  if (p.viscous_ratio > 0.0) {
-    const double k_n = p.youngs_modulus * s.area * inv_l0;
-    f_normal -= p.viscous_ratio * 2.0 * sqrt(k_n * s.m_eff) * v_bn;
-    f_t -= (p.viscous_ratio * 2.0 * sqrt(k_t * s.m_eff)) * v_bt;
-  }
-  const Vec3 m_bond = h->twist * n + bend;
-  const Vec3 arm_moment = Cross(-0.5 * d, f_t);  // (−d/2) × F_t, the same on i and on j
-  out.force_i = f_normal * n + f_t;
-  out.moment_i = m_bond + arm_moment;
-  out.moment_j = arm_moment - m_bond;
-  out.normal_stress = p.youngs_modulus * f;
-  out.strain = eps;
+  const T eps = (len - s.l0) * s.inv_l0;
+  const T f = AerogelLaw(p.law, eps, &h->state, &h->plastic);
+  const T f_normal = -s.ea * f - s.c_n * v_bn;  // along n, on i
+  const V3<T> f_t = -s.k_t * shear - s.c_t * v_bt;
+  const V3<T> m_bond = h->twist * n + bend;
+  const V3<T> arm_moment = Cross(-0.5 * d, f_t);  // (−d/2) × F_t, the same on i and on j
+  // A removed bond carries nothing (its history is no longer used).
+  const auto gone = h->state == 3.0;
+  const V3<T> none{T(0.0), T(0.0), T(0.0)};
+  BondLoadsT<T> out;
+  out.force_i = Select(gone, none, f_normal * n + f_t);
+  out.moment_i = Select(gone, none, m_bond + arm_moment);
+  out.moment_j = Select(gone, none, arm_moment - m_bond);
+  out.normal_stress = Select(gone, T(0.0), p.youngs_modulus * f);
+  out.strain = Select(gone, T(0.0), eps);
   return out;
+}
+
+// Scalar form (CUDA and tests): the same function at T = double.
+BPMCAL_HD BPMCAL_INLINE BondLoads BeamBond(const BondParams& p, const BondShape& s, Vec3 x_i,
+                                           Vec3 x_j, Vec3 v_i, Vec3 v_j, Vec3 w_i, Vec3 w_j,
+                                           double dt, BondHistory* h) {
+  return BeamBondT<double>(p, s, x_i, x_j, v_i, v_j, w_i, w_j, dt, h);
 }
 
 }  // namespace bpmcal

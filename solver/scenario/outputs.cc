@@ -1,6 +1,7 @@
 #include "solver/scenario/outputs.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace bpmcal::internal {
 
@@ -28,7 +29,7 @@ void AddBondSample(const CpuSystem& sys, const std::vector<double>& edges, doubl
   std::uint32_t count[4] = {0, 0, 0, 0};
   const double lo = edges.front(), width = (edges.back() - edges.front()) / bins;
   for (std::size_t b = 0; b < sys.bond_count(); ++b) {
-    const std::uint8_t st = sys.bond_history()[b].law.state;
+    const std::uint8_t st = sys.bond_state(b);
     ++count[st < 4 ? st : 3];
     if (st == kBondRemoved) continue;
     const double x = (sys.bond_stress()[b] - lo) / width;
@@ -76,7 +77,9 @@ void AddStateSample(const CpuSystem& sys, const v1::DynamicRun& dyn,
 }
 
 void CurveRecorder::Offer(const v1::CurvePoint& p, bool force, v1::SimulationResult* result) {
-  if (!force && p.displacement_m() < next_) return;
+  // Samples sit on the grid k × increment; the relative slack 1e-6 absorbs the rounding of
+  // v_p (t − t_c), so a point due exactly on a grid line is not pushed to the next step.
+  if (!force && p.displacement_m() < next_ - 1e-6 * increment_) return;
   if (static_cast<std::uint32_t>(result->curve_size()) >= max_points_) {
     // Thin: keep points 0, 2, 4, ... and double the increment.
     auto* curve = result->mutable_curve();
@@ -86,7 +89,7 @@ void CurveRecorder::Offer(const v1::CurvePoint& p, bool force, v1::SimulationRes
     increment_ *= 2.0;
   }
   *result->add_curve() = p;
-  next_ = p.displacement_m() + increment_;
+  next_ = (std::floor(p.displacement_m() / increment_ + 1e-6) + 1.0) * increment_;
 }
 
 }  // namespace bpmcal::internal

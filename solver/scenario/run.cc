@@ -147,7 +147,13 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   CpuSystemOptions opt;
   opt.time_step_s = dt;
   opt.skin_m = (sc.verlet_skin_ratio() > 0.0 ? sc.verlet_skin_ratio() : 0.1) * ext.r_min;
+  // Auto thread count: one thread per ~2000 interactions at most. Small systems run faster on
+  // one thread (a team barrier costs more than their whole step); results never depend on it.
   opt.threads = options.threads;
+  if (opt.threads <= 0) {
+    const int useful = 1 + (scene.particles_size() + scene.bonds_size()) / 2000;
+    opt.threads = std::max(1, std::min(omp_get_max_threads(), useful));
+  }
   if (scene.has_domain()) {
     opt.domain_min = {scene.domain().min_m().x(), scene.domain().min_m().y(),
                       scene.domain().min_m().z()};
@@ -220,7 +226,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     snap_state.clear();
     snap_stress.clear();
     for (std::size_t b = 0; b < sys.bond_count(); ++b) {
-      const std::uint8_t st = sys.bond_history()[b].law.state;
+      const std::uint8_t st = sys.bond_state(b);
       if (st == kBondRemoved) continue;
       snap_ij.push_back(sys.bond_i()[b]);
       snap_ij.push_back(sys.bond_j()[b]);
@@ -243,19 +249,22 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     options.on_snapshot(s);
   };
   // Records what is due at the current state; returns the stop reason reached, if any.
+  // Model-time rules compare with a slack of 1e-6 Δt: t = n Δt is rounded, and "the first step
+  // with t >= T" must not slip by one step because n Δt came out 1 ulp below T.
+  const double t_slack = 1e-6 * dt;
   auto observe = [&]() -> v1::StopReason {
-    const double t = sys.time();
+    const double t = sys.time() + t_slack;
     if (sc.has_compaction()) {
-      if (first_contact < 0.0 && piston_force() > trigger) first_contact = t;
+      if (first_contact < 0.0 && piston_force() > trigger) first_contact = sys.time();
       if (first_contact >= 0.0) curve.Offer(curve_point(), false, &result);
     }
     if (t >= next_bond) {
       internal::AddBondSample(sys, edges, displacement(), &result);
-      next_bond = t + bond_interval;
+      next_bond = sys.time() + bond_interval;
     }
     if (options.on_snapshot && vtk_interval > 0.0 && t >= next_vtk) {
       snapshot();
-      next_vtk = t + vtk_interval;
+      next_vtk = sys.time() + vtk_interval;
     }
     if (sc.has_dynamic()) {
       const auto& times = sc.dynamic().output_times_s();

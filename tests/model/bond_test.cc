@@ -19,14 +19,10 @@ BondParams Params() {
   return p;  // Table 2 law defaults (ε_y 0.0352, β −0.9, α_b 30)
 }
 
-BondShape Shape() {
-  BondShape s;
-  s.l0 = kL0;
-  s.area = M_PI * kRb * kRb;
-  s.inertia = 0.25 * M_PI * kRb * kRb * kRb * kRb;
-  s.m_eff = 1e-9;
-  return s;
-}
+BondShape Shape() { return MakeBondShape(Params(), kRb, kL0, 1e-9); }
+
+// A = π r_b², I_b = π r_b⁴/4 (physics.md §1).
+const double kArea = M_PI * kRb * kRb;
 
 BondHistory Fresh(Vec3 n) {
   BondHistory h;
@@ -45,7 +41,7 @@ TEST(BeamBond, AxialStiffnessIsEbAOverL0) {
   const double delta = 1e-3 * kL0;
   const Vec3 x_j{0.0, 0.0, 0.0}, x_i = (kL0 + delta) * kN;
   const BondLoads l = BeamBond(p, s, x_i, x_j, {}, {}, {}, {}, kDt, &h);
-  const double k = kE * s.area / kL0;
+  const double k = kE * kArea / kL0;
   EXPECT_NEAR(Dot(l.force_i, kN), -k * delta, 1e-12 * k * delta);
   EXPECT_NEAR(Norm(l.force_i - Dot(l.force_i, kN) * kN), 0.0, 1e-12 * k * delta);
   EXPECT_NEAR(l.normal_stress, kE * 1e-3, 1e-9);  // σ = E_b ε, tension +
@@ -59,7 +55,7 @@ TEST(BeamBond, ShearStiffnessIsGbAOverL0) {
   BondHistory h = Fresh(kN);
   const double u = 0.01;
   const BondLoads l = BeamBond(p, s, kL0 * kN, {}, u * kE1, {}, {}, {}, kDt, &h);
-  const double k_t = p.shear_modulus * s.area / kL0;
+  const double k_t = p.shear_modulus * kArea / kL0;
   const double expected = -k_t * u * kDt;
   EXPECT_NEAR(Dot(l.force_i, kE1), expected, 1e-12 * std::fabs(expected));
   // The shear force acts at the bond centre: M_i = (−d/2) × F_t = M_j.

@@ -3,13 +3,15 @@
 //
 // Structure: the paper's bead envelope (D = 3.28 mm) packed with coarse particles
 // (r = 328 µm, 2.15× the paper's 152.5 µm; φ = 0.555 → N ≈ 69), bond radius
-// r_b = 0.803 r (the paper's 122.5/152.5), Table 2 laws (physics.md §5), C_r = 0.5.
+// r_b = 0.803 r (the paper's 122.5/152.5), bond gaps up to 107.5 µm, Table 2 laws (physics.md §5), C_r = 0.5.
 // Loading: piston at 0.1 m/s (the paper: 3 mm/s). Quasi-static all the same: the
 // agglomerate's lowest elastic period is ~2π√(M/k) with M ≈ 1e-6 kg and k ≳ 100 N/m, i.e.
 // ≲ 0.6 ms, while the run lasts ~10 ms; and v_p is < 1e-3 of the bond's wave speed
 // √(E_b/ρ) ≈ 200 m/s. Hence the force balance checked below.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "gtest/gtest.h"
 #include "solver/scenario/run.h"
@@ -39,6 +41,9 @@ v1::Scene CoarseBead() {
   agg->set_solid_fraction(0.555);
   agg->set_seed(1);
   agg->set_bond_radius_m(0.803 * 328e-6);
+  // The paper's bond gap range [−0.1 µm, 50 µm] scaled with the particle size (×2.15), so that
+  // the coarse bead keeps a comparable coordination (paper: 2 × 2656 / 690 = 7.7).
+  agg->set_bond_gap_max_m(50e-6 * 328.0 / 152.5);
   return scene;
 }
 
@@ -68,6 +73,11 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
   const v1::RunFacts& facts = result->facts();
   ASSERT_GT(result->curve_size(), 20);
 
+  if (std::getenv("BPMCAL_PHYSICS_DUMP") != nullptr) {  // TEMP
+    for (const v1::CurvePoint& p : result->curve()) std::printf("C %g %g %g %g\n", p.time_s(), p.displacement_m(), p.piston_force_n(), p.bottom_force_n());
+    for (const v1::BondStatsSample& b : result->bond_stats()) std::printf("B %g %g %u %u %u\n", b.time_s(), b.displacement_m(), b.intact(), b.quasi_broken_compression(), b.quasi_broken_tension());
+    std::printf("F steps %lu dt %g stop %d\n", (unsigned long)facts.steps(), facts.time_step_s(), facts.stop_reason());
+  }
   // 1. It stopped at the stop force, and the last curve point is that stop: F ≥ F_stop.
   EXPECT_EQ(facts.stop_reason(), v1::STOP_REASON_FORCE);
   const v1::CurvePoint& last = result->curve(result->curve_size() - 1);

@@ -105,13 +105,14 @@ TEST(SlidingFrictionTest, SlidingSphereStartsRollingAtFiveSevenths) {
 // body decides: it sticks when tan θ ≤ μ_s, and slides with a = g (sin θ − μ_s cos θ) when
 // tan θ > μ_s (total friction μ_s Σ N, Σ N = 2 m g cos θ, whatever the split of N between the
 // spheres). Both spheres keep their contact in both cases (front-sphere N given per case).
-struct DimerRun {
-  double x0 = 0.0;
-  double x_end = 0.0;
-  double v_end = 0.0;
+// Centre-of-mass position and speed along the slope (x) at the requested times.
+struct DimerSample {
+  double x = 0.0;
+  double v = 0.0;
 };
 
-DimerRun RunDimerOnIncline(double tan_theta, double mu, double duration) {
+std::vector<DimerSample> RunDimerOnIncline(double tan_theta, double mu,
+                                           const std::vector<double>& times) {
   const double theta = std::atan(tan_theta);
   Plane p = MakeFloor({kG * std::sin(theta), 0, -kG * std::cos(theta)}, mu, 0.0, 0.5);
   v1::BondLaw* bond = p.scene.mutable_bond_law();
@@ -126,17 +127,19 @@ DimerRun RunDimerOnIncline(double tan_theta, double mu, double duration) {
   const auto a = physics_testing::AddParticle(&p.scene, {0, 0, z}, {}, {}, kR, 0);
   const auto b = physics_testing::AddParticle(&p.scene, {2 * kR, 0, z}, {}, {}, kR, 0);
   physics_testing::AddBond(&p.scene, a, b, 0.5 * kR, 0.0);
-  const v1::SimulationResult result = RunScene(p.scene, {duration});
-  DimerRun out;
-  out.x0 = kR;  // centre of mass at t = 0
-  if (result.states_size() != 1) return out;
-  const auto* pa = physics_testing::FindParticle(result.states(0), a);
-  const auto* pb = physics_testing::FindParticle(result.states(0), b);
-  if (pa == nullptr || pb == nullptr) return out;
-  out.x_end = 0.5 * (pa->position_m().x() + pb->position_m().x());
-  out.v_end = 0.5 * (pa->velocity_m_s().x() + pb->velocity_m_s().x());
+  const v1::SimulationResult result = RunScene(p.scene, times);
+  std::vector<DimerSample> out;
+  for (const v1::StateSample& s : result.states()) {
+    const auto* pa = physics_testing::FindParticle(s, a);
+    const auto* pb = physics_testing::FindParticle(s, b);
+    if (pa == nullptr || pb == nullptr) continue;
+    out.push_back({0.5 * (pa->position_m().x() + pb->position_m().x()),
+                   0.5 * (pa->velocity_m_s().x() + pb->velocity_m_s().x())});
+  }
   return out;
 }
+
+constexpr double kDimerX0 = kR;  // centre of mass at t = 0
 
 TEST(SlidingFrictionTest, DimerSticksBelowCoulombLimit) {
   // tan θ = 0.75 μ_s = 0.3: sticks. Front sphere N = m g (cos θ − sin θ) = 0.67 m g > 0.
@@ -144,33 +147,45 @@ TEST(SlidingFrictionTest, DimerSticksBelowCoulombLimit) {
   // (k_t = 8 G* √(r δ) ≈ 255 N/m), plus bond strain of the same order. Tolerance 1 µm, 1/14
   // of the 14 µm the dimer would slide in 10 ms at a mere 0.1 g sin θ.
   const double mu = 0.4, duration = 0.01;
-  const DimerRun run = RunDimerOnIncline(0.75 * mu, mu, duration);
-  physics_testing::ReportMeasure("stuck dimer displacement [m]", run.x_end - run.x0, 0.0);
-  physics_testing::ReportMeasure("stuck dimer speed [m/s]", run.v_end, 0.0);
-  EXPECT_LE(std::abs(run.x_end - run.x0), 1e-6);
-  // Residual speed: the initial tangential oscillation (amplitude ~ ξ ω_t ≈ 4e-4 m/s) decays
-  // with the Tsuji damping (C_r = 0.5, ζ ≈ 0.2) over ~14 periods to < 1e-8 m/s. Tolerance
-  // 1e-4 m/s, far below the 2.8 mm/s that sliding at a = 0.1 g sin θ would give.
-  EXPECT_LE(std::abs(run.v_end), 1e-4);
+  const std::vector<DimerSample> run = RunDimerOnIncline(0.75 * mu, mu, {duration});
+  ASSERT_EQ(run.size(), 1u);
+  physics_testing::ReportMeasure("stuck dimer displacement [m]", run[0].x - kDimerX0, 0.0);
+  physics_testing::ReportMeasure("stuck dimer speed [m/s]", run[0].v, 0.0);
+  EXPECT_LE(std::abs(run[0].x - kDimerX0), 1e-6);
+  // Residual speed: the initial tangential oscillation (amplitude ~ g sin θ / ω_t ≈ 4e-4 m/s,
+  // ω_t = √(k_t/m) ≈ 7800 rad/s) decays with the Tsuji damping (C_r = 0.5, ζ ≈ 0.2) over ~14
+  // periods to < 1e-8 m/s. Tolerance 1e-4 m/s, far below the 2.8 mm/s that sliding at
+  // a = 0.1 g sin θ would give.
+  EXPECT_LE(std::abs(run[0].v), 1e-4);
 }
 
 TEST(SlidingFrictionTest, DimerSlidesAboveCoulombLimitAtCoulombRate) {
   // tan θ = 1.5 μ_s = 0.6: slides with a = g (sin θ − μ_s cos θ) = 1.682 m/s². While sliding
   // the moment of friction about the centre of mass is balanced by N_back − N_front =
   // 2 μ_s m g cos θ, so N_front = (1 − μ_s) m g cos θ > 0: both spheres stay on the floor.
-  const double mu = 0.4, duration = 0.01, tan_theta = 1.5 * mu;
+  const double mu = 0.4, tan_theta = 1.5 * mu;
   const double theta = std::atan(tan_theta);
   const double a = kG * (std::sin(theta) - mu * std::cos(theta));
-  const DimerRun run = RunDimerOnIncline(tan_theta, mu, duration);
-  // v = a T, x = a T² / 2. Tolerances 2 % (v) and 3 % (x): the first ~µs of stick while the
-  // tangential springs load, the redistribution of N between the spheres (a damped normal
-  // oscillation that modulates μ_s Σ N around its mean) and one step of timing.
-  physics_testing::ReportMeasure("sliding dimer speed [m/s]", run.v_end, a * duration);
-  physics_testing::ReportMeasure("sliding dimer travel [m]", run.x_end - run.x0,
-                                 0.5 * a * duration * duration);
-  EXPECT_NEAR(run.v_end, a * duration, 0.02 * a * duration);
-  EXPECT_NEAR(run.x_end - run.x0, 0.5 * a * duration * duration,
-              0.03 * 0.5 * a * duration * duration);
+  // Before sliding starts, the tangential springs load over ξ = μ_s N / k_t ≈ 55 nm while the
+  // dimer accelerates at up to g sin θ: a start-up transient that leaves a velocity offset of
+  // order g sin θ / ω_t ≈ 6e-4 m/s (ω_t = √(k_t/m) ≈ 7800 rad/s), a few % of the speed at
+  // 10 ms. So the rate is measured between t1 = 2 ms and t2 = 10 ms, long after the start:
+  // Δv = a (t2 − t1), Δx = v(t1) (t2 − t1) + a (t2 − t1)² / 2. Tolerance 1 %: the damped
+  // normal oscillation that redistributes N between the spheres modulates μ_s Σ N about its
+  // mean, and one step of timing (Δt / 8 ms = 2.5e-4).
+  const double t1 = 0.002, t2 = 0.01, span = t2 - t1;
+  const std::vector<DimerSample> run = RunDimerOnIncline(tan_theta, mu, {t1, t2});
+  ASSERT_EQ(run.size(), 2u);
+  const double dv = run[1].v - run[0].v, dx = run[1].x - run[0].x;
+  physics_testing::ReportMeasure("sliding dimer acceleration [m/s^2]", dv / span, a);
+  physics_testing::ReportMeasure("sliding dimer travel t1..t2 [m]", dx,
+                                 run[0].v * span + 0.5 * a * span * span);
+  physics_testing::ReportMeasure("sliding dimer start-up speed offset [m/s]", run[0].v - a * t1,
+                                 0.0);
+  EXPECT_NEAR(dv / span, a, 0.01 * a);
+  EXPECT_NEAR(dx, run[0].v * span + 0.5 * a * span * span, 0.01 * 0.5 * a * span * span);
+  // Sliding indeed: the dimer moved by far more than the ~55 nm of spring travel.
+  EXPECT_GT(dx, 1e-5);
 }
 
 // Rolling resistance, spin about the vertical. The contact point lies on the spin axis, so

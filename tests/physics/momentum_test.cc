@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -131,6 +132,11 @@ TEST(MomentumTest, FreeSpinningAgglomerateConservesMomentumAndAngularMomentum) {
       any_force = any_force || Norm(FromProto(p.force_n())) > 0.0;
     }
     const Totals now = Accumulate(x, v, w, radius);
+    physics_testing::ReportMeasure("|dP| / sum m|v| at t = " + std::to_string(sample.time_s()),
+                                   Norm(now.p - initial.p) / initial.p_ref, 0.0);
+    physics_testing::ReportMeasure("|dL| / L_ref at t = " + std::to_string(sample.time_s()),
+                                   Norm(now.l - initial.l) / initial.l_ref, 0.0);
+    physics_testing::ReportMeasure("sum m|v - v0| / sum m|v0|", change / initial.p_ref, 0.0);
     EXPECT_LE(Norm(now.p - initial.p), 1e-11 * initial.p_ref) << "t = " << sample.time_s();
     EXPECT_LE(Norm(now.l - initial.l), 1e-11 * initial.l_ref) << "t = " << sample.time_s();
     // Not a trivial pass: the bonds changed the velocities by a sizeable fraction.

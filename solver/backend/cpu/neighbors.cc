@@ -75,6 +75,7 @@ void CpuSystem::Rebuild() {
   }
   pairs_ = std::move(fresh);
   pair_spring_ = std::move(springs);
+  pair_active_.assign(pairs_.size(), 1);  // slots are zeroed below; first use writes them
 
   std::vector<WallPair> fresh_w;
   for (std::uint32_t w = 0; w < walls_.size(); ++w) {
@@ -97,7 +98,7 @@ void CpuSystem::Rebuild() {
   x_build_ = x_;
   wall_point_build_.resize(walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) wall_point_build_[w] = WallPoint(w);
-  const std::size_t slots = 2 * (bond_i_.size() + pairs_.size() + wall_pairs_.size());
+  const std::size_t slots = 2 * (bond_slots_ + pairs_.size() + wall_pairs_.size());
   slot_f_.assign(slots, Vec3{});
   slot_m_.assign(slots, Vec3{});
   BuildIncidence();
@@ -105,7 +106,7 @@ void CpuSystem::Rebuild() {
 
 void CpuSystem::BuildIncidence() {
   const std::size_t n = x_.size();
-  const std::size_t nb = bond_i_.size(), np = pairs_.size();
+  const std::size_t nb = bond_i_.size(), nbs = bond_slots_, np = pairs_.size();
   std::vector<std::uint32_t> count(n + 1, 0);
   for (std::size_t b = 0; b < nb; ++b) {
     ++count[bond_i_[b] + 1];
@@ -126,11 +127,11 @@ void CpuSystem::BuildIncidence() {
     inc_[fill[bond_j_[b]]++] = static_cast<std::uint32_t>(2 * b + 1);
   }
   for (std::size_t k = 0; k < np; ++k) {
-    inc_[fill[pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nb + k));
-    inc_[fill[pairs_[k].j]++] = static_cast<std::uint32_t>(2 * (nb + k) + 1);
+    inc_[fill[pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nbs + k));
+    inc_[fill[pairs_[k].j]++] = static_cast<std::uint32_t>(2 * (nbs + k) + 1);
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-    inc_[fill[wall_pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nb + np + k));
+    inc_[fill[wall_pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nbs + np + k));
   }
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "solver/backend/cpu/simd.h"
 
 namespace bpmcal {
 namespace {
@@ -141,9 +142,16 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
   const std::size_t nb = scene.bonds_size();
   s->bond_i_.resize(nb);
   s->bond_j_.resize(nb);
-  s->bond_shape_.resize(nb);
-  s->bond_hist_.assign(nb, BondHistory{});
-  s->bond_stress_.assign(nb, 0.0);
+  s->bond_slots_ = (nb + 3) / 4 * 4;
+  s->bond_.Resize(s->bond_slots_);
+  s->bond_pi_.assign(s->bond_slots_, 0);
+  s->bond_pj_.assign(s->bond_slots_, 0);
+  s->bond_stress_.assign(s->bond_slots_, 0.0);
+  for (std::size_t b = nb; b < s->bond_slots_; ++b) {  // padding: removed, never referenced
+    s->bond_.state[b] = kBondRemoved;
+    s->bond_.l0[b] = s->bond_.inv_l0[b] = 1.0;
+    s->bond_.axis_z[b] = 1.0;
+  }
   std::vector<std::uint32_t> degree(n + 1, 0);
   for (std::size_t b = 0; b < nb; ++b) {
     const v1::Bond& in = scene.bonds(b);
@@ -154,14 +162,23 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
     const Vec3 d = s->x_[i] - s->x_[j];
     const double dist = Norm(d);
     const double rb = in.radius_m() > 0.0 ? in.radius_m() : scene.default_bond_radius_m();
-    BondShape& sh = s->bond_shape_[b];
-    sh.l0 = in.initial_length_m() > 0.0 ? in.initial_length_m() : dist;
-    sh.area = M_PI * rb * rb;
-    sh.inertia = 0.25 * M_PI * rb * rb * rb * rb;
-    sh.m_eff = s->mass_[i] * s->mass_[j] / (s->mass_[i] + s->mass_[j]);
-    s->bond_i_[b] = i;
-    s->bond_j_[b] = j;
-    s->bond_hist_[b].axis = d / dist;
+    const double l0 = in.initial_length_m() > 0.0 ? in.initial_length_m() : dist;
+    const double m_eff = s->mass_[i] * s->mass_[j] / (s->mass_[i] + s->mass_[j]);
+    const BondShape sh = MakeBondShape(bp, rb, l0, m_eff);
+    BondArrays& a = s->bond_;
+    a.l0[b] = sh.l0;
+    a.inv_l0[b] = sh.inv_l0;
+    a.ea[b] = sh.ea;
+    a.k_t[b] = sh.k_t;
+    a.k_tw[b] = sh.k_tw;
+    a.k_be[b] = sh.k_be;
+    a.c_n[b] = sh.c_n;
+    a.c_t[b] = sh.c_t;
+    a.axis_x[b] = d.x / dist;
+    a.axis_y[b] = d.y / dist;
+    a.axis_z[b] = d.z / dist;
+    s->bond_i_[b] = s->bond_pi_[b] = i;
+    s->bond_j_[b] = s->bond_pj_[b] = j;
     ++degree[i + 1];
     ++degree[j + 1];
   }
@@ -233,35 +250,99 @@ std::int64_t CpuSystem::Step(std::string* cause) {
   return -1;
 }
 
-void CpuSystem::ComputeBond(std::size_t b) {
-  const std::uint32_t i = bond_i_[b], j = bond_j_[b];
-  const BondLoads l = BeamBond(bond_params_, bond_shape_[b], x_[i], x_[j], v_[i], v_[j], w_[i],
-                               w_[j], dt_, &bond_hist_[b]);
-  bond_stress_[b] = l.normal_stress;
-  slot_f_[2 * b] = l.force_i;
-  slot_m_[2 * b] = l.moment_i;
-  slot_f_[2 * b + 1] = -l.force_i;
-  slot_m_[2 * b + 1] = l.moment_j;
+void CpuSystem::BondArrays::Resize(std::size_t n) {
+  for (std::vector<double>* v : {&l0, &inv_l0, &ea, &k_t, &k_tw, &k_be, &c_n, &c_t, &shear_x,
+                                 &shear_y, &shear_z, &twist, &bend_x, &bend_y, &bend_z, &axis_x,
+                                 &axis_y, &axis_z, &state, &plastic}) {
+    v->assign(n, 0.0);
+  }
+}
+
+void CpuSystem::ComputeBondBlock(std::size_t block) {
+  const std::size_t b0 = 4 * block;
+  const std::uint32_t* pi = &bond_pi_[b0];
+  const std::uint32_t* pj = &bond_pj_[b0];
+  auto gather = [&](const std::vector<Vec3>& a, const std::uint32_t* idx) {
+    V3Generic<D4> r;
+    for (int l = 0; l < 4; ++l) {
+      const Vec3& p = a[idx[l]];
+      r.x.v[l] = p.x;
+      r.y.v[l] = p.y;
+      r.z.v[l] = p.z;
+    }
+    return r;
+  };
+  BondArrays& a = bond_;
+  auto load3 = [&](const std::vector<double>& x, const std::vector<double>& y,
+                   const std::vector<double>& z) {
+    return V3Generic<D4>{D4::Load(&x[b0]), D4::Load(&y[b0]), D4::Load(&z[b0])};
+  };
+  BondShapeT<D4> sh;
+  sh.l0 = D4::Load(&a.l0[b0]);
+  sh.inv_l0 = D4::Load(&a.inv_l0[b0]);
+  sh.ea = D4::Load(&a.ea[b0]);
+  sh.k_t = D4::Load(&a.k_t[b0]);
+  sh.k_tw = D4::Load(&a.k_tw[b0]);
+  sh.k_be = D4::Load(&a.k_be[b0]);
+  sh.c_n = D4::Load(&a.c_n[b0]);
+  sh.c_t = D4::Load(&a.c_t[b0]);
+  BondHistoryT<D4> h;
+  h.shear = load3(a.shear_x, a.shear_y, a.shear_z);
+  h.twist = D4::Load(&a.twist[b0]);
+  h.bend = load3(a.bend_x, a.bend_y, a.bend_z);
+  h.axis = load3(a.axis_x, a.axis_y, a.axis_z);
+  h.state = D4::Load(&a.state[b0]);
+  h.plastic = D4::Load(&a.plastic[b0]);
+  const BondLoadsT<D4> l = BeamBondT<D4>(bond_params_, sh, gather(x_, pi), gather(x_, pj),
+                                         gather(v_, pi), gather(v_, pj), gather(w_, pi),
+                                         gather(w_, pj), dt_, &h);
+  h.shear.x.Store(&a.shear_x[b0]);
+  h.shear.y.Store(&a.shear_y[b0]);
+  h.shear.z.Store(&a.shear_z[b0]);
+  h.twist.Store(&a.twist[b0]);
+  h.bend.x.Store(&a.bend_x[b0]);
+  h.bend.y.Store(&a.bend_y[b0]);
+  h.bend.z.Store(&a.bend_z[b0]);
+  h.axis.x.Store(&a.axis_x[b0]);
+  h.axis.y.Store(&a.axis_y[b0]);
+  h.axis.z.Store(&a.axis_z[b0]);
+  h.state.Store(&a.state[b0]);
+  h.plastic.Store(&a.plastic[b0]);
+  l.normal_stress.Store(&bond_stress_[b0]);
+  for (int lane = 0; lane < 4; ++lane) {
+    const std::size_t s = 2 * (b0 + lane);
+    const Vec3 f{l.force_i.x.v[lane], l.force_i.y.v[lane], l.force_i.z.v[lane]};
+    slot_f_[s] = f;
+    slot_f_[s + 1] = -f;
+    slot_m_[s] = {l.moment_i.x.v[lane], l.moment_i.y.v[lane], l.moment_i.z.v[lane]};
+    slot_m_[s + 1] = {l.moment_j.x.v[lane], l.moment_j.y.v[lane], l.moment_j.z.v[lane]};
+  }
 }
 
 void CpuSystem::ComputePair(std::size_t k) {
   const Pair& pr = pairs_[k];
-  const std::size_t s = 2 * (bond_i_.size() + k);
+  const std::size_t s = 2 * (bond_slots_ + k);
   bool skip = false;
   if (pr.bond >= 0) {
-    const std::uint8_t st = bond_hist_[pr.bond].law.state;
+    const double st = bond_.state[pr.bond];
     if (bonded_contact_ == v1::BONDED_CONTACT_AFTER_YIELD) skip = st == kBondIntact;
     if (bonded_contact_ == v1::BONDED_CONTACT_NEVER) skip = st != kBondRemoved;
   }
   const std::uint32_t i = pr.i, j = pr.j;
   const Vec3 d = x_[i] - x_[j];
   const double rs = radius_[i] + radius_[j];
-  const double dist2 = Norm2(d);
-  if (skip || dist2 >= rs * rs) {
-    pair_spring_[k] = Vec3{};  // separated (or not in contact mode): history dropped
-    slot_f_[s] = slot_m_[s] = slot_f_[s + 1] = slot_m_[s + 1] = Vec3{};
+  if (skip || Norm2(d) >= rs * rs) {
+    // Separated (or not in contact mode): history dropped, slots zero. A pair that was already
+    // inactive has zero slots and spring, so nothing is written (saves stores in the hot loop).
+    if (pair_active_[k]) {
+      pair_active_[k] = 0;
+      pair_spring_[k] = Vec3{};
+      slot_f_[s] = slot_m_[s] = slot_f_[s + 1] = slot_m_[s + 1] = Vec3{};
+    }
     return;
   }
+  pair_active_[k] = 1;
+  const double dist2 = Norm2(d);
   const double dist = std::sqrt(dist2);
   ContactKinematics c;
   c.n = d / dist;
@@ -284,7 +365,7 @@ void CpuSystem::ComputePair(std::size_t k) {
 
 void CpuSystem::ComputeWallPair(std::size_t k) {
   const WallPair& wp = wall_pairs_[k];
-  const std::size_t s = 2 * (bond_i_.size() + pairs_.size() + k);
+  const std::size_t s = 2 * (bond_slots_ + pairs_.size() + k);
   Vec3 normal;
   const double overlap = WallOverlap(wp.wall, wp.i, &normal);
   if (!(overlap > 0.0)) {
@@ -311,7 +392,7 @@ void CpuSystem::ComputeWallPair(std::size_t k) {
 }
 
 void CpuSystem::ComputeLoads() {
-  const std::int64_t nb = static_cast<std::int64_t>(bond_i_.size());
+  const std::int64_t nblocks = static_cast<std::int64_t>(bond_slots_ / 4);
   const std::int64_t np = static_cast<std::int64_t>(pairs_.size());
   const std::int64_t nw = static_cast<std::int64_t>(wall_pairs_.size());
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
@@ -319,7 +400,7 @@ void CpuSystem::ComputeLoads() {
   {
     // Barrier after the bonds: a pair's contact mode reads its bond's state of this step.
 #pragma omp for schedule(static)
-    for (std::int64_t b = 0; b < nb; ++b) ComputeBond(b);
+    for (std::int64_t blk = 0; blk < nblocks; ++blk) ComputeBondBlock(blk);
 #pragma omp for schedule(static) nowait
     for (std::int64_t k = 0; k < np; ++k) ComputePair(k);
 #pragma omp for schedule(static)
@@ -337,7 +418,7 @@ void CpuSystem::ComputeLoads() {
     }
   }
   for (Vec3& wf : wall_force_) wf = Vec3{};
-  const std::size_t base = 2 * (bond_i_.size() + pairs_.size());
+  const std::size_t base = 2 * (bond_slots_ + pairs_.size());
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     wall_force_[wall_pairs_[k].wall] -= slot_f_[base + 2 * k];
   }

@@ -81,7 +81,10 @@ class CpuSystem {
   const std::vector<std::uint32_t>& agglomerates() const { return agglomerate_; }
   const std::vector<std::uint32_t>& bond_i() const { return bond_i_; }
   const std::vector<std::uint32_t>& bond_j() const { return bond_j_; }
-  const std::vector<BondHistory>& bond_history() const { return bond_hist_; }
+  // State of bond b (kBondIntact ... kBondRemoved).
+  std::uint8_t bond_state(std::size_t b) const {
+    return static_cast<std::uint8_t>(bond_.state[b]);
+  }
   const std::vector<double>& bond_stress() const { return bond_stress_; }  // σ [Pa], tension +
 
   std::size_t wall_count() const { return walls_.size(); }
@@ -99,7 +102,7 @@ class CpuSystem {
   void BuildIncidence();
   bool NeedsRebuild(double max_disp2) const;
   void ComputeLoads();     // parallel; fills f_, m_, wall_force_
-  void ComputeBond(std::size_t b);
+  void ComputeBondBlock(std::size_t block);  // bonds 4 block .. 4 block + 3, SIMD
   void ComputePair(std::size_t k);
   void ComputeWallPair(std::size_t k);
   double WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const;
@@ -110,8 +113,17 @@ class CpuSystem {
   std::vector<std::uint32_t> material_, agglomerate_;
   // Bonds.
   std::vector<std::uint32_t> bond_i_, bond_j_;
-  std::vector<BondShape> bond_shape_;
-  std::vector<BondHistory> bond_hist_;
+  // Bond constants and history in structure-of-arrays form, padded to a multiple of 4 with
+  // removed dummy bonds (i = j = 0) so the kernel runs on whole 4-wide packs.
+  struct BondArrays {
+    std::vector<double> l0, inv_l0, ea, k_t, k_tw, k_be, c_n, c_t;  // BondShapeT fields
+    std::vector<double> shear_x, shear_y, shear_z, twist, bend_x, bend_y, bend_z;
+    std::vector<double> axis_x, axis_y, axis_z, state, plastic;     // BondHistoryT fields
+    void Resize(std::size_t n);
+  };
+  BondArrays bond_;
+  std::size_t bond_slots_ = 0;  // padded bond count: pair slots start at 2 bond_slots_
+  std::vector<std::uint32_t> bond_pi_, bond_pj_;  // padded copies of bond_i_, bond_j_
   std::vector<double> bond_stress_;
   BondParams bond_params_;
   // bond_of_[bond_start_[i] ..): (partner, bond index) of particle i, partner ascending.
@@ -124,6 +136,7 @@ class CpuSystem {
   };
   std::vector<Pair> pairs_;
   std::vector<Vec3> pair_spring_;
+  std::vector<std::uint8_t> pair_active_;  // 1 if the pair touched (and wrote loads) last step
   // Particle–wall candidates, ascending (wall, i).
   struct WallPair {
     std::uint32_t wall, i;

@@ -1,0 +1,283 @@
+// bpmcal-sim: the local solver command (no server). See Usage() for the interface and exit codes.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "solver/io/progress.h"
+#include "solver/io/result_writers.h"
+#include "solver/io/spec_file.h"
+#include "solver/io/staged_dir.h"
+#include "solver/io/vtk_writer.h"
+#include "solver/scenario/run.h"
+#include "solver/structure/agglomerate.h"
+#include "solver/version.h"
+
+namespace bpmcal {
+namespace {
+
+// Exit codes (also printed by --help; scripts rely on them).
+enum ExitCode {
+  kOk = 0,
+  kInternal = 1,     // unexpected failure (a bug)
+  kUsage = 2,        // bad command line
+  kBadInput = 3,     // unreadable / invalid spec, scene or scenario file, or unstable Δt
+  kRunFailed = 4,    // the simulation diverged or failed
+  kCancelled = 5,    // interrupted by SIGINT / SIGTERM
+  kOutputError = 6,  // the output cannot be written (exists without --overwrite, permissions)
+};
+
+constexpr char kUsageText[] = R"(bpmcal-sim — run DEM-BPM simulations locally (no server)
+
+usage:
+  bpmcal-sim generate SCENE_OR_AGGLOMERATE.json --out SCENE.json
+      Expand scene.agglomerate (or a bare AgglomerateSpec file) into explicit particles and
+      bonds; write the scene as JSON and print the structure statistics.
+  bpmcal-sim run SPEC.json [--scenario SCENARIO.json] --out DIR [--threads N] [--vtk]
+                 [--vtk-interval SECONDS] [--overwrite] [--quiet]
+      Run a simulation. SPEC.json is a SimulationSpec {"scene", "scenario"}; with --scenario it
+      is a scene file and the scenario comes from SCENARIO.json. Writes into DIR: curve.csv,
+      bond_stats.csv, summary.json, spec.json (the input), states.csv + walls.csv (dynamic
+      runs) and with --vtk vtk/particles_NNNNNN.vtk + vtk/bonds_NNNNNN.vtk (ParaView).
+      DIR appears only when complete (built in a hidden sibling, then renamed).
+      --threads N      OpenMP threads (0 = all); results do not depend on it
+      --vtk            write snapshots every scenario.outputs.vtk_interval_s (or --vtk-interval)
+      --overwrite      replace an existing, non-empty DIR
+      --quiet          no progress output
+  bpmcal-sim validate SPEC.json [--scenario SCENARIO.json]
+      Check the files (parse + validation) and print the recommended time step.
+  bpmcal-sim --help | --version
+
+Progress goes to stderr: a bar on a terminal, a plain line every 5 s otherwise.
+File format: docs/scene-format.md.
+
+exit codes:
+  0 success                 3 bad input file (named with the field and reason)
+  1 internal error          4 simulation diverged or failed
+  2 usage error             5 interrupted (SIGINT/SIGTERM); nothing is left behind
+                            6 output cannot be written
+)";
+
+volatile std::sig_atomic_t g_interrupted = 0;
+
+extern "C" void OnSignal(int sig) {
+  g_interrupted = 1;
+  std::signal(sig, SIG_DFL);  // a second Ctrl-C kills at once
+}
+
+int Usage(const std::string& error) {
+  std::fprintf(stderr, "bpmcal-sim: %s\nrun 'bpmcal-sim --help' for usage\n", error.c_str());
+  return kUsage;
+}
+
+int Fail(const absl::Status& status, int code) {
+  std::fprintf(stderr, "bpmcal-sim: %s\n", std::string(status.message()).c_str());
+  return code;
+}
+
+struct Args {
+  std::string command;
+  std::vector<std::string> positional;
+  std::string out, scenario;
+  int threads = 0;
+  bool vtk = false, overwrite = false, quiet = false;
+  double vtk_interval_s = 0.0;
+};
+
+// Parses argv; returns an error text for a usage error, "" on success.
+std::string Parse(int argc, char** argv, Args& a) {
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    auto value = [&](std::string& into) -> bool {
+      if (k + 1 >= argc) return false;
+      into = argv[++k];
+      return true;
+    };
+    std::string v;
+    if (arg == "--out") {
+      if (!value(a.out)) return "--out needs a value";
+    } else if (arg == "--scenario") {
+      if (!value(a.scenario)) return "--scenario needs a value";
+    } else if (arg == "--threads") {
+      if (!value(v) || !absl::SimpleAtoi(v, &a.threads) || a.threads < 0)
+        return "--threads needs an integer >= 0";
+    } else if (arg == "--vtk-interval") {
+      if (!value(v) || !absl::SimpleAtod(v, &a.vtk_interval_s) || !(a.vtk_interval_s > 0))
+        return "--vtk-interval needs a time in s > 0";
+      a.vtk = true;
+    } else if (arg == "--vtk") {
+      a.vtk = true;
+    } else if (arg == "--overwrite") {
+      a.overwrite = true;
+    } else if (arg == "--quiet" || arg == "-q") {
+      a.quiet = true;
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      return "unknown option " + arg;
+    } else if (a.command.empty()) {
+      a.command = arg;
+    } else {
+      a.positional.push_back(arg);
+    }
+  }
+  return "";
+}
+
+void PrintStats(const v1::StructureStats& s) {
+  std::printf(
+      "particles %u  bonds %u  mean coordination %.3f  solid fraction %.4f  largest overlap "
+      "%.3g m  packing %u sweeps (%s)\n",
+      s.particles(), s.bonds(), s.mean_coordination(), s.solid_fraction(), s.max_overlap_m(),
+      s.packing_iterations(), s.packing_converged() ? "converged" : "NOT converged: limit hit");
+}
+
+absl::StatusOr<v1::SimulationSpec> LoadInputs(const Args& a) {
+  return a.scenario.empty() ? LoadSpecFile(a.positional[0])
+                            : LoadSceneAndScenario(a.positional[0], a.scenario);
+}
+
+int Generate(const Args& a) {
+  if (a.positional.size() != 1) return Usage("generate needs exactly one input file");
+  if (a.out.empty()) return Usage("generate needs --out SCENE.json");
+  absl::StatusOr<v1::Scene> scene = LoadSceneFile(a.positional[0]);
+  if (!scene.ok()) return Fail(scene.status(), kBadInput);
+  v1::StructureStats stats;
+  absl::StatusOr<v1::Scene> expanded = ExpandAgglomerate(*scene, &stats);
+  if (!expanded.ok())
+    return Fail(absl::InvalidArgumentError(
+                    absl::StrCat(a.positional[0], ": ", expanded.status().message())),
+                kBadInput);
+  if (absl::Status st = WriteFileAtomically(a.out, ToJson(*expanded)); !st.ok())
+    return Fail(st, kOutputError);
+  PrintStats(stats);
+  std::printf("wrote %s\n", a.out.c_str());
+  return kOk;
+}
+
+int Validate(const Args& a) {
+  if (a.positional.size() != 1) return Usage("validate needs exactly one input file");
+  absl::StatusOr<v1::SimulationSpec> spec = LoadInputs(a);
+  if (!spec.ok()) return Fail(spec.status(), kBadInput);
+  v1::StructureStats stats;
+  absl::StatusOr<v1::Scene> prepared = PrepareScene(spec->scene(), &stats);
+  if (!prepared.ok())
+    return Fail(absl::InvalidArgumentError(
+                    absl::StrCat(a.positional[0], ": ", prepared.status().message())),
+                kBadInput);
+  PrintStats(stats);
+  std::printf("time step %.4g s, recommended %.4g s\nOK\n", spec->scenario().time_step_s(),
+              RecommendedTimeStep(*prepared));
+  return kOk;
+}
+
+int Run(const Args& a) {
+  if (a.positional.size() != 1) return Usage("run needs exactly one spec (or scene) file");
+  if (a.out.empty()) return Usage("run needs --out DIR");
+  absl::StatusOr<v1::SimulationSpec> spec = LoadInputs(a);
+  if (!spec.ok()) return Fail(spec.status(), kBadInput);
+  v1::Outputs* outputs = spec->mutable_scenario()->mutable_outputs();
+  if (a.vtk_interval_s > 0) outputs->set_vtk_interval_s(a.vtk_interval_s);
+  if (a.vtk && !(outputs->vtk_interval_s() > 0))
+    return Usage("--vtk needs scenario.outputs.vtk_interval_s > 0 or --vtk-interval SECONDS");
+  if (!a.vtk) outputs->set_vtk_interval_s(0.0);  // snapshots only on request
+
+  absl::StatusOr<StagedDir> dir = StagedDir::Create(a.out, a.overwrite);
+  if (!dir.ok()) return Fail(dir.status(), kOutputError);
+  const std::string vtk_dir = dir->path() + "/vtk";
+  absl::Status vtk_status;
+  int vtk_index = 0;
+  if (a.vtk) {
+    std::error_code ec;
+    if (!std::filesystem::create_directory(vtk_dir, ec) || ec)
+      return Fail(absl::InternalError(vtk_dir + ": cannot create folder"), kOutputError);
+  }
+
+  ProgressPrinter progress(stderr, ProgressPrinter::ModeFor(stderr, a.quiet));
+  RunOptions options;
+  options.threads = a.threads;
+  options.on_progress = [&](const RunProgress& p) { progress.Report(p); };
+  options.cancelled = [] { return g_interrupted != 0; };
+  if (a.vtk) {
+    options.on_snapshot = [&](const Snapshot& s) {
+      if (vtk_status.ok()) vtk_status = WriteVtkSnapshot(s, vtk_dir, vtk_index++);
+    };
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  absl::StatusOr<v1::SimulationResult> result = RunSimulation(*spec, options);
+  progress.Finish();
+  if (!result.ok()) {
+    switch (result.status().code()) {
+      case absl::StatusCode::kCancelled:
+        return Fail(absl::CancelledError("interrupted; no output written"), kCancelled);
+      case absl::StatusCode::kInvalidArgument:
+      case absl::StatusCode::kFailedPrecondition:
+        return Fail(absl::InvalidArgumentError(
+                        absl::StrCat(a.positional[0], ": ", result.status().message())),
+                    kBadInput);
+      default:
+        return Fail(result.status(), kRunFailed);
+    }
+  }
+  if (!vtk_status.ok()) return Fail(vtk_status, kOutputError);
+
+  std::vector<std::string> inputs = {a.positional[0]};
+  if (!a.scenario.empty()) inputs.push_back(a.scenario);
+  const std::string d = dir->path();
+  absl::Status st = WriteCurveCsv(*result, d + "/curve.csv");
+  if (st.ok()) st = WriteBondStatsCsv(*result, d + "/bond_stats.csv");
+  if (st.ok()) st = WriteSummaryJson(*result, inputs, d + "/summary.json");
+  if (st.ok()) st = WriteFileAtomically(d + "/spec.json", ToJson(*spec));
+  if (st.ok() && result->states_size() > 0)
+    st = WriteStatesCsv(*result, d + "/states.csv", d + "/walls.csv");
+  if (st.ok()) st = dir->Commit();
+  if (!st.ok()) return Fail(st, kOutputError);
+
+  const v1::RunFacts& f = result->facts();
+  PrintStats(result->structure());
+  std::printf("stop %s after %llu steps: model time %.6g s, wall time %.3g s (%.0f steps/s)\n",
+              v1::StopReason_Name(f.stop_reason()).c_str(),
+              static_cast<unsigned long long>(f.steps()), f.model_time_s(), f.wall_time_s(),
+              f.steps_per_s());
+  std::printf("wrote %s\n", a.out.c_str());
+  return kOk;
+}
+
+int Main(int argc, char** argv) {
+  for (int k = 1; k < argc; ++k) {
+    if (!std::strcmp(argv[k], "--help") || !std::strcmp(argv[k], "-h") ||
+        (k == 1 && !std::strcmp(argv[k], "help"))) {
+      std::fputs(kUsageText, stdout);
+      return kOk;
+    }
+    if (!std::strcmp(argv[k], "--version")) {
+      std::printf("bpmcal-sim %s\n", CodeVersion());
+      return kOk;
+    }
+  }
+  Args args;
+  if (std::string error = Parse(argc, argv, args); !error.empty()) return Usage(error);
+  if (args.command == "generate") return Generate(args);
+  if (args.command == "run") return Run(args);
+  if (args.command == "validate") return Validate(args);
+  if (args.command.empty()) return Usage("missing command (generate, run, validate)");
+  return Usage("unknown command " + args.command);
+}
+
+}  // namespace
+}  // namespace bpmcal
+
+int main(int argc, char** argv) {
+  try {
+    return bpmcal::Main(argc, argv);
+  } catch (const std::exception& e) {  // nothing should throw; report instead of aborting
+    std::fprintf(stderr, "bpmcal-sim: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,186 @@
+#include <cmath>
+#include <cstdlib>
+
+#include "gmock/gmock.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
+#include "gtest/gtest.h"
+#include "solver/io/result_writers.h"
+#include "solver/io/vtk_writer.h"
+#include "tests/io/test_files.h"
+
+namespace bpmcal {
+namespace {
+
+using testing_io::ParseCsv;
+using testing_io::ReadAll;
+using testing_io::TempDir;
+
+// A hand-made result with awkward doubles (1/3, 1e-300, 0.1 + 0.2) that only a round-trip
+// formatter writes exactly.
+v1::SimulationResult SampleResult() {
+  v1::SimulationResult r;
+  const double t[3] = {0.0, 1.0 / 3.0, 0.1 + 0.2};
+  for (int k = 0; k < 3; ++k) {
+    v1::CurvePoint* p = r.add_curve();
+    p->set_time_s(t[k]);
+    p->set_displacement_m(1e-300 * k);
+    p->set_piston_force_n(12.5 * k);
+    p->set_bottom_force_n(-7.0 / 3.0 * k);
+    p->set_strain(0.01 * k);
+    p->set_stress_pa(1e5 * k);
+  }
+  for (double e : {-2e5, -1e5, 0.0, 1e5, 2e5}) r.add_histogram_edges_pa(e);  // 4 bins
+  for (int k = 0; k < 2; ++k) {
+    v1::BondStatsSample* s = r.add_bond_stats();
+    s->set_time_s(0.5 * k);
+    s->set_displacement_m(1e-4 * k);
+    s->set_intact(100 - 10 * k);
+    s->set_quasi_broken_compression(10 * k);
+    s->set_quasi_broken_tension(k);
+    s->set_removed(0);
+    for (std::uint32_t c : {1u, 2u, 3u, 4u + k}) s->add_stress_histogram(c);
+  }
+  r.mutable_facts()->set_steps(1234);
+  r.mutable_facts()->set_stop_reason(v1::STOP_REASON_FORCE);
+  r.mutable_structure()->set_particles(690);
+  return r;
+}
+
+TEST(WriteCurveCsv, ParsesBackToTheSameDoubles) {
+  TempDir dir;
+  const v1::SimulationResult r = SampleResult();
+  ASSERT_TRUE(WriteCurveCsv(r, dir.File("curve.csv")).ok());
+  const auto rows = ParseCsv(ReadAll(dir.File("curve.csv")));
+  ASSERT_EQ(rows.size(), 4u);  // header + 3 points
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"time_s", "displacement_m", "piston_force_n",
+                                               "bottom_force_n", "strain", "stress_pa"}));
+  for (int k = 0; k < 3; ++k) {
+    const v1::CurvePoint& p = r.curve(k);
+    ASSERT_EQ(rows[k + 1].size(), 6u);
+    // Exact equality: to_chars writes the shortest text that strtod maps back to the same bits.
+    EXPECT_EQ(std::strtod(rows[k + 1][0].c_str(), nullptr), p.time_s());
+    EXPECT_EQ(std::strtod(rows[k + 1][1].c_str(), nullptr), p.displacement_m());
+    EXPECT_EQ(std::strtod(rows[k + 1][2].c_str(), nullptr), p.piston_force_n());
+    EXPECT_EQ(std::strtod(rows[k + 1][3].c_str(), nullptr), p.bottom_force_n());
+    EXPECT_EQ(std::strtod(rows[k + 1][4].c_str(), nullptr), p.strain());
+    EXPECT_EQ(std::strtod(rows[k + 1][5].c_str(), nullptr), p.stress_pa());
+  }
+  EXPECT_EQ(rows[2][0], "0.3333333333333333");  // 16 digits suffice for 1/3
+  EXPECT_EQ(rows[3][0], "0.30000000000000004");  // 0.1 + 0.2 needs 17
+}
+
+TEST(WriteBondStatsCsv, CountsAndHistogramColumns) {
+  TempDir dir;
+  const v1::SimulationResult r = SampleResult();
+  ASSERT_TRUE(WriteBondStatsCsv(r, dir.File("b.csv")).ok());
+  const auto rows = ParseCsv(ReadAll(dir.File("b.csv")));
+  ASSERT_EQ(rows.size(), 3u);
+  // 6 fixed columns + 4 bins named by their edges.
+  ASSERT_EQ(rows[0].size(), 10u);
+  EXPECT_EQ(rows[0][2], "intact");
+  EXPECT_EQ(rows[0][6], "bin_-2e+05_-1e+05_pa");
+  EXPECT_EQ(rows[0][9], "bin_1e+05_2e+05_pa");
+  EXPECT_EQ(rows[2], (std::vector<std::string>{"0.5", "1e-04", "90", "10", "1", "0", "1", "2",
+                                               "3", "5"}));
+}
+
+TEST(WriteBondStatsCsv, RefusesInconsistentHistogram) {
+  TempDir dir;
+  v1::SimulationResult r = SampleResult();
+  r.mutable_bond_stats(1)->add_stress_histogram(9);  // 5 bins vs 4 from the edges
+  const absl::Status st = WriteBondStatsCsv(r, dir.File("b.csv"));
+  EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(st.message()), ::testing::HasSubstr("bond_stats[1] has 5"));
+}
+
+TEST(WriteSummaryJson, IsValidJsonWithTheFacts) {
+  TempDir dir;
+  ASSERT_TRUE(WriteSummaryJson(SampleResult(), {"in \"quoted\".json"}, dir.File("s.json")).ok());
+  google::protobuf::Struct s;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(ReadAll(dir.File("s.json")), &s).ok());
+  const auto& f = s.fields();
+  EXPECT_EQ(f.at("stop_reason").string_value(), "STOP_REASON_FORCE");
+  EXPECT_EQ(f.at("curve_points").number_value(), 3);
+  EXPECT_EQ(f.at("peak_piston_force_n").number_value(), 25.0);  // 12.5 x 2
+  // uint64 is written as a string by protobuf JSON.
+  EXPECT_EQ(f.at("facts").struct_value().fields().at("steps").string_value(), "1234");
+  EXPECT_EQ(f.at("structure").struct_value().fields().at("particles").number_value(), 690);
+  EXPECT_EQ(f.at("final_bond_counts").struct_value().fields().at("intact").number_value(), 90);
+  EXPECT_EQ(f.at("inputs").list_value().values(0).string_value(), "in \"quoted\".json");
+}
+
+TEST(WriteStatesCsv, OneRowPerParticleAndWall) {
+  TempDir dir;
+  v1::SimulationResult r;
+  v1::StateSample* s = r.add_states();
+  s->set_time_s(1e-4);
+  v1::ParticleState* p = s->add_particles();
+  p->set_index(3);
+  p->mutable_velocity_m_s()->set_y(-0.5);
+  p->mutable_moment_n_m()->set_z(2e-9);
+  v1::WallForce* w = s->add_walls();
+  w->set_name("floor");
+  w->mutable_force_n()->set_z(-1.25);
+  ASSERT_TRUE(WriteStatesCsv(r, dir.File("s.csv"), dir.File("w.csv")).ok());
+  const auto rows = ParseCsv(ReadAll(dir.File("s.csv")));
+  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_EQ(rows[1].size(), 17u);
+  EXPECT_EQ(rows[1][0], "1e-04");  // to_chars: shortest form
+  EXPECT_EQ(rows[1][1], "3");
+  EXPECT_EQ(rows[1][6], "-0.5");   // vy
+  EXPECT_EQ(rows[1][16], "2e-09");  // mz
+  const auto walls = ParseCsv(ReadAll(dir.File("w.csv")));
+  EXPECT_EQ(walls[1], (std::vector<std::string>{"1e-04", "floor", "0", "0", "-1.25"}));
+}
+
+TEST(WriteVtkSnapshot, LegacyPolydataWithCountsAndFields) {
+  TempDir dir;
+  // 3 particles, 2 bonds (0-1 intact, 1-2 quasi-broken in compression).
+  const double x[9] = {0, 0, 0, 1e-3, 0, 0, 2e-3, 0, 0};
+  const double v[9] = {0, 0, 0, 0.5, 0, 0, 0, 0, 0};
+  const double f[9] = {0, 0, -1, 0, 0, 0, 0, 0, 2};
+  const double radius[3] = {5e-4, 5e-4, 4e-4};
+  const std::uint32_t agg[3] = {0, 0, 7};
+  const std::uint32_t ij[4] = {0, 1, 1, 2};
+  const std::uint8_t state[2] = {0, 1};
+  const double stress[2] = {-1.5e5, 0.0};
+  Snapshot s;
+  s.step = 42;
+  s.time_s = 2.1e-6;
+  s.particle_count = 3;
+  s.position_xyz = x;
+  s.velocity_xyz = v;
+  s.force_xyz = f;
+  s.radius = radius;
+  s.agglomerate = agg;
+  s.bond_count = 2;
+  s.bond_ij = ij;
+  s.bond_state = state;
+  s.bond_normal_stress_pa = stress;
+  ASSERT_TRUE(WriteVtkSnapshot(s, dir.path(), 5).ok());
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"bonds_000005.vtk", "particles_000005.vtk"}));
+  const std::string p = ReadAll(dir.File("particles_000005.vtk"));
+  EXPECT_THAT(p, ::testing::StartsWith("# vtk DataFile Version 3.0\nbpmcal particles step 42 "));
+  EXPECT_THAT(p, ::testing::HasSubstr("DATASET POLYDATA\nPOINTS 3 double\n0 0 0\n0.001 0 0\n"));
+  EXPECT_THAT(p, ::testing::HasSubstr("VERTICES 3 6\n1 0\n1 1\n1 2\n"));
+  EXPECT_THAT(p, ::testing::HasSubstr("SCALARS radius_m double 1\nLOOKUP_TABLE default\n"
+                                      "5e-04\n5e-04\n4e-04\n"));
+  EXPECT_THAT(p, ::testing::HasSubstr("VECTORS velocity_m_s double\n0 0 0\n0.5 0 0\n0 0 0\n"));
+  EXPECT_THAT(p, ::testing::HasSubstr("VECTORS force_n double\n0 0 -1\n0 0 0\n0 0 2\n"));
+  EXPECT_THAT(p, ::testing::HasSubstr("agglomerate unsigned_int 1\nLOOKUP_TABLE default\n0\n0\n7\n"));
+  const std::string b = ReadAll(dir.File("bonds_000005.vtk"));
+  EXPECT_THAT(b, ::testing::HasSubstr("LINES 2 6\n2 0 1\n2 1 2\nCELL_DATA 2\n"));
+  EXPECT_THAT(b, ::testing::HasSubstr("SCALARS state int 1\nLOOKUP_TABLE default\n0\n1\n"));
+  EXPECT_THAT(b, ::testing::HasSubstr("normal_stress_pa double 1\nLOOKUP_TABLE default\n-150000\n0\n"));
+}
+
+TEST(FormatDouble, NonFiniteAndShortest) {
+  EXPECT_EQ(FormatDouble(std::nan("")), "nan");
+  EXPECT_EQ(FormatDouble(-INFINITY), "-inf");
+  EXPECT_EQ(FormatDouble(5e-8), "5e-08");
+  EXPECT_EQ(FormatDouble(100.0), "100");
+}
+
+}  // namespace
+}  // namespace bpmcal

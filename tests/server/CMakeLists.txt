@@ -1,0 +1,14 @@
+# Unit tests of the coordinator: lease state machine, store/migrations, gRPC handlers.
+# All fast (< 10 s each on 2 cores); label "unit".
+foreach(t job_queue_test store_test service_test flags_test)
+  add_executable(${t} ${t}.cc)
+  target_link_libraries(${t} PRIVATE bpmcal_server_service GTest::gtest_main)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_compile_definitions(${t} PRIVATE
+    BPMCAL_FIXTURES_DIR="${CMAKE_SOURCE_DIR}/tests/fixtures")
+  gtest_discover_tests(${t} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+endforeach()
+
+# Load generator for a running coordinator (not a test; see its header comment).
+add_executable(coordinator_cycle_load cycle_load.cc)
+target_link_libraries(coordinator_cycle_load PRIVATE bpmcal_grpc)

@@ -1,0 +1,337 @@
+// The gRPC handlers through a real in-process server on loopback (port picked by the OS),
+// with client/worker tokens configured.
+#include <openssl/sha.h>
+
+#include <filesystem>
+
+#include "bpmcal/v1/service.grpc.pb.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "gtest/gtest.h"
+#include "server/service/coordinator_server.h"
+
+namespace bpmcal::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr char kClientToken[] = "client-secret";
+constexpr char kWorkerToken[] = "worker-secret";
+constexpr int kMaxMessageBytes = 4 << 20;  // small limit so the oversize test stays cheap
+
+// A spec that passes edge validation: one particle, one material, a dynamic run.
+v1::SimulationSpec ValidSpec() {
+  v1::SimulationSpec spec;
+  auto* m = spec.mutable_scene()->add_materials();
+  m->set_youngs_modulus_pa(1e9);
+  m->set_poisson_ratio(0.3);
+  m->set_density_kg_m3(1000);
+  spec.mutable_scene()->add_particles()->set_radius_m(1e-3);
+  spec.mutable_scenario()->set_time_step_s(1e-7);
+  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(1e-6);
+  return spec;
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("bpmcal_service_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    auto store = SqliteStore::Open((dir_ / "c.db").string());
+    ASSERT_TRUE(store.ok()) << store.status();
+    ServerOptions o;
+    o.listen = "127.0.0.1:0";
+    o.queue.lease_ms = 2000;
+    o.queue.heartbeat_ms = 500;
+    o.client_token = kClientToken;
+    o.worker_token = kWorkerToken;
+    o.max_message_bytes = kMaxMessageBytes;
+    auto server = CoordinatorServer::Start(std::move(*store), o);
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = std::move(*server);
+    auto channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
+                                       grpc::InsecureChannelCredentials());
+    client_ = v1::CalibrationService::NewStub(channel);
+    worker_ = v1::WorkerService::NewStub(channel);
+  }
+  void TearDown() override {
+    server_.reset();
+    fs::remove_all(dir_);
+  }
+
+  static std::unique_ptr<grpc::ClientContext> Ctx(const std::string& token) {
+    auto ctx = std::make_unique<grpc::ClientContext>();
+    if (!token.empty()) ctx->AddMetadata("authorization", "Bearer " + token);
+    ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return ctx;
+  }
+
+  grpc::Status Submit(const v1::SubmitSimulationRequest& req, v1::SubmitSimulationResponse* resp,
+                      const std::string& token = kClientToken) {
+    return client_->SubmitSimulation(Ctx(token).get(), req, resp);
+  }
+
+  std::string RegisterCpuWorker(const std::string& id) {
+    v1::RegisterWorkerRequest req;
+    req.set_worker_id(id);
+    req.mutable_capabilities()->set_backend(v1::BACKEND_CPU);
+    v1::RegisterWorkerResponse resp;
+    grpc::Status s = worker_->RegisterWorker(Ctx(kWorkerToken).get(), req, &resp);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(resp.lease_ms(), 2000u);
+    EXPECT_EQ(resp.lease_seconds(), 2u);
+    EXPECT_EQ(resp.heartbeat_interval_ms(), 500u);
+    return resp.worker_id();
+  }
+
+  // Expects INVALID_ARGUMENT whose message starts with `field` + ":".
+  static void ExpectInvalid(const grpc::Status& s, const std::string& field) {
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+    EXPECT_EQ(s.error_message().rfind(field + ":", 0), 0u) << s.error_message();
+  }
+
+  fs::path dir_;
+  std::unique_ptr<CoordinatorServer> server_;
+  std::unique_ptr<v1::CalibrationService::Stub> client_;
+  std::unique_ptr<v1::WorkerService::Stub> worker_;
+};
+
+TEST_F(ServiceTest, TokensAndRoles) {
+  v1::ListJobsRequest req;
+  v1::ListJobsResponse resp;
+  EXPECT_EQ(client_->ListJobs(Ctx("").get(), req, &resp).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(client_->ListJobs(Ctx("nonsense").get(), req, &resp).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(client_->ListJobs(Ctx(kWorkerToken).get(), req, &resp).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_TRUE(client_->ListJobs(Ctx(kClientToken).get(), req, &resp).ok());
+
+  v1::RegisterWorkerRequest reg;
+  reg.mutable_capabilities()->set_backend(v1::BACKEND_CPU);
+  v1::RegisterWorkerResponse reg_resp;
+  EXPECT_EQ(worker_->RegisterWorker(Ctx("").get(), reg, &reg_resp).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(worker_->RegisterWorker(Ctx(kClientToken).get(), reg, &reg_resp).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_TRUE(worker_->RegisterWorker(Ctx(kWorkerToken).get(), reg, &reg_resp).ok());
+  EXPECT_EQ(reg_resp.worker_id().rfind("w-", 0), 0u);  // assigned id
+}
+
+TEST_F(ServiceTest, BadSubmissionsNameTheField) {
+  v1::SubmitSimulationRequest req;
+  v1::SubmitSimulationResponse resp;
+  ExpectInvalid(Submit(req, &resp), "spec");
+  *req.mutable_spec() = ValidSpec();
+  req.mutable_spec()->mutable_scenario()->set_time_step_s(0);
+  ExpectInvalid(Submit(req, &resp), "spec.scenario.time_step_s");
+  *req.mutable_spec() = ValidSpec();
+  req.mutable_spec()->mutable_scene()->mutable_particles(0)->set_radius_m(-1);
+  ExpectInvalid(Submit(req, &resp), "spec.scene.particles[0].radius_m");
+  *req.mutable_spec() = ValidSpec();
+  req.mutable_requirements()->set_backend(static_cast<v1::Backend>(7));  // not in the enum
+  grpc::Status s = Submit(req, &resp);
+  ExpectInvalid(s, "requirements.backend");
+  EXPECT_NE(s.error_message().find("unknown Backend value 7"), std::string::npos);
+  req.mutable_requirements()->set_backend(v1::BACKEND_CPU);
+  req.set_max_attempts(1000);
+  ExpectInvalid(Submit(req, &resp), "max_attempts");
+  req.set_max_attempts(0);
+  EXPECT_TRUE(Submit(req, &resp).ok());
+  EXPECT_EQ(resp.job().max_attempts(), 3u);  // the coordinator's default
+  EXPECT_EQ(resp.job().state(), v1::JOB_STATE_QUEUED);
+}
+
+TEST_F(ServiceTest, BadWorkerCallsNameTheField) {
+  v1::RegisterWorkerRequest reg;
+  v1::RegisterWorkerResponse reg_resp;
+  ExpectInvalid(worker_->RegisterWorker(Ctx(kWorkerToken).get(), reg, &reg_resp),
+                "capabilities");
+  reg.mutable_capabilities();  // present, backend UNSPECIFIED
+  ExpectInvalid(worker_->RegisterWorker(Ctx(kWorkerToken).get(), reg, &reg_resp),
+                "capabilities.backend");
+  reg.mutable_capabilities()->set_backend(v1::BACKEND_CPU);
+  reg.set_worker_id("has space");
+  ExpectInvalid(worker_->RegisterWorker(Ctx(kWorkerToken).get(), reg, &reg_resp), "worker_id");
+
+  v1::HeartbeatRequest hb;
+  v1::HeartbeatResponse hb_resp;
+  hb.set_worker_id("w1");
+  ExpectInvalid(worker_->Heartbeat(Ctx(kWorkerToken).get(), hb, &hb_resp), "lease_id");
+  hb.set_lease_id("job-000001/00");
+  hb.mutable_progress()->set_fraction(1.5);
+  ExpectInvalid(worker_->Heartbeat(Ctx(kWorkerToken).get(), hb, &hb_resp), "progress.fraction");
+
+  v1::ListJobsRequest list;
+  list.set_limit(20000);
+  v1::ListJobsResponse list_resp;
+  ExpectInvalid(client_->ListJobs(Ctx(kClientToken).get(), list, &list_resp), "limit");
+  list.set_limit(0);
+  list.set_state(static_cast<v1::JobState>(42));
+  ExpectInvalid(client_->ListJobs(Ctx(kClientToken).get(), list, &list_resp), "state");
+
+  v1::AcquireJobRequest acq;
+  acq.set_worker_id("never-registered");
+  v1::AcquireJobResponse acq_resp;
+  EXPECT_EQ(worker_->AcquireJob(Ctx(kWorkerToken).get(), acq, &acq_resp).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(ServiceTest, OversizedMessageIsRefusedNotFatal) {
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = ValidSpec();
+  req.set_name(std::string(kMaxMessageBytes + 1, 'x'));
+  v1::SubmitSimulationResponse resp;
+  EXPECT_EQ(Submit(req, &resp).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  req.set_name("ok");
+  EXPECT_TRUE(Submit(req, &resp).ok());  // the server lives on
+}
+
+TEST_F(ServiceTest, FullCycleRecordsOnceAndCancelReachesHeartbeat) {
+  const std::string w = RegisterCpuWorker("host:cpu0");
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = ValidSpec();
+  req.set_name("first");
+  v1::SubmitSimulationResponse sub;
+  ASSERT_TRUE(Submit(req, &sub).ok());
+
+  v1::AcquireJobRequest acq;
+  acq.set_worker_id(w);
+  acq.set_max_jobs(4);
+  acq.set_wait_ms(1000);
+  v1::AcquireJobResponse leases;
+  ASSERT_TRUE(worker_->AcquireJob(Ctx(kWorkerToken).get(), acq, &leases).ok());
+  ASSERT_EQ(leases.leases_size(), 1);
+  const v1::Lease& lease = leases.leases(0);
+  EXPECT_EQ(lease.job_id(), sub.job().id());
+  EXPECT_EQ(lease.attempt(), 1u);
+  EXPECT_EQ(lease.spec().SerializeAsString(), ValidSpec().SerializeAsString());
+
+  v1::CompleteJobRequest done;
+  done.set_worker_id(w);
+  done.set_lease_id(lease.lease_id());
+  done.mutable_result()->mutable_facts()->set_steps(10);
+  v1::CompleteJobResponse done_resp;
+  ASSERT_TRUE(worker_->CompleteJob(Ctx(kWorkerToken).get(), done, &done_resp).ok());
+  EXPECT_TRUE(done_resp.recorded());
+  ASSERT_TRUE(worker_->CompleteJob(Ctx(kWorkerToken).get(), done, &done_resp).ok());
+  EXPECT_FALSE(done_resp.recorded());  // duplicate: OK, ignored
+
+  v1::GetJobResultRequest get;
+  get.set_id(sub.job().id());
+  v1::GetJobResultResponse got;
+  ASSERT_TRUE(client_->GetJobResult(Ctx(kClientToken).get(), get, &got).ok());
+  EXPECT_EQ(got.job().state(), v1::JOB_STATE_SUCCEEDED);
+  EXPECT_EQ(got.result().facts().steps(), 10u);
+  get.set_id("job-424242");
+  EXPECT_EQ(client_->GetJobResult(Ctx(kClientToken).get(), get, &got).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+
+  // A second job, cancelled while leased: the heartbeat tells the worker.
+  req.set_name("second");
+  ASSERT_TRUE(Submit(req, &sub).ok());
+  ASSERT_TRUE(worker_->AcquireJob(Ctx(kWorkerToken).get(), acq, &leases).ok());
+  ASSERT_EQ(leases.leases_size(), 1);
+  v1::CancelJobRequest cancel;
+  cancel.set_id(sub.job().id());
+  v1::CancelJobResponse cancelled;
+  ASSERT_TRUE(client_->CancelJob(Ctx(kClientToken).get(), cancel, &cancelled).ok());
+  EXPECT_TRUE(cancelled.job().cancel_requested());
+  v1::HeartbeatRequest hb;
+  hb.set_worker_id(w);
+  hb.set_lease_id(leases.leases(0).lease_id());
+  v1::HeartbeatResponse hb_resp;
+  ASSERT_TRUE(worker_->Heartbeat(Ctx(kWorkerToken).get(), hb, &hb_resp).ok());
+  EXPECT_TRUE(hb_resp.lease_valid());
+  EXPECT_TRUE(hb_resp.cancel());
+
+  v1::ListWorkersResponse workers;
+  ASSERT_TRUE(client_->ListWorkers(Ctx(kClientToken).get(), {}, &workers).ok());
+  ASSERT_EQ(workers.workers_size(), 1);
+  EXPECT_EQ(workers.workers(0).id(), "host:cpu0");
+  EXPECT_TRUE(workers.workers(0).alive());
+  ASSERT_EQ(workers.workers(0).job_ids_size(), 1);
+  EXPECT_EQ(workers.workers(0).job_ids(0), sub.job().id());
+}
+
+std::string Sha256Hex(const std::string& data) {
+  unsigned char d[SHA256_DIGEST_LENGTH];
+  SHA256(reinterpret_cast<const unsigned char*>(data.data()), data.size(), d);
+  std::string hex;
+  for (unsigned char c : d) {
+    static const char* kDigits = "0123456789abcdef";
+    hex += kDigits[c >> 4];
+    hex += kDigits[c & 15];
+  }
+  return hex;
+}
+
+TEST_F(ServiceTest, ArtifactsRoundTripInChunksAndAreHashChecked) {
+  // FIPS 180-2 test vector: SHA-256("abc").
+  ASSERT_EQ(Sha256Hex("abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  std::string data(2'500'000, '\0');
+  for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<char>((i * 7919) % 251);
+  const std::string sha = Sha256Hex(data);
+  {
+    v1::PutArtifactResponse resp;
+    auto ctx = Ctx(kClientToken);
+    auto writer = client_->PutArtifact(ctx.get(), &resp);
+    for (size_t off = 0; off < data.size(); off += 1'000'000) {
+      v1::PutArtifactChunk c;
+      if (off == 0) {
+        c.set_kind("packed-bed");
+        c.set_sha256(sha);
+      }
+      c.set_data(data.substr(off, 1'000'000));
+      ASSERT_TRUE(writer->Write(c));
+    }
+    writer->WritesDone();
+    grpc::Status s = writer->Finish();
+    ASSERT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(resp.sha256(), sha);
+    EXPECT_EQ(resp.size_bytes(), data.size());
+  }
+  {  // a declared hash that does not match the bytes
+    v1::PutArtifactResponse resp;
+    auto ctx = Ctx(kClientToken);
+    auto writer = client_->PutArtifact(ctx.get(), &resp);
+    v1::PutArtifactChunk c;
+    c.set_kind("packed-bed");
+    c.set_sha256(sha);
+    c.set_data("other bytes");
+    writer->Write(c);
+    writer->WritesDone();
+    ExpectInvalid(writer->Finish(), "sha256");
+  }
+  v1::FetchArtifactRequest req;
+  req.set_sha256(sha);
+  auto ctx = Ctx(kWorkerToken);
+  auto reader = worker_->FetchArtifact(ctx.get(), req);
+  v1::ArtifactChunk chunk;
+  std::string got;
+  int chunks = 0;
+  while (reader->Read(&chunk)) {
+    if (chunks == 0) {
+      EXPECT_EQ(chunk.kind(), "packed-bed");
+      EXPECT_EQ(chunk.total_size_bytes(), data.size());
+    }
+    got += chunk.data();
+    ++chunks;
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(chunks, 3);  // ceil(2.5 MB / 1 MiB) = 3
+  EXPECT_TRUE(got == data);
+  req.set_sha256(std::string(64, '0'));
+  auto ctx2 = Ctx(kWorkerToken);
+  auto missing = worker_->FetchArtifact(ctx2.get(), req);
+  while (missing->Read(&chunk)) {
+  }
+  EXPECT_EQ(missing->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+}  // namespace
+}  // namespace bpmcal::server
