@@ -11,9 +11,11 @@ std::string CliUsage() {
 
 Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   simulate SPEC.json [--scenario SCENARIO.json] --out DIR [--name N] [--no-wait] [--json]
+           [--overwrite]
       Submit a one-off simulation. SPEC.json is a SimulationSpec (scene + scenario), or a
       scene when --scenario is given. Waits (progress bar on a terminal, plain lines
-      otherwise), then writes curve.csv, bond_stats.csv and summary.json into DIR.
+      otherwise), then writes curve.csv, bond_stats.csv and summary.json into DIR (which
+      must not be a non-empty folder, unless --overwrite).
       --no-wait prints the job id and returns at once. Ctrl-C stops waiting only; the job
       goes on (bpmcal cancel ID stops it).
   jobs [--state queued|leased|succeeded|failed|cancelled] [--limit N] [--json]
@@ -51,6 +53,8 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
       out.json = true;
     } else if (a == "--no-wait") {
       out.no_wait = true;
+    } else if (a == "--overwrite") {
+      out.overwrite = true;
     } else if (a.rfind("--", 0) == 0) {
       std::string value;
       const size_t eq = a.find('=');

@@ -16,6 +16,7 @@ struct CliArgs {
   std::map<std::string, std::string> values;  // "--flag" -> value (flags with values)
   bool json = false;                        // --json
   bool no_wait = false;                     // --no-wait
+  bool overwrite = false;                   // --overwrite (simulate: replace a non-empty --out)
   bool help = false;                        // --help / -h / `help`
   // Resolved globals: flag, else environment, else default.
   std::string server;                       // --server / BPMCAL_SERVER / 127.0.0.1:7400

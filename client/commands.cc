@@ -158,6 +158,13 @@ class Cli {
         (!absl::SimpleAtoi(p, &poll_ms) || poll_ms < 10)) {
       return Usage("--poll-ms: must be an integer >= 10");
     }
+    if (!out_dir.empty()) {
+      if (absl::Status o = CheckOutputFolder(out_dir, args_.overwrite); !o.ok()) {
+        err_ << "bpmcal: --out " << out_dir << ": " << o.message()
+             << (absl::IsFailedPrecondition(o) ? " (use --overwrite to replace it)" : "") << "\n";
+        return kExitOutput;
+      }
+    }
     const std::string& spec_path = args_.positional[0];
     auto spec = LoadSpec(spec_path, args_.Value("--scenario"));
     if (!spec.ok()) {
@@ -212,7 +219,7 @@ class Cli {
     Prepare(&context);
     s = stub_->GetJobResult(&context, result_request, &result);
     if (!s.ok()) return Report(ToAbsl(s), "fetching the result of " + id);
-    if (absl::Status w = WriteResultFolder(result.result(), out_dir); !w.ok()) {
+    if (absl::Status w = WriteResultFolder(result.result(), out_dir, args_.overwrite); !w.ok()) {
       err_ << "bpmcal: writing " << out_dir << ": " << w.message() << "\n";
       return kExitOutput;
     }

@@ -1,13 +1,8 @@
 #include "client/spec_io.h"
 
-#include <unistd.h>
-
-#include <filesystem>
-#include <system_error>
-
-#include "absl/strings/str_cat.h"
 #include "solver/io/result_writers.h"
 #include "solver/io/spec_file.h"
+#include "solver/io/staged_dir.h"
 
 namespace bpmcal::client {
 
@@ -17,35 +12,26 @@ absl::StatusOr<v1::SimulationSpec> LoadSpec(const std::string& spec_path,
   return LoadSceneAndScenario(spec_path, scenario_path);
 }
 
-absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::string& dir) {
-  namespace fs = std::filesystem;
-  // Write into a sibling "<dir>.tmp-<pid>" and rename it into place, so that `dir` either
-  // holds a complete set of files or is left as it was.
-  const fs::path target = fs::absolute(fs::path(dir)).lexically_normal();
-  const fs::path staging = target.parent_path() / absl::StrCat(".", target.filename().string(),
-                                                               ".tmp-", getpid());
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  if (!fs::create_directories(staging, ec) && ec) {
-    return absl::PermissionDeniedError(absl::StrCat(staging.string(), ": ", ec.message()));
-  }
-  absl::Status s = WriteCurveCsv(result, (staging / "curve.csv").string());
-  if (s.ok()) s = WriteBondStatsCsv(result, (staging / "bond_stats.csv").string());
+absl::Status CheckOutputFolder(const std::string& dir, bool overwrite) {
+  // StagedDir::Create applies the rule (FAILED_PRECONDITION for an existing non-empty folder
+  // unless overwrite); the staged temporary is removed again when it goes out of scope.
+  absl::StatusOr<StagedDir> staged = StagedDir::Create(dir, overwrite);
+  return staged.status();
+}
+
+absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::string& dir,
+                               bool overwrite) {
+  absl::StatusOr<StagedDir> staged = StagedDir::Create(dir, overwrite);
+  if (!staged.ok()) return staged.status();
+  const std::string base = staged->path() + "/";
+  absl::Status s = WriteCurveCsv(result, base + "curve.csv");
+  if (s.ok()) s = WriteBondStatsCsv(result, base + "bond_stats.csv");
   if (s.ok() && result.states_size() > 0) {
-    s = WriteStatesCsv(result, (staging / "states.csv").string(), (staging / "walls.csv").string());
+    s = WriteStatesCsv(result, base + "states.csv", base + "walls.csv");
   }
-  if (s.ok()) s = WriteSummaryJson(result, {}, (staging / "summary.json").string());
-  if (s.ok() && fs::exists(target, ec)) {
-    // Replace an earlier output folder of the same name.
-    fs::remove_all(target, ec);
-    if (ec) s = absl::PermissionDeniedError(absl::StrCat(target.string(), ": ", ec.message()));
-  }
-  if (s.ok()) {
-    fs::rename(staging, target, ec);
-    if (ec) s = absl::PermissionDeniedError(absl::StrCat(target.string(), ": ", ec.message()));
-  }
-  if (!s.ok()) fs::remove_all(staging, ec);
-  return s;
+  if (s.ok()) s = WriteSummaryJson(result, {}, base + "summary.json");
+  if (s.ok()) s = staged->Commit();
+  return s;  // on error the staged folder is removed by ~StagedDir; `dir` is untouched
 }
 
 }  // namespace bpmcal::client

@@ -17,8 +17,15 @@ namespace bpmcal::client {
 absl::StatusOr<v1::SimulationSpec> LoadSpec(const std::string& spec_path,
                                             const std::string& scenario_path);
 
-// Writes curve.csv, bond_stats.csv and summary.json into `dir` (created; nothing half-written
-// is left on error).
-absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::string& dir);
+// OK if `dir` may be written: it does not exist or is an empty folder, or `overwrite`.
+// FAILED_PRECONDITION otherwise (checked before submitting, so no simulation is wasted).
+absl::Status CheckOutputFolder(const std::string& dir, bool overwrite);
+
+// Writes curve.csv, bond_stats.csv, summary.json (and states.csv + walls.csv for a dynamic
+// run with recorded states) into `dir`, built in a hidden sibling and renamed into place
+// (solver/io/staged_dir.h): on error nothing half-written is left and `dir` is unchanged.
+// An existing non-empty `dir` is replaced only with `overwrite`.
+absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::string& dir,
+                               bool overwrite);
 
 }  // namespace bpmcal::client

@@ -11,6 +11,7 @@
 #include "absl/synchronization/mutex.h"
 #include "server/flags.h"
 #include "server/service/coordinator_server.h"
+#include "spdlog/sinks/stdout_color_sinks.h"
 #include "spdlog/spdlog.h"
 
 namespace {
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
   // Debian's Abseil is built with mutex deadlock detection on; gRPC's absl::Mutex calls then
   // spend measurable time in GraphCycles bookkeeping (seen in perf on the dispatch path).
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
+  // Logs go to stderr (journald/kubectl logs collect it); stdout stays free for --help.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("bpmcal-coordinator"));
   spdlog::set_level(flags->log_level == "debug"  ? spdlog::level::debug
                     : flags->log_level == "warn" ? spdlog::level::warn
                                                  : spdlog::level::info);

@@ -6,7 +6,9 @@
 // With gap 0 the piston starts touching the top particle, so contacts, bonds and walls are
 // all active from the first step.
 #include <omp.h>
+#include <time.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <set>
@@ -53,7 +55,14 @@ bpmcal::v1::SimulationSpec PaperSpec(long steps, double gap) {
   sc->mutable_stop()->set_max_time_s(steps * 5e-8);
   sc->mutable_stop()->set_max_force_n(100.0);
   sc->mutable_outputs()->set_bond_stats_interval_s(steps * 5e-8 / 20.0);
+  sc->mutable_outputs()->set_progress_interval_steps(1000);
   return spec;
+}
+
+double ProcessCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
 }  // namespace
@@ -68,6 +77,17 @@ int main(int argc, char** argv) {
   for (int threads : std::set<int>{1, max_threads}) {
     bpmcal::RunOptions opt;
     opt.threads = threads;
+    // CPU time of the stepping phase only: between the first and the last progress callback
+    // (every 1000 steps). On a loaded machine wall time includes waiting for a core; CPU time
+    // per step (divided by the thread count) does not.
+    double cpu_first = -1.0, cpu_last = 0.0;
+    std::uint64_t step_first = 0, step_last = 0;
+    opt.on_progress = [&](const bpmcal::RunProgress& p) {
+      const double now = ProcessCpuSeconds();
+      if (cpu_first < 0.0) cpu_first = now, step_first = p.steps;
+      cpu_last = now;
+      step_last = p.steps;
+    };
     auto r = bpmcal::RunSimulation(spec, opt);
     if (!r.ok()) {
       std::fprintf(stderr, "run failed: %s\n", r.status().ToString().c_str());
@@ -79,12 +99,16 @@ int main(int argc, char** argv) {
       std::printf("# particles %u, bonds %u, rebuilds %u, final piston force %.4g N\n",
                   r->structure().particles(), r->structure().bonds(), f.neighbor_rebuilds(),
                   r->curve().empty() ? 0.0 : r->curve(r->curve_size() - 1).piston_force_n());
-      std::printf("| threads | steps/s | particle-steps/s | µs/step |\n");
-      std::printf("|---:|---:|---:|---:|\n");
+      std::printf(
+          "| threads | steps/s | particle-steps/s | µs/step (wall) | CPU µs/step/thread |\n");
+      std::printf("|---:|---:|---:|---:|---:|\n");
       header = true;
     }
-    std::printf("| %d | %.0f | %.3g | %.1f |\n", threads, f.steps_per_s(), f.steps_per_s() * n,
-                1e6 / f.steps_per_s());
+    const double cpu_us = step_last > step_first
+                              ? 1e6 * (cpu_last - cpu_first) / (step_last - step_first) / threads
+                              : 0.0;
+    std::printf("| %d | %.0f | %.3g | %.1f | %.1f |\n", threads, f.steps_per_s(),
+                f.steps_per_s() * n, 1e6 / f.steps_per_s(), cpu_us);
   }
   return 0;
 }

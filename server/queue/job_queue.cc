@@ -217,6 +217,8 @@ absl::StatusOr<std::vector<LeaseGrant>> JobQueue::Acquire(const std::string& wor
     return absl::NotFoundError(
         absl::StrCat("worker_id: unknown worker '", worker_id, "'; call RegisterWorker first"));
   }
+  // A worker never gets more than the batch it declared it can run.
+  max_jobs = std::min(max_jobs, std::max<uint32_t>(w->second.record.capabilities.max_batch(), 1));
   std::vector<JobRecord> leased;
   WriteBatch batch;
   batch.durability = Durability::kRelaxed;

@@ -96,7 +96,8 @@ class JobQueue {
   // worker's leases (they run on or expire as usual). Returns the stored record.
   absl::StatusOr<WorkerRecord> RegisterWorker(WorkerRecord worker);
 
-  // Hands out up to max_jobs (>= 1) QUEUED jobs the worker can run, oldest first: job backend
+  // Hands out up to min(max_jobs, capabilities.max_batch) (at least 1) QUEUED jobs the worker
+  // can run, oldest first: job backend
   // UNSPECIFIED or equal to the worker's; min device memory <= the worker's. Waits up to
   // min(wait_ms, max_wait_ms) for one to arrive; an empty vector means none came.
   // NOT_FOUND if worker_id is not registered.

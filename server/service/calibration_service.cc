@@ -38,6 +38,8 @@ absl::StatusOr<JobRecord> CalibrationServiceImpl::LoadJob(const std::string& id)
 grpc::Status CalibrationServiceImpl::SubmitSimulation(grpc::ServerContext* ctx,
                                                       const v1::SubmitSimulationRequest* req,
                                                       v1::SubmitSimulationResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
   BPMCAL_RETURN_IF_ERROR(CheckKnownEnums(*req));
   if (!req->has_spec()) return ToGrpcStatus(absl::InvalidArgumentError("spec: required"));
@@ -62,6 +64,8 @@ grpc::Status CalibrationServiceImpl::SubmitSimulation(grpc::ServerContext* ctx,
 
 grpc::Status CalibrationServiceImpl::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
                                             v1::GetJobResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
   absl::StatusOr<JobRecord> job = LoadJob(req->id());
   BPMCAL_RETURN_IF_ERROR(job.status());
@@ -72,12 +76,15 @@ grpc::Status CalibrationServiceImpl::GetJob(grpc::ServerContext* ctx, const v1::
 grpc::Status CalibrationServiceImpl::ListJobs(grpc::ServerContext* ctx,
                                               const v1::ListJobsRequest* req,
                                               v1::ListJobsResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
   BPMCAL_RETURN_IF_ERROR(CheckKnownEnums(*req));
   if (req->limit() > kMaxListLimit) {
     return ToGrpcStatus(absl::InvalidArgumentError(
         absl::StrCat("limit: must be <= ", kMaxListLimit, ", got ", req->limit())));
   }
+  BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->campaign_id(), "campaign_id", false));
   JobFilter filter;
   filter.state = req->state();
   filter.campaign_id = req->campaign_id();
@@ -91,6 +98,8 @@ grpc::Status CalibrationServiceImpl::ListJobs(grpc::ServerContext* ctx,
 grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext* ctx,
                                                   const v1::GetJobResultRequest* req,
                                                   v1::GetJobResultResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
   absl::StatusOr<JobRecord> job = LoadJob(req->id());
   BPMCAL_RETURN_IF_ERROR(job.status());
@@ -108,6 +117,8 @@ grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext* ctx,
 grpc::Status CalibrationServiceImpl::CancelJob(grpc::ServerContext* ctx,
                                                const v1::CancelJobRequest* req,
                                                v1::CancelJobResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->id(), "id", true));
   absl::StatusOr<JobRecord> job = queue_->Cancel(req->id());
@@ -119,6 +130,8 @@ grpc::Status CalibrationServiceImpl::CancelJob(grpc::ServerContext* ctx,
 grpc::Status CalibrationServiceImpl::ListWorkers(grpc::ServerContext* ctx,
                                                  const v1::ListWorkersRequest*,
                                                  v1::ListWorkersResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
   for (const WorkerView& w : queue_->ListWorkers()) *resp->add_workers() = ToProto(w);
   return grpc::Status::OK;
@@ -127,6 +140,8 @@ grpc::Status CalibrationServiceImpl::ListWorkers(grpc::ServerContext* ctx,
 grpc::Status CalibrationServiceImpl::PutArtifact(grpc::ServerContext* ctx,
                                                  grpc::ServerReader<v1::PutArtifactChunk>* reader,
                                                  v1::PutArtifactResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
   std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> sha(EVP_MD_CTX_new(), EVP_MD_CTX_free);
   if (!sha || EVP_DigestInit_ex(sha.get(), EVP_sha256(), nullptr) != 1) {

@@ -6,6 +6,7 @@
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "server/queue/job_queue.h"
 #include "server/service/auth.h"
+#include "server/service/inflight.h"
 #include "server/store/sqlite_store.h"
 
 namespace bpmcal::server {
@@ -16,8 +17,8 @@ inline constexpr size_t kMaxArtifactBytes = 512u << 20;
 class CalibrationServiceImpl final : public v1::CalibrationService::Service {
  public:
   CalibrationServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth,
-                         const Clock* clock)
-      : queue_(queue), store_(store), auth_(auth), clock_(clock) {}
+                         const Clock* clock, InflightRpcs* inflight)
+      : queue_(queue), store_(store), auth_(auth), clock_(clock), inflight_(inflight) {}
 
   grpc::Status SubmitSimulation(grpc::ServerContext* ctx, const v1::SubmitSimulationRequest* req,
                                 v1::SubmitSimulationResponse* resp) override;
@@ -42,6 +43,7 @@ class CalibrationServiceImpl final : public v1::CalibrationService::Service {
   SqliteStore* const store_;
   const TokenAuth* const auth_;
   const Clock* const clock_;
+  InflightRpcs* const inflight_;
 };
 
 }  // namespace bpmcal::server

@@ -28,9 +28,11 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   s->queue_ = std::move(*queue);
   s->auth_ = std::make_unique<TokenAuth>(options.client_token, options.worker_token);
   s->calibration_ = std::make_unique<CalibrationServiceImpl>(s->queue_.get(), s->store_.get(),
-                                                             s->auth_.get(), s->clock_);
+                                                             s->auth_.get(), s->clock_,
+                                                             &s->inflight_);
   s->worker_ =
-      std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get());
+      std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get(),
+                                          &s->inflight_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -85,8 +87,12 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
   spdlog::info("coordinator shutting down (grace {} ms)", grace.count());
   if (server_) {
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
+    inflight_.Close();
     queue_->Shutdown();  // long polls answer now (empty), so they do not hold the shutdown
-    server_->Shutdown(std::chrono::system_clock::now() + grace);
+    if (!inflight_.WaitDrained(grace)) spdlog::warn("in-flight RPCs still running after grace");
+    // Handlers are done (or out of time): stop at once, so idle client connections cannot
+    // hold the shutdown (gRPC would wait for them up to the deadline).
+    server_->Shutdown(std::chrono::system_clock::now());
     server_->Wait();
   }
   {

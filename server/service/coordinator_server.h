@@ -14,6 +14,7 @@
 #include "grpcpp/server.h"
 #include "server/queue/job_queue.h"
 #include "server/service/auth.h"
+#include "server/service/inflight.h"
 #include "server/store/sqlite_store.h"
 
 namespace bpmcal::server {
@@ -41,8 +42,9 @@ class CoordinatorServer {
   JobQueue* queue() { return queue_.get(); }
   SqliteStore* store() { return store_.get(); }
 
-  // Graceful: health NOT_SERVING, wake long polls, stop accepting, let in-flight RPCs finish
-  // until `grace` passes (then cancel them), stop the ticker, drain and close the database.
+  // Graceful: health NOT_SERVING, refuse new RPCs (UNAVAILABLE), wake long polls, let the
+  // RPCs inside handlers finish until `grace` passes, then stop gRPC (cancelling what is
+  // left and closing connections), stop the ticker, drain and close the database.
   // Idempotent; thread-safe.
   void Shutdown(std::chrono::milliseconds grace);
 
@@ -55,6 +57,7 @@ class CoordinatorServer {
   std::unique_ptr<SqliteStore> store_;
   std::unique_ptr<JobQueue> queue_;
   std::unique_ptr<TokenAuth> auth_;
+  InflightRpcs inflight_;
   std::unique_ptr<grpc::Service> calibration_;
   std::unique_ptr<grpc::Service> worker_;
   std::unique_ptr<grpc::Server> server_;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "solver/scenario/run.h"
 
 namespace bpmcal::server {
 namespace {
@@ -42,52 +43,16 @@ absl::Status CheckEnumsAt(const Message& m, const std::string& path) {
   return absl::OkStatus();
 }
 
-bool Positive(double v) { return std::isfinite(v) && v > 0; }
-
 }  // namespace
 
 absl::Status CheckKnownEnums(const Message& message) { return CheckEnumsAt(message, ""); }
 
-// The edge checks the coordinator can do without the solver; the solver's own
-// bpmcal::ValidateSpec (solver/scenario/run.h) repeats and extends them on the worker.
+// One set of spec rules: the solver's own (solver/scenario/validate.cc), so the coordinator
+// refuses exactly what a worker would refuse, before any worker is bothered.
 absl::Status ValidateSimulationSpec(const v1::SimulationSpec& spec, const std::string& prefix) {
-  const std::string sc = prefix + "scenario";
-  const std::string sn = prefix + "scene";
-  if (!spec.has_scenario()) return Invalid(sc, "required");
-  const v1::Scenario& scenario = spec.scenario();
-  if (!Positive(scenario.time_step_s())) {
-    return Invalid(sc + ".time_step_s", absl::StrCat("must be > 0, got ", scenario.time_step_s()));
-  }
-  switch (scenario.protocol_case()) {
-    case v1::Scenario::kCompaction:
-      if (!Positive(scenario.compaction().piston_velocity_m_s())) {
-        return Invalid(sc + ".compaction.piston_velocity_m_s", "must be > 0");
-      }
-      break;
-    case v1::Scenario::kDynamic:
-      if (!Positive(scenario.dynamic().end_time_s())) {
-        return Invalid(sc + ".dynamic.end_time_s", "must be > 0");
-      }
-      break;
-    default:
-      return Invalid(sc, "one of compaction or dynamic is required");
-  }
-  if (!spec.has_scene()) return Invalid(sn, "required");
-  const v1::Scene& scene = spec.scene();
-  if (scene.particles_size() == 0 && !scene.has_agglomerate()) {
-    return Invalid(sn + ".particles", "empty, and no scene.agglomerate to generate them");
-  }
-  if (scene.materials_size() == 0) return Invalid(sn + ".materials", "at least one is required");
-  for (int i = 0; i < scene.particles_size(); ++i) {
-    const v1::Particle& p = scene.particles(i);
-    const std::string at = absl::StrCat(sn, ".particles[", i, "]");
-    if (!Positive(p.radius_m())) return Invalid(at + ".radius_m", "must be > 0");
-    if (static_cast<int>(p.material()) >= scene.materials_size()) {
-      return Invalid(at + ".material", absl::StrCat("index ", p.material(), " out of range (",
-                                                    scene.materials_size(), " materials)"));
-    }
-  }
-  return absl::OkStatus();
+  absl::Status s = bpmcal::ValidateSpec(spec);
+  if (s.ok() || s.code() != absl::StatusCode::kInvalidArgument) return s;
+  return absl::InvalidArgumentError(absl::StrCat(prefix, s.message()));
 }
 
 absl::Status CheckIdentifier(const std::string& value, const std::string& field, bool required) {

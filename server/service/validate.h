@@ -15,7 +15,8 @@ namespace bpmcal::server {
 // value is not one the schema defines (proto3 enums are open, so the wire accepts any).
 absl::Status CheckKnownEnums(const google::protobuf::Message& message);
 
-// Validates a SimulationSpec; field paths are prefixed with `prefix` (e.g. "spec.").
+// bpmcal::ValidateSpec (the solver's rules) with `prefix` (e.g. "spec.") before the field
+// path of its INVALID_ARGUMENT message: "spec.scenario.time_step_s: must be > 0".
 absl::Status ValidateSimulationSpec(const v1::SimulationSpec& spec, const std::string& prefix);
 
 // "" is allowed; otherwise 1..128 characters of [A-Za-z0-9._:@-] (ids appear in logs, lease

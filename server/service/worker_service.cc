@@ -32,6 +32,8 @@ absl::Status CheckLeaseId(const std::string& lease_id) {
 grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
                                                const v1::RegisterWorkerRequest* req,
                                                v1::RegisterWorkerResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
   BPMCAL_RETURN_IF_ERROR(CheckKnownEnums(*req));
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", false));
@@ -59,6 +61,8 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::AcquireJob(grpc::ServerContext* ctx,
                                            const v1::AcquireJobRequest* req,
                                            v1::AcquireJobResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   int64_t wait_ms = req->wait_ms();
@@ -90,6 +94,8 @@ grpc::Status WorkerServiceImpl::AcquireJob(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx,
                                           const v1::HeartbeatRequest* req,
                                           v1::HeartbeatResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
@@ -109,6 +115,8 @@ grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::CompleteJob(grpc::ServerContext* ctx,
                                             const v1::CompleteJobRequest* req,
                                             v1::CompleteJobResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
@@ -124,6 +132,8 @@ grpc::Status WorkerServiceImpl::CompleteJob(grpc::ServerContext* ctx,
 
 grpc::Status WorkerServiceImpl::FailJob(grpc::ServerContext* ctx, const v1::FailJobRequest* req,
                                         v1::FailJobResponse* resp) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
@@ -139,6 +149,8 @@ grpc::Status WorkerServiceImpl::FailJob(grpc::ServerContext* ctx, const v1::Fail
 grpc::Status WorkerServiceImpl::FetchArtifact(grpc::ServerContext* ctx,
                                               const v1::FetchArtifactRequest* req,
                                               grpc::ServerWriter<v1::ArtifactChunk>* writer) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
   BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
   BPMCAL_RETURN_IF_ERROR(CheckSha256(req->sha256(), "sha256"));
   absl::StatusOr<std::optional<Artifact>> artifact = store_->GetArtifact(req->sha256());

@@ -5,6 +5,7 @@
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "server/queue/job_queue.h"
 #include "server/service/auth.h"
+#include "server/service/inflight.h"
 #include "server/store/sqlite_store.h"
 
 namespace bpmcal::server {
@@ -14,8 +15,9 @@ inline constexpr size_t kArtifactChunkBytes = 1u << 20;
 
 class WorkerServiceImpl final : public v1::WorkerService::Service {
  public:
-  WorkerServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth)
-      : queue_(queue), store_(store), auth_(auth) {}
+  WorkerServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth,
+                    InflightRpcs* inflight)
+      : queue_(queue), store_(store), auth_(auth), inflight_(inflight) {}
 
   grpc::Status RegisterWorker(grpc::ServerContext* ctx, const v1::RegisterWorkerRequest* req,
                               v1::RegisterWorkerResponse* resp) override;
@@ -35,6 +37,7 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
   JobQueue* const queue_;
   SqliteStore* const store_;
   const TokenAuth* const auth_;
+  InflightRpcs* const inflight_;
 };
 
 }  // namespace bpmcal::server

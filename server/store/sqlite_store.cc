@@ -197,8 +197,10 @@ absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string
       path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, kBusyTimeoutMs);
   if (!db.ok()) return db.status();
   // WAL: readers do not block the writer; the mode is persistent in the file.
+  // journal_size_limit: truncate the WAL back to 64 MiB after a checkpoint, so one burst does
+  // not leave a huge -wal file behind.
   for (const char* pragma : {"PRAGMA journal_mode = WAL", "PRAGMA synchronous = FULL",
-                             "PRAGMA foreign_keys = ON"}) {
+                             "PRAGMA foreign_keys = ON", "PRAGMA journal_size_limit = 67108864"}) {
     if (absl::Status s = Exec(db->get(), pragma); !s.ok()) {
       return absl::InternalError(absl::StrCat(path, ": ", s.message()));
     }

@@ -4,11 +4,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <system_error>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "solver/io/progress.h"
@@ -38,8 +39,8 @@ constexpr char kUsageText[] = R"(bpmcal-sim — run DEM-BPM simulations locally 
 
 usage:
   bpmcal-sim generate SCENE_OR_AGGLOMERATE.json --out SCENE.json
-      Expand scene.agglomerate (or a bare AgglomerateSpec file) into explicit particles and
-      bonds; write the scene as JSON and print the structure statistics.
+      Expand scene.agglomerate (of a scene, a bare AgglomerateSpec or a spec file) into explicit
+      particles and bonds; write the scene as JSON and print the structure statistics.
   bpmcal-sim run SPEC.json [--scenario SCENARIO.json] --out DIR [--threads N] [--vtk]
                  [--vtk-interval SECONDS] [--overwrite] [--quiet]
       Run a simulation. SPEC.json is a SimulationSpec {"scene", "scenario"}; with --scenario it
@@ -181,6 +182,10 @@ int Run(const Args& a) {
   if (a.out.empty()) return Usage("run needs --out DIR");
   absl::StatusOr<v1::SimulationSpec> spec = LoadInputs(a);
   if (!spec.ok()) return Fail(spec.status(), kBadInput);
+  const std::string input_json = ToJson(*spec);  // spec.json records the input as given
+  // From here on an interrupt must go through cancellation, so the staged folder is removed.
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
   v1::Outputs* outputs = spec->mutable_scenario()->mutable_outputs();
   if (a.vtk_interval_s > 0) outputs->set_vtk_interval_s(a.vtk_interval_s);
   if (a.vtk && !(outputs->vtk_interval_s() > 0))
@@ -208,8 +213,6 @@ int Run(const Args& a) {
       if (vtk_status.ok()) vtk_status = WriteVtkSnapshot(s, vtk_dir, vtk_index++);
     };
   }
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
   absl::StatusOr<v1::SimulationResult> result = RunSimulation(*spec, options);
   progress.Finish();
   if (!result.ok()) {
@@ -217,10 +220,15 @@ int Run(const Args& a) {
       case absl::StatusCode::kCancelled:
         return Fail(absl::CancelledError("interrupted; no output written"), kCancelled);
       case absl::StatusCode::kInvalidArgument:
-      case absl::StatusCode::kFailedPrecondition:
-        return Fail(absl::InvalidArgumentError(
-                        absl::StrCat(a.positional[0], ": ", result.status().message())),
-                    kBadInput);
+      case absl::StatusCode::kFailedPrecondition: {
+        // Name the file that holds the field: with --scenario, scenario.* is in that file.
+        const bool in_scenario =
+            !a.scenario.empty() && absl::StartsWith(result.status().message(), "scenario");
+        return Fail(
+            absl::InvalidArgumentError(absl::StrCat(in_scenario ? a.scenario : a.positional[0],
+                                                    ": ", result.status().message())),
+            kBadInput);
+      }
       default:
         return Fail(result.status(), kRunFailed);
     }
@@ -233,7 +241,7 @@ int Run(const Args& a) {
   absl::Status st = WriteCurveCsv(*result, d + "/curve.csv");
   if (st.ok()) st = WriteBondStatsCsv(*result, d + "/bond_stats.csv");
   if (st.ok()) st = WriteSummaryJson(*result, inputs, d + "/summary.json");
-  if (st.ok()) st = WriteFileAtomically(d + "/spec.json", ToJson(*spec));
+  if (st.ok()) st = WriteFileAtomically(d + "/spec.json", input_json);
   if (st.ok() && result->states_size() > 0)
     st = WriteStatesCsv(*result, d + "/states.csv", d + "/walls.csv");
   if (st.ok()) st = dir->Commit();

@@ -77,16 +77,17 @@ absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string
 absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::string& path) {
   const auto& edges = result.histogram_edges_pa();
   const int bins = std::max(0, edges.size() - 1);
-  std::string text = "time_s,displacement_m,intact,quasi_broken_compression,quasi_broken_tension,removed";
+  std::string text =
+      "time_s,displacement_m,intact,quasi_broken_compression,quasi_broken_tension,removed";
   for (int b = 0; b < bins; ++b)
     absl::StrAppend(&text, ",bin_", FormatDouble(edges[b]), "_", FormatDouble(edges[b + 1]), "_pa");
   text += "\n";
   for (int k = 0; k < result.bond_stats_size(); ++k) {
     const v1::BondStatsSample& s = result.bond_stats(k);
     if (s.stress_histogram_size() != bins) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(path, ": bond_stats[", k, "] has ", s.stress_histogram_size(),
-                       " histogram bins, the edges give ", bins));
+      return absl::InvalidArgumentError(absl::StrCat(path, ": bond_stats[", k, "] has ",
+                                                     s.stress_histogram_size(),
+                                                     " histogram bins, the edges give ", bins));
     }
     absl::StrAppend(&text, FormatDouble(s.time_s()), ",", FormatDouble(s.displacement_m()), ",",
                     s.intact(), ",", s.quasi_broken_compression(), ",", s.quasi_broken_tension(),

@@ -41,8 +41,8 @@ std::string Reword(absl::string_view msg, const std::string& prefix) {
     }
   }
   // Unknown field at the top level: "name: Cannot find field."
-  if (const size_t colon = msg.find(": Cannot find field."); colon != absl::string_view::npos &&
-                                                             msg.find(' ') == colon + 1) {
+  if (const size_t colon = msg.find(": Cannot find field.");
+      colon != absl::string_view::npos && msg.find(' ') == colon + 1) {
     return absl::StrCat(prefix, msg.substr(0, colon), ": unknown field (see docs/scene-format.md)");
   }
   absl::ConsumePrefix(&msg, ": ");
@@ -165,6 +165,9 @@ absl::StatusOr<v1::Scene> LoadSceneFile(const std::string& path) {
     *scene.mutable_agglomerate() = spec;
     return scene;
   }
+  // ... and so is a whole SimulationSpec, whose scene is taken.
+  v1::SimulationSpec full;
+  if (ParseJson(*text, "", &full).ok()) return full.scene();
   return WithFile(path, as_scene);
 }
 

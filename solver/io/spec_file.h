@@ -25,8 +25,8 @@ absl::StatusOr<v1::SimulationSpec> LoadSpecFile(const std::string& path);
 absl::StatusOr<v1::SimulationSpec> LoadSceneAndScenario(const std::string& scene_path,
                                                         const std::string& scenario_path);
 
-// Reads a scene file for `bpmcal-sim generate`: a Scene JSON, or a bare AgglomerateSpec JSON
-// (returned as a Scene with only `agglomerate` set). Parsing only: the scene is not validated
+// Reads a scene file for `bpmcal-sim generate`: a Scene JSON, a bare AgglomerateSpec JSON
+// (returned as a Scene with only `agglomerate` set) or a SimulationSpec (its scene). Parsing only: the scene is not validated
 // (ExpandAgglomerate checks the agglomerate). Errors as above, field paths prefixed "scene.".
 absl::StatusOr<v1::Scene> LoadSceneFile(const std::string& path);
 

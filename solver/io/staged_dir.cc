@@ -43,6 +43,15 @@ absl::StatusOr<StagedDir> StagedDir::Create(const std::string& final_dir, bool o
     return absl::FailedPreconditionError(
         absl::StrCat(final_dir, ": exists and is not empty (use --overwrite to replace it)"));
   }
+  // Parent folders are created (like mkdir -p) so "--out out/run1" works in a fresh clone.
+  if (const fs::path parent = final_path.parent_path(); !parent.empty()) {
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    if (ec) {
+      return absl::PermissionDeniedError(
+          absl::StrCat(parent.string(), ": cannot create folder: ", ec.message()));
+    }
+  }
   absl::StatusOr<std::string> temp = MakeTemp(final_path, ".partial");
   if (!temp.ok()) return temp.status();
   return StagedDir(final_path.string(), *temp, overwrite);
@@ -68,9 +77,8 @@ absl::Status StagedDir::Commit() {
   if (ExistsAndNotEmptyDir(final_)) {
     if (!overwrite_) {
       committed_ = true;  // the finished output stays in temp_, as the message says
-      return absl::FailedPreconditionError(
-          absl::StrCat(final_, ": appeared while running and is not empty; output left in ",
-                       temp_));
+      return absl::FailedPreconditionError(absl::StrCat(
+          final_, ": appeared while running and is not empty; output left in ", temp_));
     }
     absl::StatusOr<std::string> aside = MakeTemp(final_, ".old");
     if (!aside.ok()) return aside.status();

@@ -11,7 +11,8 @@ namespace bpmcal {
 
 class StagedDir {
  public:
-  // Creates "<parent>/.<name>.partial-XXXXXX" next to `final_dir` (parent must exist).
+  // Creates "<parent>/.<name>.partial-XXXXXX" next to `final_dir`, creating missing parent
+  // folders first.
   // FAILED_PRECONDITION if final_dir exists and is not an empty folder, unless `overwrite`;
   // INTERNAL / PERMISSION_DENIED naming the path if the temporary cannot be made.
   static absl::StatusOr<StagedDir> Create(const std::string& final_dir, bool overwrite);

@@ -25,14 +25,14 @@ enum : std::uint8_t {
 };
 
 struct AerogelParams {
-  double yield_strain = 0.0352;          // ε_y
-  double softening_ratio = -0.9;         // β
-  double interlocking_ratio = 30.0;      // α_b
-  double tension_yield_strain = 0.05;    // ε_yt
-  double tension_softening_ratio = 0.0;  // β_t
+  double yield_strain = 0.0352;             // ε_y
+  double softening_ratio = -0.9;            // β
+  double interlocking_ratio = 30.0;         // α_b
+  double tension_yield_strain = 0.05;       // ε_yt
+  double tension_softening_ratio = 0.0;     // β_t
   double tension_interlocking_ratio = 0.1;  // α_bt
-  double break_strain = 0.5;             // ε_bt
-  bool elastic_only = false;             // f = ε, no state change (bed settling)
+  double break_strain = 0.5;                // ε_bt
+  bool elastic_only = false;                // f = ε, no state change (bed settling)
 };
 
 // Per-bond state of the law: s and ε_p (physics.md §2.2).

@@ -23,14 +23,14 @@ struct BondParams {
 // per-step kernel does no divisions by L0). T = double, or a SIMD pack in the CPU backend.
 template <class T>
 struct BondShapeT {
-  T l0 = T(0.0);       // L0 [m], initial centre distance
-  T inv_l0 = T(0.0);   // 1/L0 [1/m]
-  T ea = T(0.0);       // E_b A [N], A = π r_b²
-  T k_t = T(0.0);      // G_b A/L0 [N/m]
-  T k_tw = T(0.0);     // G_b J_b/L0 [N m/rad], J_b = 2 I_b
-  T k_be = T(0.0);     // E_b I_b/L0 [N m/rad], I_b = π r_b⁴/4
-  T c_n = T(0.0);      // ζ 2 sqrt(E_b A/L0 m*) [N s/m] (0 unless viscous damping is on)
-  T c_t = T(0.0);      // ζ 2 sqrt(k_t m*) [N s/m]
+  T l0 = T(0.0);      // L0 [m], initial centre distance
+  T inv_l0 = T(0.0);  // 1/L0 [1/m]
+  T ea = T(0.0);      // E_b A [N], A = π r_b²
+  T k_t = T(0.0);     // G_b A/L0 [N/m]
+  T k_tw = T(0.0);    // G_b J_b/L0 [N m/rad], J_b = 2 I_b
+  T k_be = T(0.0);    // E_b I_b/L0 [N m/rad], I_b = π r_b⁴/4
+  T c_n = T(0.0);     // ζ 2 sqrt(E_b A/L0 m*) [N s/m] (0 unless viscous damping is on)
+  T c_t = T(0.0);     // ζ 2 sqrt(k_t m*) [N s/m]
 };
 using BondShape = BondShapeT<double>;
 
@@ -57,20 +57,20 @@ BPMCAL_HD BPMCAL_INLINE BondShape MakeBondShape(const BondParams& p, double r_b,
 // Per-bond history, rotated with the bond every step.
 template <class T>
 struct BondHistoryT {
-  V3<T> shear{};     // ξ_b [m], ⊥ n
-  T twist = T(0.0);         // M_tw = twist · n [N m] (kept as a scalar: M_tw stays along n exactly)
-  V3<T> bend{};      // M_be [N m], ⊥ n
-  V3<T> axis{};      // n_prev, unit; set to (x_i − x_j)/|x_i − x_j| at creation
-  T state = T(0.0);         // aerogel-law state s (kBondIntact ... kBondRemoved as a number)
-  T plastic = T(0.0);       // ε_p [-]
+  V3<T> shear{};       // ξ_b [m], ⊥ n
+  T twist = T(0.0);    // M_tw = twist · n [N m] (kept as a scalar: M_tw stays along n exactly)
+  V3<T> bend{};        // M_be [N m], ⊥ n
+  V3<T> axis{};        // n_prev, unit; set to (x_i − x_j)/|x_i − x_j| at creation
+  T state = T(0.0);    // aerogel-law state s (kBondIntact ... kBondRemoved as a number)
+  T plastic = T(0.0);  // ε_p [-]
 };
 using BondHistory = BondHistoryT<double>;
 
 template <class T>
 struct BondLoadsT {
-  V3<T> force_i{};   // on i [N]; on j: −force_i
-  V3<T> moment_i{};  // [N m]
-  V3<T> moment_j{};  // [N m]
+  V3<T> force_i{};           // on i [N]; on j: −force_i
+  V3<T> moment_i{};          // [N m]
+  V3<T> moment_j{};          // [N m]
   T normal_stress = T(0.0);  // σ = E_b f(ε) = |F_nb|/A signed, tension + [Pa]
   T strain = T(0.0);         // ε [-]
 };
@@ -137,10 +137,9 @@ BPMCAL_HD BPMCAL_INLINE BondLoadsT<T> BeamBondT(const BondParams& p, const BondS
   const T c = Dot(h->axis, n);
   const auto swing = c > -1.0 + 1e-12;
   const T q = 1.0 / (1.0 + c);
-  V3<T> shear = Select(swing, c * h->shear + Cross(k, h->shear) + (Dot(k, h->shear) * q) * k,
-                       h->shear);
-  V3<T> bend = Select(swing, c * h->bend + Cross(k, h->bend) + (Dot(k, h->bend) * q) * k,
-                      h->bend);
+  V3<T> shear =
+      Select(swing, c * h->shear + Cross(k, h->shear) + (Dot(k, h->shear) * q) * k, h->shear);
+  V3<T> bend = Select(swing, c * h->bend + Cross(k, h->bend) + (Dot(k, h->bend) * q) * k, h->bend);
   const T t = 0.5 * Dot(w_mean, n) * dt;
   const T inv = 1.0 / (1.0 + t * t);
   const T ct = (1.0 - t * t) * inv, st = 2.0 * t * inv;

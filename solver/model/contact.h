@@ -13,12 +13,12 @@ namespace bpmcal {
 
 // Material-pair constants of one contact type, precomputed on the host (MakeContactParams).
 struct ContactParams {
-  double e_star = 0.0;        // E* [Pa]: 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j
-  double g_star = 0.0;        // G* [Pa]: 1/G* = (2−ν_i)/G_i + (2−ν_j)/G_j, G = E/(2(1+ν))
-  double alpha = 0.0;         // α = ln C_r / sqrt(π² + ln² C_r) ≤ 0 [-]
-  double sqrt_kt_kn = 0.0;    // sqrt(k_t/k_n) = sqrt(4 G*/E*) [-]
-  double mu_s = 0.0;          // sliding friction μ_s [-]
-  double mu_r = 0.0;          // rolling friction μ_r [-] (times r_i: a length)
+  double e_star = 0.0;      // E* [Pa]: 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j
+  double g_star = 0.0;      // G* [Pa]: 1/G* = (2−ν_i)/G_i + (2−ν_j)/G_j, G = E/(2(1+ν))
+  double alpha = 0.0;       // α = ln C_r / sqrt(π² + ln² C_r) ≤ 0 [-]
+  double sqrt_kt_kn = 0.0;  // sqrt(k_t/k_n) = sqrt(4 G*/E*) [-]
+  double mu_s = 0.0;        // sliding friction μ_s [-]
+  double mu_r = 0.0;        // rolling friction μ_r [-] (times r_i: a length)
 };
 
 // Geometry and kinematics of one touching pair. n is the unit normal from j to i (for a wall:
@@ -36,9 +36,9 @@ struct ContactKinematics {
 
 // Loads of one contact. On j: force −force_i and moment moment_j.
 struct ContactLoads {
-  Vec3 force_i;              // [N]
-  Vec3 moment_i;             // [N m]
-  Vec3 moment_j;             // [N m]
+  Vec3 force_i;                 // [N]
+  Vec3 moment_i;                // [N m]
+  Vec3 moment_j;                // [N m]
   double normal_elastic = 0.0;  // |F_n,el| = (2/3) k_n ξ_n [N]
 };
 

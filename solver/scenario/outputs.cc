@@ -51,8 +51,7 @@ void SetVec(const Vec3& a, v1::Vec3* out) {
 }
 }  // namespace
 
-void AddStateSample(const CpuSystem& sys, const v1::DynamicRun& dyn,
-                    v1::SimulationResult* result) {
+void AddStateSample(const CpuSystem& sys, const v1::DynamicRun& dyn, v1::SimulationResult* result) {
   v1::StateSample* s = result->add_states();
   s->set_time_s(sys.time());
   auto add = [&](std::uint32_t i) {

@@ -65,7 +65,8 @@ double ExpectedDuration(const v1::Scenario& sc, double height, double gap) {
   if (sc.stop().max_time_s() > 0.0) return sc.stop().max_time_s();
   const double v = sc.compaction().piston_velocity_m_s();
   double travel = height;
-  if (sc.stop().max_displacement_m() > 0.0) travel = std::min(travel, sc.stop().max_displacement_m());
+  if (sc.stop().max_displacement_m() > 0.0)
+    travel = std::min(travel, sc.stop().max_displacement_m());
   return (gap + travel) / v;
 }
 
@@ -76,7 +77,7 @@ absl::StatusOr<v1::Scene> PrepareScene(const v1::Scene& scene, v1::StructureStat
 }
 
 absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spec,
-                                                    const RunOptions& options) {
+                                                   const RunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   if (auto st = ValidateSpec(spec); !st.ok()) return st;
   const v1::Scenario& sc = spec.scenario();
@@ -174,7 +175,8 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
 
   // Output schedules.
   const v1::Outputs& out = sc.outputs();
-  const std::vector<double> edges = internal::HistogramEdges(out.bond_histogram(), scene.bond_law());
+  const std::vector<double> edges =
+      internal::HistogramEdges(out.bond_histogram(), scene.bond_law());
   for (double e : edges) result.add_histogram_edges_pa(e);
   const double bond_interval =
       out.bond_stats_interval_s() > 0.0 ? out.bond_stats_interval_s() : duration / 200.0;
@@ -192,10 +194,10 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   }
   CurveRecorder curve(sample_disp, out.max_curve_points() > 0 ? out.max_curve_points() : 4000);
 
-  const double die_area = sc.has_compaction() && sc.compaction().die_diameter_m() > 0.0
-                              ? 0.25 * M_PI * sc.compaction().die_diameter_m() *
-                                    sc.compaction().die_diameter_m()
-                              : 0.0;
+  const double die_area =
+      sc.has_compaction() && sc.compaction().die_diameter_m() > 0.0
+          ? 0.25 * M_PI * sc.compaction().die_diameter_m() * sc.compaction().die_diameter_m()
+          : 0.0;
   const double trigger = sc.has_compaction() ? sc.compaction().trigger_force_n() : 0.0;
   const double v_p = sc.has_compaction() ? sc.compaction().piston_velocity_m_s() : 0.0;
   const double end_time = sc.has_dynamic() ? sc.dynamic().end_time_s() : 0.0;
@@ -296,7 +298,8 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     if (end_time > 0.0) f = std::max(f, sys.time() / end_time);
     if (stop.max_time_s() > 0.0) f = std::max(f, sys.time() / stop.max_time_s());
     if (stop.max_force_n() > 0.0) f = std::max(f, piston_force() / stop.max_force_n());
-    if (stop.max_displacement_m() > 0.0) f = std::max(f, displacement() / stop.max_displacement_m());
+    if (stop.max_displacement_m() > 0.0)
+      f = std::max(f, displacement() / stop.max_displacement_m());
     if (stop.max_strain() > 0.0 && height > 0.0) {
       f = std::max(f, displacement() / height / stop.max_strain());
     }
@@ -312,8 +315,8 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   while (reason == v1::STOP_REASON_UNSPECIFIED) {
     const std::int64_t bad = sys.Step(&cause);
     if (bad >= 0) {
-      return absl::AbortedError(absl::StrFormat("diverged at step %d, t = %.9g s: %s",
-                                                sys.steps(), sys.time(), cause));
+      return absl::AbortedError(
+          absl::StrFormat("diverged at step %d, t = %.9g s: %s", sys.steps(), sys.time(), cause));
     }
     reason = observe();
     if (sys.steps() % progress_every == 0) {
@@ -338,7 +341,8 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   // Final samples at the stop.
   if (sc.has_compaction() && first_contact >= 0.0) {
     const auto& c = result.curve();
-    if (c.empty() || c[c.size() - 1].time_s() != sys.time()) curve.Offer(curve_point(), true, &result);
+    if (c.empty() || c[c.size() - 1].time_s() != sys.time())
+      curve.Offer(curve_point(), true, &result);
   }
   const auto& bs = result.bond_stats();
   if (bs.empty() || bs[bs.size() - 1].time_s() != sys.time()) {

@@ -52,6 +52,8 @@ struct Snapshot {
 
 struct RunOptions {
   int threads = 0;  // 0 = all OpenMP threads; the result does not depend on it
+  // (0 caps the team at one thread per ~2000 particles + bonds: a tiny scene runs faster on
+  // one thread than a barrier costs; facts.threads reports the count used.)
   std::function<void(const RunProgress&)> on_progress;  // every outputs.progress_interval_steps
   std::function<bool()> cancelled;                       // polled with on_progress
   std::function<void(const Snapshot&)> on_snapshot;      // every outputs.vtk_interval_s

@@ -62,7 +62,8 @@ double StabilityLimit(const v1::Scene& s) {
   const double eb = bl.youngs_modulus_pa();
   const double gb = eb / (2.0 * (1.0 + bl.poisson_ratio()));
   const double alpha = bl.elastic_only() ? 1.0 : std::max(1.0, bl.interlocking_ratio());
-  const double alpha_t = bl.has_tension_interlocking_ratio() ? bl.tension_interlocking_ratio() : 0.1;
+  const double alpha_t =
+      bl.has_tension_interlocking_ratio() ? bl.tension_interlocking_ratio() : 0.1;
   const double a_max = std::max(alpha, bl.elastic_only() ? 1.0 : alpha_t);
   for (const v1::Bond& b : s.bonds()) {
     const v1::Particle& pi = s.particles(b.i());
@@ -71,8 +72,8 @@ double StabilityLimit(const v1::Scene& s) {
     const double dx = pi.position_m().x() - pj.position_m().x();
     const double dy = pi.position_m().y() - pj.position_m().y();
     const double dz = pi.position_m().z() - pj.position_m().z();
-    const double l0 = b.initial_length_m() > 0.0 ? b.initial_length_m()
-                                                  : std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double l0 =
+        b.initial_length_m() > 0.0 ? b.initial_length_m() : std::sqrt(dx * dx + dy * dy + dz * dz);
     const double area = M_PI * rb * rb, inertia = 0.25 * M_PI * rb * rb * rb * rb;
     const double m = std::min(Mass(s, pi), Mass(s, pj));
     const double r = std::min(pi.radius_m(), pj.radius_m());

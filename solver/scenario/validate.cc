@@ -89,12 +89,15 @@ absl::Status CheckScenario(const v1::Scenario& sc, int particles_or_minus1) {
       if (!(c.piston_velocity_m_s() > 0.0) || !std::isfinite(c.piston_velocity_m_s())) {
         return Bad("scenario.compaction.piston_velocity_m_s", "must be > 0");
       }
-      if (!(c.initial_gap_m() >= 0.0)) return Bad("scenario.compaction.initial_gap_m", "must be >= 0");
+      if (!(c.initial_gap_m() >= 0.0))
+        return Bad("scenario.compaction.initial_gap_m", "must be >= 0");
       if (!(c.trigger_force_n() >= 0.0)) {
         return Bad("scenario.compaction.trigger_force_n", "must be >= 0");
       }
-      if (!(c.die_diameter_m() >= 0.0)) return Bad("scenario.compaction.die_diameter_m", "must be >= 0");
-      if (!(c.bed_height_m() >= 0.0)) return Bad("scenario.compaction.bed_height_m", "must be >= 0");
+      if (!(c.die_diameter_m() >= 0.0))
+        return Bad("scenario.compaction.die_diameter_m", "must be >= 0");
+      if (!(c.bed_height_m() >= 0.0))
+        return Bad("scenario.compaction.bed_height_m", "must be >= 0");
       if (!(c.sample_displacement_m() >= 0.0)) {
         return Bad("scenario.compaction.sample_displacement_m", "must be >= 0");
       }
@@ -115,8 +118,7 @@ absl::Status CheckScenario(const v1::Scenario& sc, int particles_or_minus1) {
           return Bad(absl::StrCat("scenario.dynamic.output_times_s[", k, "]"), "must be >= 0");
         }
         if (k > 0 && !(t >= d.output_times_s(k - 1))) {
-          return Bad(absl::StrCat("scenario.dynamic.output_times_s[", k, "]"),
-                     "must be ascending");
+          return Bad(absl::StrCat("scenario.dynamic.output_times_s[", k, "]"), "must be ascending");
         }
       }
       if (particles_or_minus1 >= 0) {
@@ -155,7 +157,8 @@ absl::Status ValidateScene(const v1::Scene& s, bool needs_wall_law) {
   if (s.has_agglomerate() && s.particles_size() > 0) {
     return Bad("scene.agglomerate", "allowed only when scene.particles is empty");
   }
-  if (auto st = CheckContactLaw(s.particle_contact(), "scene.particle_contact"); !st.ok()) return st;
+  if (auto st = CheckContactLaw(s.particle_contact(), "scene.particle_contact"); !st.ok())
+    return st;
   if (needs_wall_law || s.walls_size() > 0) {
     if (auto st = CheckContactLaw(s.wall_contact(), "scene.wall_contact"); !st.ok()) return st;
   }
@@ -219,7 +222,8 @@ absl::Status ValidateScene(const v1::Scene& s, bool needs_wall_law) {
       }
       if (!Finite(wall.plane().point_m())) return Bad(path + ".plane.point_m", "must be finite");
     } else if (wall.has_cylinder()) {
-      if (!(wall.cylinder().radius_m() > 0.0)) return Bad(path + ".cylinder.radius_m", "must be > 0");
+      if (!(wall.cylinder().radius_m() > 0.0))
+        return Bad(path + ".cylinder.radius_m", "must be > 0");
       const v1::Vec3& v = wall.velocity_m_s();
       if (v.x() != 0.0 || v.y() != 0.0 || v.z() != 0.0) {
         return Bad(path + ".velocity_m_s", "must be zero for a cylinder");

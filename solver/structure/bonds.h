@@ -9,9 +9,9 @@
 namespace bpmcal {
 
 struct GeneratedBond {
-  std::uint32_t i = 0;           // i < j, particle indices
+  std::uint32_t i = 0;  // i < j, particle indices
   std::uint32_t j = 0;
-  double length_m = 0.0;         // centre distance |x_i - x_j| = the bond's L0
+  double length_m = 0.0;  // centre distance |x_i - x_j| = the bond's L0
 };
 
 // Every unordered pair whose surface gap g = |x_i - x_j| - r_i - r_j lies in [gap_min_m,

@@ -34,7 +34,8 @@ v1::StructureStats Stats(const v1::Scene& scene, double envelope_radius_m) {
       envelope_radius_m = std::max(envelope_radius_m, Norm(x[k] - centroid) + r[k]);
   }
   stats.set_mean_coordination(2.0 * scene.bonds_size() / n);
-  stats.set_solid_fraction(volume / (4.0 / 3.0 * std::numbers::pi * std::pow(envelope_radius_m, 3)));
+  stats.set_solid_fraction(volume /
+                           (4.0 / 3.0 * std::numbers::pi * std::pow(envelope_radius_m, 3)));
   stats.set_max_overlap_m(std::max(0.0, LargestOverlap(x, r)));
   return stats;
 }

@@ -156,6 +156,7 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
   EXPECT_EQ(RunCli({"--server", addr, "job", "no-such-job"}, dir_.path(), &out, &err), 8) << err;
   v1::SimulationSpec bad = TinySpec("bad", 10);
   bad.mutable_scene()->mutable_particles(0)->set_radius_m(-1);
+  json.clear();  // MessageToJsonString appends
   ASSERT_TRUE(google::protobuf::util::MessageToJsonString(bad, &json).ok());
   std::ofstream(dir_.File("bad.json")) << json;
   EXPECT_EQ(RunCli({"--server", addr, "simulate", dir_.File("bad.json"), "--out", dir_.File("o2")},

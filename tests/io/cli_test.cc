@@ -106,7 +106,8 @@ TEST(BpmcalSim, GenerateWritesTheExpandedScene) {
   TempDir dir;
   // N = round(0.5 (1.64 mm / 0.3 mm)^3) = round(81.7) = 82 (physics.md §1).
   const std::string in = dir.Write(
-      "a.json", R"({"agglomerate": {"particle_radius_m": 3e-4, "solid_fraction": 0.5, "seed": 1}})");
+      "a.json",
+      R"({"agglomerate": {"particle_radius_m": 3e-4, "solid_fraction": 0.5, "seed": 1}})");
   Outcome o = Sim(dir, {"generate", in, "--out", dir.File("scene.json")});
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_THAT(o.out, HasSubstr("particles 82 "));
@@ -116,13 +117,21 @@ TEST(BpmcalSim, GenerateWritesTheExpandedScene) {
   EXPECT_FALSE(scene->has_agglomerate());
   EXPECT_GT(scene->bonds_size(), 82);  // coordination > 2 in a packing at phi 0.5
   EXPECT_THAT(o.out, HasSubstr(absl::StrCat("bonds ", scene->bonds_size(), " ")));
+
+  // r = 2 mm > D/2 = 1.64 mm: refused with the field named, no output file.
+  const std::string bad = dir.Write("bad.json", R"({"agglomerate": {"particle_radius_m": 2e-3}})");
+  o = Sim(dir, {"generate", bad, "--out", dir.File("bad_scene.json")});
+  EXPECT_EQ(o.code, 3);
+  EXPECT_THAT(o.err, HasSubstr(bad + ": scene.agglomerate.particle_radius_m: must be > 0 and < "
+                                     "diameter_m/2"));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("bad_scene.json")));
 }
 
 TEST(BpmcalSim, RunWritesConsistentOutputs) {
   TempDir dir;
   const std::string out = dir.File("pair");
-  Outcome o = Sim(dir, {"run", kRoot + "/examples/bonded-pair/spec.json", "--out", out,
-                        "--threads", "1"});
+  Outcome o =
+      Sim(dir, {"run", kRoot + "/examples/bonded-pair/spec.json", "--out", out, "--threads", "1"});
   ASSERT_EQ(o.code, 0) << o.err;
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(out))
@@ -149,8 +158,8 @@ TEST(BpmcalSim, RunWritesConsistentOutputs) {
 
   // summary.json: valid JSON, steps = end time / dt = 2e-4 / 5e-8 = 4000 (+1 for rounding).
   google::protobuf::Struct summary;
-  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(ReadAll(out + "/summary.json"),
-                                                          &summary).ok());
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(ReadAll(out + "/summary.json"), &summary).ok());
   const auto& facts = summary.fields().at("facts").struct_value().fields();
   const double steps = std::strtod(facts.at("steps").string_value().c_str(), nullptr);
   EXPECT_GE(steps, 4000);
@@ -164,11 +173,50 @@ TEST(BpmcalSim, RunWritesConsistentOutputs) {
   EXPECT_EQ(again.code, 6);
   EXPECT_THAT(again.err, HasSubstr("--overwrite"));
   EXPECT_TRUE(std::filesystem::exists(out + "/curve.csv"));
-  EXPECT_EQ(Sim(dir, {"run", kRoot + "/examples/bonded-pair/spec.json", "--out", out,
-                      "--overwrite", "--quiet"})
+  EXPECT_EQ(Sim(dir, {"run", kRoot + "/examples/bonded-pair/spec.json", "--out", out, "--overwrite",
+                      "--quiet"})
                 .code,
             0);
   EXPECT_EQ(dir.Entries(), std::vector<std::string>{"pair"});
+}
+
+TEST(BpmcalSim, UnstableTimeStepExitsThreeAndDivergenceExitsFour) {
+  TempDir dir;
+  absl::StatusOr<v1::SimulationSpec> spec = LoadSpecFile(kRoot + "/examples/bonded-pair/spec.json");
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  // 2e-5 s is ~37x the pair's stability limit 2 sqrt(m/k) = 5.4e-7 s (RecommendedTimeStep's
+  // limit for this scene): refused up front as a bad input file.
+  spec->mutable_scenario()->set_time_step_s(2e-5);
+  const std::string refused = dir.Write("refused.json", ToJson(*spec));
+  Outcome o = Sim(dir, {"run", refused, "--out", dir.File("out")});
+  EXPECT_EQ(o.code, 3);
+  EXPECT_THAT(o.err, HasSubstr(refused + ": scenario.time_step_s: "));
+  // Forced, the explicit scheme blows up (amplification > 1 for dt > 2/omega): exit 4.
+  spec->mutable_scenario()->set_force_time_step(true);
+  spec->mutable_scenario()->mutable_dynamic()->set_end_time_s(0.1);
+  const std::string forced = dir.Write("forced.json", ToJson(*spec));
+  o = Sim(dir, {"run", forced, "--out", dir.File("out")});
+  EXPECT_EQ(o.code, 4);
+  EXPECT_THAT(o.err, HasSubstr("diverged"));
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"forced.json", "refused.json"}));
+}
+
+TEST(BpmcalSim, SceneAndScenarioFiles) {
+  TempDir dir;
+  absl::StatusOr<v1::SimulationSpec> spec = LoadSpecFile(kRoot + "/examples/bonded-pair/spec.json");
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  const std::string scene = dir.Write("scene.json", ToJson(spec->scene()));
+  const std::string scenario = dir.Write("scenario.json", ToJson(spec->scenario()));
+  Outcome o = Sim(dir, {"run", scene, "--scenario", scenario, "--out", dir.File("out"), "-q"});
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(std::filesystem::exists(dir.File("out/states.csv")));
+  // A bad scenario field is reported against the scenario file.
+  spec->mutable_scenario()->mutable_dynamic()->set_end_time_s(-1.0);
+  const std::string bad = dir.Write("bad.json", ToJson(spec->scenario()));
+  o = Sim(dir, {"run", scene, "--scenario", bad, "--out", dir.File("out2")});
+  EXPECT_EQ(o.code, 3);
+  EXPECT_THAT(o.err, HasSubstr(bad + ": scenario.dynamic.end_time_s: "));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out2")));
 }
 
 TEST(BpmcalSim, InterruptExitsFiveAndLeavesNothing) {

@@ -72,8 +72,8 @@ TEST(LoadSpecFile, UnknownFieldNamesFileAndField) {
 
 TEST(LoadSpecFile, NegativeRadiusRejectedByValidation) {
   TempDir dir;
-  const std::string msg = LoadError(
-      dir, Replace(kGoodSpec, R"({"x": 2e-4}, "radius_m": 1e-4})", R"({"x": 2e-4}, "radius_m": -1e-4})"));
+  const std::string msg = LoadError(dir, Replace(kGoodSpec, R"({"x": 2e-4}, "radius_m": 1e-4})",
+                                                 R"({"x": 2e-4}, "radius_m": -1e-4})"));
   EXPECT_EQ(msg, dir.File("spec.json") + ": scene.particles[1].radius_m: must be > 0");
 }
 

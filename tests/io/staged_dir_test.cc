@@ -67,5 +67,14 @@ TEST(StagedDir, EmptyExistingFolderIsReplacedWithoutOverwrite) {
   EXPECT_EQ(ReadAll(out + "/x"), "x");
 }
 
+TEST(StagedDir, MissingParentFoldersAreCreated) {
+  TempDir root;
+  const std::string out = root.File("a/b/out");
+  absl::StatusOr<StagedDir> dir = StagedDir::Create(out, false);
+  ASSERT_TRUE(dir.ok()) << dir.status();
+  ASSERT_TRUE(dir->Commit().ok());
+  EXPECT_TRUE(fs::is_directory(out));
+}
+
 }  // namespace
 }  // namespace bpmcal

@@ -66,7 +66,7 @@ TEST(WriteCurveCsv, ParsesBackToTheSameDoubles) {
     EXPECT_EQ(std::strtod(rows[k + 1][4].c_str(), nullptr), p.strain());
     EXPECT_EQ(std::strtod(rows[k + 1][5].c_str(), nullptr), p.stress_pa());
   }
-  EXPECT_EQ(rows[2][0], "0.3333333333333333");  // 16 digits suffice for 1/3
+  EXPECT_EQ(rows[2][0], "0.3333333333333333");   // 16 digits suffice for 1/3
   EXPECT_EQ(rows[3][0], "0.30000000000000004");  // 0.1 + 0.2 needs 17
 }
 
@@ -81,8 +81,8 @@ TEST(WriteBondStatsCsv, CountsAndHistogramColumns) {
   EXPECT_EQ(rows[0][2], "intact");
   EXPECT_EQ(rows[0][6], "bin_-2e+05_-1e+05_pa");
   EXPECT_EQ(rows[0][9], "bin_1e+05_2e+05_pa");
-  EXPECT_EQ(rows[2], (std::vector<std::string>{"0.5", "1e-04", "90", "10", "1", "0", "1", "2",
-                                               "3", "5"}));
+  EXPECT_EQ(rows[2],
+            (std::vector<std::string>{"0.5", "1e-04", "90", "10", "1", "0", "1", "2", "3", "5"}));
 }
 
 TEST(WriteBondStatsCsv, RefusesInconsistentHistogram) {
@@ -128,7 +128,7 @@ TEST(WriteStatesCsv, OneRowPerParticleAndWall) {
   ASSERT_EQ(rows[1].size(), 17u);
   EXPECT_EQ(rows[1][0], "1e-04");  // to_chars: shortest form
   EXPECT_EQ(rows[1][1], "3");
-  EXPECT_EQ(rows[1][6], "-0.5");   // vy
+  EXPECT_EQ(rows[1][6], "-0.5");    // vy
   EXPECT_EQ(rows[1][16], "2e-09");  // mz
   const auto walls = ParseCsv(ReadAll(dir.File("w.csv")));
   EXPECT_EQ(walls[1], (std::vector<std::string>{"1e-04", "floor", "0", "0", "-1.25"}));
@@ -168,11 +168,13 @@ TEST(WriteVtkSnapshot, LegacyPolydataWithCountsAndFields) {
                                       "5e-04\n5e-04\n4e-04\n"));
   EXPECT_THAT(p, ::testing::HasSubstr("VECTORS velocity_m_s double\n0 0 0\n0.5 0 0\n0 0 0\n"));
   EXPECT_THAT(p, ::testing::HasSubstr("VECTORS force_n double\n0 0 -1\n0 0 0\n0 0 2\n"));
-  EXPECT_THAT(p, ::testing::HasSubstr("agglomerate unsigned_int 1\nLOOKUP_TABLE default\n0\n0\n7\n"));
+  EXPECT_THAT(p,
+              ::testing::HasSubstr("agglomerate unsigned_int 1\nLOOKUP_TABLE default\n0\n0\n7\n"));
   const std::string b = ReadAll(dir.File("bonds_000005.vtk"));
   EXPECT_THAT(b, ::testing::HasSubstr("LINES 2 6\n2 0 1\n2 1 2\nCELL_DATA 2\n"));
   EXPECT_THAT(b, ::testing::HasSubstr("SCALARS state int 1\nLOOKUP_TABLE default\n0\n1\n"));
-  EXPECT_THAT(b, ::testing::HasSubstr("normal_stress_pa double 1\nLOOKUP_TABLE default\n-150000\n0\n"));
+  EXPECT_THAT(
+      b, ::testing::HasSubstr("normal_stress_pa double 1\nLOOKUP_TABLE default\n-150000\n0\n"));
 }
 
 TEST(FormatDouble, NonFiniteAndShortest) {

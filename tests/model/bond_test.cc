@@ -30,7 +30,7 @@ BondHistory Fresh(Vec3 n) {
   return h;
 }
 
-const Vec3 kN = Vec3{2.0, 3.0, 6.0} / 7.0;  // unit axis of the test bond
+const Vec3 kN = Vec3{2.0, 3.0, 6.0} / 7.0;                // unit axis of the test bond
 const Vec3 kE1 = Vec3{3.0, -2.0, 0.0} / std::sqrt(13.0);  // unit, ⊥ kN
 
 TEST(BeamBond, AxialStiffnessIsEbAOverL0) {

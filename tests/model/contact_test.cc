@@ -33,7 +33,8 @@ TEST(HertzMindlin, SphereSphereElasticForceMatchesHertz) {
   for (double overlap : {1e-9, 1e-7, 3e-6, 2e-5}) {
     Vec3 spring;
     const ContactLoads l = HertzMindlinContact(p, Pair(r, r, overlap, n, 1e-9), kDt, &spring);
-    const double expected = (4.0 / 3.0) * EStarSame(e, nu) * std::sqrt(0.5 * r) * std::pow(overlap, 1.5);
+    const double expected =
+        (4.0 / 3.0) * EStarSame(e, nu) * std::sqrt(0.5 * r) * std::pow(overlap, 1.5);
     EXPECT_NEAR(Dot(l.force_i, n), expected, 1e-12 * expected) << "overlap " << overlap;
     EXPECT_NEAR(Norm(l.force_i - Dot(l.force_i, n) * n), 0.0, 1e-12 * expected);
     EXPECT_NEAR(l.normal_elastic, expected, 1e-12 * expected);

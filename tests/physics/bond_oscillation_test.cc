@@ -94,7 +94,8 @@ struct Series {
 
 Series RunAndRecord(v1::SimulationSpec spec) {
   const double dt = spec.scenario().time_step_s();
-  for (double t : physics_testing::StepAlignedTimes(dt, 1, 1, spec.scenario().dynamic().end_time_s())) {
+  for (double t :
+       physics_testing::StepAlignedTimes(dt, 1, 1, spec.scenario().dynamic().end_time_s())) {
     spec.mutable_scenario()->mutable_dynamic()->add_output_times_s(t);
   }
   Series s;
@@ -107,7 +108,8 @@ Series RunAndRecord(v1::SimulationSpec spec) {
     if (a == nullptr || b == nullptr) continue;
     s.t.push_back(sample.time_s());
     s.stretch.push_back(Norm(physics_testing::FromProto(b->position_m()) -
-                             physics_testing::FromProto(a->position_m())) - 1e-3);
+                             physics_testing::FromProto(a->position_m())) -
+                        1e-3);
     s.spin0.push_back(a->angular_velocity_rad_s().x());
   }
   return s;

@@ -2,16 +2,14 @@
 // the force rises monotonically at first, bonds yield, the run stops at the stop force.
 //
 // Structure: the paper's bead envelope (D = 3.28 mm) packed with coarse particles
-// (r = 328 µm, 2.15× the paper's 152.5 µm; φ = 0.555 → N ≈ 69), bond radius
-// r_b = 0.803 r (the paper's 122.5/152.5), bond gaps up to 107.5 µm, Table 2 laws (physics.md §5), C_r = 0.5.
-// Loading: piston at 0.1 m/s (the paper: 3 mm/s). Quasi-static all the same: the
+// (r = 328 µm, 2.15× the paper's 152.5 µm; φ = 0.45 → N = 56), bond radius
+// r_b = 0.803 r (the paper's 122.5/152.5), bond gaps up to 107.5 µm, Table 2 laws (physics.md §5),
+// C_r = 0.5. Loading: piston at 0.1 m/s (the paper: 3 mm/s). Quasi-static all the same: the
 // agglomerate's lowest elastic period is ~2π√(M/k) with M ≈ 1e-6 kg and k ≳ 100 N/m, i.e.
 // ≲ 0.6 ms, while the run lasts ~10 ms; and v_p is < 1e-3 of the bond's wave speed
 // √(E_b/ρ) ≈ 200 m/s. Hence the force balance checked below.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "gtest/gtest.h"
 #include "solver/scenario/run.h"
@@ -21,11 +19,15 @@ namespace bpmcal {
 namespace {
 
 constexpr double kPistonVelocity = 0.1;  // m/s
-constexpr double kStopForce = 0.3;       // N, see the test for why
+// Stop force. A bond yields in compression at E_b A ε_y = 4 MPa × π (263 µm)² × 0.0352
+// = 0.031 N; with a few load chains between the plates the first yields are expected near
+// 0.1 N. 0.3 N lies well past that (bonds yield and the load keeps rising on the new
+// contacts) and is reached at ~20 % strain, in ~60,000 steps (~2 s on one core).
+constexpr double kStopForce = 0.3;
 
 v1::Scene CoarseBead() {
   v1::Scene scene;
-  physics_testing::AddMaterial(&scene, "aerogel", 5e6, 0.2, 90.0);   // E_p, ν, ρ_p
+  physics_testing::AddMaterial(&scene, "aerogel", 5e6, 0.2, 90.0);    // E_p, ν, ρ_p
   physics_testing::AddMaterial(&scene, "steel", 210e9, 0.3, 7800.0);  // plates
   physics_testing::SetContactLaw(scene.mutable_particle_contact(), 0.5, 0.4, 0.2);
   physics_testing::SetContactLaw(scene.mutable_wall_contact(), 0.5, 0.4, 0.2);
@@ -38,7 +40,10 @@ v1::Scene CoarseBead() {
   v1::AgglomerateSpec* agg = scene.mutable_agglomerate();
   agg->set_diameter_m(3.28e-3);
   agg->set_particle_radius_m(328e-6);
-  agg->set_solid_fraction(0.555);
+  // φ = 0.45, not the paper's 0.555: with only D/(2r) = 5 particle diameters across, the
+  // container walls keep a random packing looser (the packer does not converge at 0.555 here:
+  // 100,000 iterations, 105 µm residual overlap), while 0.45 converges in ~40 iterations.
+  agg->set_solid_fraction(0.45);
   agg->set_seed(1);
   agg->set_bond_radius_m(0.803 * 328e-6);
   // The paper's bond gap range [−0.1 µm, 50 µm] scaled with the particle size (×2.15), so that
@@ -49,9 +54,11 @@ v1::Scene CoarseBead() {
 
 TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
   const v1::Scene bead = CoarseBead();
-  auto prepared = PrepareScene(bead, nullptr);
+  v1::StructureStats stats;
+  auto prepared = PrepareScene(bead, &stats);
   ASSERT_TRUE(prepared.ok()) << prepared.status();
-  ASSERT_GT(prepared->bonds_size(), prepared->particles_size());
+  ASSERT_TRUE(stats.packing_converged()) << stats.DebugString();
+  ASSERT_GT(prepared->bonds_size(), 2 * prepared->particles_size());  // coordination > 4
 
   v1::SimulationSpec spec;
   *spec.mutable_scene() = bead;
@@ -67,17 +74,14 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
   // Safety nets that must not be reached first: 80 % of D and 50 ms of model time.
   sc->mutable_stop()->set_max_displacement_m(0.8 * 3.28e-3);
   sc->mutable_stop()->set_max_time_s(0.05);
+  // Bond statistics every 20 µs of model time (2 µm of piston travel), to locate the first yield.
+  sc->mutable_outputs()->set_bond_stats_interval_s(2e-5);
 
   auto result = RunSimulation(spec);
   ASSERT_TRUE(result.ok()) << result.status();
   const v1::RunFacts& facts = result->facts();
   ASSERT_GT(result->curve_size(), 20);
 
-  if (std::getenv("BPMCAL_PHYSICS_DUMP") != nullptr) {  // TEMP
-    for (const v1::CurvePoint& p : result->curve()) std::printf("C %g %g %g %g\n", p.time_s(), p.displacement_m(), p.piston_force_n(), p.bottom_force_n());
-    for (const v1::BondStatsSample& b : result->bond_stats()) std::printf("B %g %g %u %u %u\n", b.time_s(), b.displacement_m(), b.intact(), b.quasi_broken_compression(), b.quasi_broken_tension());
-    std::printf("F steps %lu dt %g stop %d\n", (unsigned long)facts.steps(), facts.time_step_s(), facts.stop_reason());
-  }
   // 1. It stopped at the stop force, and the last curve point is that stop: F ≥ F_stop.
   EXPECT_EQ(facts.stop_reason(), v1::STOP_REASON_FORCE);
   const v1::CurvePoint& last = result->curve(result->curve_size() - 1);
@@ -109,6 +113,8 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
     f_max_elastic = std::max(f_max_elastic, p.piston_force_n());
     ++elastic_points;
   }
+  physics_testing::ReportValue("displacement at first yield [m]", d_yield);
+  physics_testing::ReportValue("force at first yield [N]", f_max_elastic);
   EXPECT_GE(elastic_points, 5) << "the first yield came too early to see the elastic rise";
   double running_max = 0.0;
   for (int k = 0; k < elastic_points; ++k) {
@@ -121,6 +127,10 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
   // 4. Bonds yielded: quasi-broken bonds at the end; the states always add up to the total.
   ASSERT_GT(result->bond_stats_size(), 2);
   const v1::BondStatsSample& end_stats = result->bond_stats(result->bond_stats_size() - 1);
+  physics_testing::ReportValue("quasi-broken (compression) bonds at stop",
+                               end_stats.quasi_broken_compression());
+  physics_testing::ReportMeasure("final piston force [N]", last.piston_force_n(), kStopForce);
+  physics_testing::ReportValue("final displacement [m]", last.displacement_m());
   EXPECT_GT(end_stats.quasi_broken_compression(), 0u);
   for (const v1::BondStatsSample& b : result->bond_stats()) {
     EXPECT_EQ(b.intact() + b.quasi_broken_compression() + b.quasi_broken_tension() + b.removed(),
@@ -141,6 +151,8 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
     piston += result->curve(k).piston_force_n();
     bottom += result->curve(k).bottom_force_n();
   }
+  physics_testing::ReportMeasure("mean bottom force / mean piston force, last 20 %",
+                                 bottom / piston, 1.0);
   EXPECT_NEAR(bottom, piston, 0.05 * piston);
 }
 

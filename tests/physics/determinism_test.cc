@@ -18,10 +18,12 @@ namespace {
 
 using physics_testing::DeterministicBytes;
 
-// A ~32-particle agglomerate (D = 1.2 mm, r = 150 µm, φ = 0.5) with the Table 2 laws of
-// physics.md §5, compacted at 0.05 m/s by 60 µm (5 % of D: the first bonds reach their
-// yield strain ε_y = 3.5 %), Δt = 5e-8 s: ~30,000 steps, well under a second.
-v1::SimulationSpec CompactionSpec(std::uint64_t seed) {
+// A 29-particle agglomerate (D = 1.2 mm, r = 150 µm, φ = 0.45) with the Table 2 laws of
+// physics.md §5 except a low yield strain, hit by a fast piston (default 0.5 m/s: not quasi-static,
+// which does not matter here) from 5 µm above and pushed 60 µm (5 % of D) so that bonds
+// yield, Δt = 5e-8 s: ~2,600 steps, so that even 4 threads on a loaded 2-core machine finish
+// in seconds.
+v1::SimulationSpec CompactionSpec(std::uint64_t seed, double piston_velocity_m_s = 0.5) {
   v1::SimulationSpec spec;
   v1::Scene* scene = spec.mutable_scene();
   physics_testing::AddMaterial(scene, "aerogel", 5e6, 0.2, 90.0);
@@ -31,20 +33,23 @@ v1::SimulationSpec CompactionSpec(std::uint64_t seed) {
   v1::BondLaw* bond = scene->mutable_bond_law();
   bond->set_youngs_modulus_pa(4e6);
   bond->set_poisson_ratio(0.2);
-  bond->set_yield_strain(0.0352);
+  // ε_y = 0.5 % instead of the paper's 3.52 %, so that bonds yield within this short push
+  // (the state changes are the most fragile part to keep thread-independent).
+  bond->set_yield_strain(0.005);
   bond->set_softening_ratio(-0.9);
   bond->set_interlocking_ratio(30);
   v1::AgglomerateSpec* agg = scene->mutable_agglomerate();
   agg->set_diameter_m(1.2e-3);
   agg->set_particle_radius_m(150e-6);
-  agg->set_solid_fraction(0.5);
+  agg->set_solid_fraction(0.45);  // converges for seeds 3–5 (0.5 does not: D/2r is only 4)
   agg->set_seed(seed);
   agg->set_bond_radius_m(120e-6);
   v1::Scenario* sc = spec.mutable_scenario();
   sc->set_name("determinism");
-  sc->set_time_step_s(5e-8);
-  sc->mutable_compaction()->set_piston_velocity_m_s(0.05);
+  sc->set_time_step_s(5e-8);  // RecommendedTimeStep of these beads: 5.28e-8 s
+  sc->mutable_compaction()->set_piston_velocity_m_s(piston_velocity_m_s);
   sc->mutable_compaction()->set_piston_material(1);
+  sc->mutable_compaction()->set_initial_gap_m(5e-6);
   sc->mutable_compaction()->set_sample_displacement_m(1e-6);
   sc->mutable_stop()->set_max_displacement_m(60e-6);
   sc->mutable_stop()->set_max_time_s(0.01);  // safety net; the displacement stop comes first
@@ -62,6 +67,9 @@ std::string RunBytes(const v1::SimulationSpec& spec, int threads) {
   EXPECT_TRUE(result.ok()) << result.status();
   if (!result.ok()) return "";
   EXPECT_GT(result->curve_size(), 10);  // the comparison is about a real curve
+  // ... and about bond state changes (some bonds are quasi-broken at the stop).
+  const auto& stats = result->bond_stats();
+  EXPECT_TRUE(!stats.empty() && stats[stats.size() - 1].quasi_broken_compression() > 0);
   physics_testing::ClearNondeterministicFacts(&*result);
   return DeterministicBytes(*result);
 }
@@ -75,7 +83,9 @@ TEST(DeterminismTest, SameSpecTwiceGivesIdenticalBits) {
 }
 
 TEST(DeterminismTest, ThreadCountDoesNotChangeCompaction) {
-  const v1::SimulationSpec spec = CompactionSpec(3);
+  // 2 m/s: ~650 steps. OpenMP barriers are slow when 4 threads share 2 busy cores (tens of
+  // seconds for 2,600 steps were seen under a loaded CI), and the bits do not care.
+  const v1::SimulationSpec spec = CompactionSpec(3, 2.0);
   const std::string one = RunBytes(spec, 1);
   ASSERT_FALSE(one.empty());
   EXPECT_TRUE(one == RunBytes(spec, 2)) << "1 vs 2 threads differ";
@@ -100,7 +110,7 @@ TEST(DeterminismTest, ThreadCountDoesNotChangeDynamicStates) {
   }
   const double dt = 5e-8;
   const v1::SimulationSpec spec =
-      physics_testing::MakeDynamicSpec(*prepared, dt, 3000 * dt, {1000 * dt, 3000 * dt});
+      physics_testing::MakeDynamicSpec(*prepared, dt, 600 * dt, {200 * dt, 600 * dt});
   auto one = RunSimulation(spec, WithThreads(1));
   ASSERT_TRUE(one.ok()) << one.status();
   ASSERT_EQ(one->states_size(), 2);
@@ -117,11 +127,13 @@ TEST(DeterminismTest, ThreadCountDoesNotChangeDynamicStates) {
 
 TEST(DeterminismTest, AgglomerateSeedDecidesTheStructure) {
   const v1::Scene scene3 = CompactionSpec(3).scene();
-  auto a = PrepareScene(scene3, nullptr);
+  v1::StructureStats stats;
+  auto a = PrepareScene(scene3, &stats);
   auto b = PrepareScene(scene3, nullptr);
   auto c = PrepareScene(CompactionSpec(4).scene(), nullptr);
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
   ASSERT_GT(a->particles_size(), 0);
+  EXPECT_TRUE(stats.packing_converged()) << stats.DebugString();
   EXPECT_TRUE(DeterministicBytes(*a) == DeterministicBytes(*b)) << "same seed, other structure";
   // Another seed: at least the particle positions must differ (a random packing).
   bool differ = a->particles_size() != c->particles_size();

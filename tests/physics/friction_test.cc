@@ -45,8 +45,7 @@ Plane MakeFloor(Vec3 gravity, double mu_s, double mu_r, double restitution) {
 }
 
 v1::SimulationResult RunScene(const v1::Scene& scene, const std::vector<double>& times) {
-  auto result =
-      RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, times.back(), times));
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, times.back(), times));
   EXPECT_TRUE(result.ok()) << result.status();
   return result.ok() ? *std::move(result) : v1::SimulationResult();
 }
@@ -149,8 +148,8 @@ TEST(SlidingFrictionTest, DimerSticksBelowCoulombLimit) {
   const double mu = 0.4, duration = 0.01;
   const std::vector<DimerSample> run = RunDimerOnIncline(0.75 * mu, mu, {duration});
   ASSERT_EQ(run.size(), 1u);
-  physics_testing::ReportMeasure("stuck dimer displacement [m]", run[0].x - kDimerX0, 0.0);
-  physics_testing::ReportMeasure("stuck dimer speed [m/s]", run[0].v, 0.0);
+  physics_testing::ReportValue("stuck dimer displacement [m]", run[0].x - kDimerX0);
+  physics_testing::ReportValue("stuck dimer speed [m/s]", run[0].v);
   EXPECT_LE(std::abs(run[0].x - kDimerX0), 1e-6);
   // Residual speed: the initial tangential oscillation (amplitude ~ g sin θ / ω_t ≈ 4e-4 m/s,
   // ω_t = √(k_t/m) ≈ 7800 rad/s) decays with the Tsuji damping (C_r = 0.5, ζ ≈ 0.2) over ~14
@@ -180,8 +179,7 @@ TEST(SlidingFrictionTest, DimerSlidesAboveCoulombLimitAtCoulombRate) {
   physics_testing::ReportMeasure("sliding dimer acceleration [m/s^2]", dv / span, a);
   physics_testing::ReportMeasure("sliding dimer travel t1..t2 [m]", dx,
                                  run[0].v * span + 0.5 * a * span * span);
-  physics_testing::ReportMeasure("sliding dimer start-up speed offset [m/s]", run[0].v - a * t1,
-                                 0.0);
+  physics_testing::ReportValue("sliding dimer start-up speed offset [m/s]", run[0].v - a * t1);
   EXPECT_NEAR(dv / span, a, 0.01 * a);
   EXPECT_NEAR(dx, run[0].v * span + 0.5 * a * span * span, 0.01 * 0.5 * a * span * span);
   // Sliding indeed: the dimer moved by far more than the ~55 nm of spring travel.
@@ -199,8 +197,8 @@ TEST(RollingResistanceTest, VerticalSpinDeceleratesLinearlyAndStops) {
   physics_testing::AddParticle(&p.scene, {0, 0, kR - delta}, {}, {0, 0, w0}, kR, 0);
   const double decel = 2.5 * mu_r * kG / kR;  // 1226 rad/s²
   const double t_stop = w0 / decel;           // 16.3 ms
-  const std::vector<double> times = {0.25 * t_stop, 0.5 * t_stop, 0.75 * t_stop,
-                                     1.2 * t_stop, 1.5 * t_stop};
+  const std::vector<double> times = {0.25 * t_stop, 0.5 * t_stop, 0.75 * t_stop, 1.2 * t_stop,
+                                     1.5 * t_stop};
   const v1::SimulationResult result = RunScene(p.scene, times);
   ASSERT_EQ(result.states_size(), static_cast<int>(times.size()));
   for (int k = 0; k < 3; ++k) {
@@ -209,8 +207,9 @@ TEST(RollingResistanceTest, VerticalSpinDeceleratesLinearlyAndStops) {
     ASSERT_NE(st, nullptr);
     // Tolerance 0.5 % of ω0: one step of timing is decel Δt = 0.0025 rad/s (0.01 %); the
     // normal force equals m g to the accuracy of the static overlap (exact up to round-off).
-    physics_testing::ReportMeasure("spin omega_z [rad/s] at t/T = " + std::to_string(0.25 * (k + 1)),
-                                   st->angular_velocity_rad_s().z(), w0 - decel * s.time_s());
+    physics_testing::ReportMeasure(
+        "spin omega_z [rad/s] at t/T = " + std::to_string(0.25 * (k + 1)),
+        st->angular_velocity_rad_s().z(), w0 - decel * s.time_s());
     EXPECT_NEAR(st->angular_velocity_rad_s().z(), w0 - decel * s.time_s(), 0.005 * w0)
         << "t = " << s.time_s();
     // No slip at the contact point, so no translation.
@@ -221,8 +220,8 @@ TEST(RollingResistanceTest, VerticalSpinDeceleratesLinearlyAndStops) {
   for (int k = 3; k < 5; ++k) {
     const auto* st = physics_testing::FindParticle(result.states(k), 0);
     ASSERT_NE(st, nullptr);
-    physics_testing::ReportMeasure("stopped spin |omega| [rad/s]",
-                                   Norm(FromProto(st->angular_velocity_rad_s())), 0.0);
+    physics_testing::ReportValue("stopped spin |omega| [rad/s]",
+                                 Norm(FromProto(st->angular_velocity_rad_s())));
     EXPECT_LE(Norm(FromProto(st->angular_velocity_rad_s())), 2 * decel * kDt)
         << "t = " << result.states(k).time_s();
   }
@@ -238,8 +237,7 @@ TEST(RollingResistanceTest, RollingSphereDeceleratesAtFiveSeventhsMuRG) {
   const double delta = physics_testing::HertzOverlap(p.mass * kG, p.e_eff, kR);
   // Rolling without slip means v0 = ω (r − O(δ)); using ω = v0/r errs by δ/r = 2e-4, far
   // inside the tolerance.
-  physics_testing::AddParticle(&p.scene, {0, 0, kR - delta}, {v0, 0, 0}, {0, v0 / kR, 0}, kR,
-                               0);
+  physics_testing::AddParticle(&p.scene, {0, 0, kR - delta}, {v0, 0, 0}, {0, v0 / kR, 0}, kR, 0);
   const double decel = 5.0 / 7.0 * mu_r * kG;  // 0.350 m/s²
   const double t_stop = v0 / decel;            // 0.143 s
   const std::vector<double> times = {0.02, 0.05};
@@ -250,8 +248,9 @@ TEST(RollingResistanceTest, RollingSphereDeceleratesAtFiveSeventhsMuRG) {
     ASSERT_NE(st, nullptr);
     // Tolerance 1 % of v0: δ/r = 2e-4, the tangential spring's stick oscillation at start
     // (it carries the small friction force 2/7 μ_r m g), one step of timing.
-    physics_testing::ReportMeasure("rolling-resistance v [m/s] at t = " + std::to_string(s.time_s()),
-                                   st->velocity_m_s().x(), v0 - decel * s.time_s());
+    physics_testing::ReportMeasure(
+        "rolling-resistance v [m/s] at t = " + std::to_string(s.time_s()), st->velocity_m_s().x(),
+        v0 - decel * s.time_s());
     EXPECT_NEAR(st->velocity_m_s().x(), v0 - decel * s.time_s(), 0.01 * v0)
         << "t = " << s.time_s() << " (stop at " << t_stop << " s)";
     EXPECT_NEAR(kR * st->angular_velocity_rad_s().y(), st->velocity_m_s().x(), 0.01 * v0);

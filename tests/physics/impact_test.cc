@@ -58,7 +58,7 @@ physics_testing::HertzImpact SphereWallTheory(double r, double v0) {
 
 struct ImpactRun {
   double dt = 0.0;
-  double v0 = 0.0;                         // relative normal approach speed, m/s
+  double v0 = 0.0;  // relative normal approach speed, m/s
   physics_testing::HertzImpact theory;
   v1::SimulationResult result;
 };
@@ -84,8 +84,8 @@ ImpactRun RunSphereSphere(double r1, double r2, double v0, double restitution, b
   AddParticle(&scene, {r1 + r2 + gap, 0, 0}, {-u2, 0, 0}, {}, r2, 0);
   // 1.6 t_c covers the damped contact (1.30 t_c at C_r = 0.2 by our RK4 integration).
   const double end = gap / v0 + 1.6 * run.theory.contact_time_s;
-  const auto times = every_step ? physics_testing::StepAlignedTimes(run.dt, 1, 1, end)
-                                : std::vector<double>{end};
+  const auto times =
+      every_step ? physics_testing::StepAlignedTimes(run.dt, 1, 1, end) : std::vector<double>{end};
   auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, run.dt, end, times));
   EXPECT_TRUE(result.ok()) << result.status();
   if (result.ok()) run.result = *std::move(result);
@@ -109,9 +109,41 @@ ImpactRun RunSphereWall(double r, double v0, double restitution, bool every_step
   AddParticle(&scene, {0, 0, r + gap}, {0, 0, -v0}, {}, r, 0);
   AddPlane(&scene, "floor", {0, 0, 0}, {0, 0, 1}, 1);
   const double end = gap / v0 + 1.6 * run.theory.contact_time_s;
-  const auto times = every_step ? physics_testing::StepAlignedTimes(run.dt, 1, 1, end)
-                                : std::vector<double>{end};
+  const auto times =
+      every_step ? physics_testing::StepAlignedTimes(run.dt, 1, 1, end) : std::vector<double>{end};
   auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, run.dt, end, times));
+  EXPECT_TRUE(result.ok()) << result.status();
+  if (result.ok()) run.result = *std::move(result);
+  return run;
+}
+
+// A sphere of radius r at the axis of a vertical steel cylinder wall (inside, radius
+// kCylinderRadius) moving at v0 along +x into the wall (no gravity). physics.md §2.1 treats a
+// wall contact with r* = r_i (the wall's curvature is ignored), so the theory is that of the
+// plane; exact Hertz for a concave wall would use 1/r* = 1/r − 1/R, i.e. a t_c longer by
+// (1 − r/R)^(−1/5) − 1 = 4.1 % for R = 5 r, far outside the 0.2 % tolerance: the test pins the
+// documented convention.
+constexpr double kCylinderRadius = 5e-3;
+
+ImpactRun RunSphereCylinder(double r, double v0) {
+  ImpactRun run;
+  run.v0 = v0;
+  run.theory = SphereWallTheory(r, v0);
+  run.dt = run.theory.contact_time_s / kStepsPerContact;
+  const double gap = 5.5 * v0 * run.dt;
+  v1::Scene scene;
+  AddMaterial(&scene, "soft", kE, kNu, kRho);
+  AddMaterial(&scene, "steel", kSteelE, kSteelNu, 7800.0);
+  physics_testing::SetContactLaw(scene.mutable_wall_contact(), 1.0, 0.3, 0.0);
+  physics_testing::SetContactLaw(scene.mutable_particle_contact(), 1.0, 0.3, 0.0);
+  AddParticle(&scene, {kCylinderRadius - r - gap, 0, 0}, {v0, 0, 0}, {}, r, 0);
+  v1::Wall* die = scene.add_walls();
+  die->set_name("die");
+  die->set_material(1);
+  die->mutable_cylinder()->set_radius_m(kCylinderRadius);
+  const double end = gap / v0 + 1.6 * run.theory.contact_time_s;
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(
+      scene, run.dt, end, physics_testing::StepAlignedTimes(run.dt, 1, 1, end)));
   EXPECT_TRUE(result.ok()) << result.status();
   if (result.ok()) run.result = *std::move(result);
   return run;
@@ -254,6 +286,44 @@ TEST(ElasticImpactTest, SphereWallMatchesHertz) {
   physics_testing::ReportMeasure("sphere-wall rebound speed [m/s]", u.z, v0);
   EXPECT_NEAR(u.z, v0, 1e-3 * v0);  // rebound = v0, tolerance as above
   EXPECT_LE(std::abs(u.x) + std::abs(u.y), 1e-12 * v0);
+}
+
+TEST(ElasticImpactTest, SphereCylinderWallMatchesPlaneHertz) {
+  const double r = 1e-3, v0 = 0.5;
+  const ImpactRun run = RunSphereCylinder(r, v0);
+  ASSERT_GT(run.result.states_size(), 200);
+  // Overlap with the inside of the cylinder: ξ = |x| + r − R (axis at the origin).
+  std::vector<double> t, xi;
+  for (const auto& s : run.result.states()) {
+    const auto* p = physics_testing::FindParticle(s, 0);
+    ASSERT_NE(p, nullptr);
+    t.push_back(s.time_s());
+    xi.push_back(std::hypot(p->position_m().x(), p->position_m().y()) + r - kCylinderRadius);
+  }
+  std::vector<double> crossings;
+  for (std::size_t k = 1; k < xi.size(); ++k) {
+    if ((xi[k - 1] > 0.0) != (xi[k] > 0.0)) {
+      crossings.push_back(t[k - 1] + (t[k] - t[k - 1]) * xi[k - 1] / (xi[k - 1] - xi[k]));
+    }
+  }
+  ASSERT_EQ(crossings.size(), 2u);
+  // Tolerances as for the plane (0.2 % on t_c, 0.5 % on F_max, 1e-3 on the rebound).
+  const double t_c = crossings[1] - crossings[0];
+  physics_testing::ReportMeasure("sphere-cylinder contact time [s]", t_c,
+                                 run.theory.contact_time_s);
+  EXPECT_NEAR(t_c, run.theory.contact_time_s, 0.002 * run.theory.contact_time_s);
+  physics_testing::ReportMeasure("sphere-cylinder peak force [N]", PeakForce(run, 0),
+                                 run.theory.max_force_n);
+  EXPECT_NEAR(PeakForce(run, 0), run.theory.max_force_n, 0.005 * run.theory.max_force_n);
+  double peak_wall = 0.0;
+  for (const auto& s : run.result.states()) {
+    peak_wall = std::max(peak_wall, physics_testing::WallForce(s, "die").x);
+  }
+  EXPECT_NEAR(peak_wall, run.theory.max_force_n, 0.005 * run.theory.max_force_n);
+  const auto& last = run.result.states(run.result.states_size() - 1);
+  const Vec3 u = FromProto(physics_testing::FindParticle(last, 0)->velocity_m_s());
+  physics_testing::ReportMeasure("sphere-cylinder rebound speed [m/s]", -u.x, v0);
+  EXPECT_NEAR(-u.x, v0, 1e-3 * v0);
 }
 
 // ---- restitution ------------------------------------------------------------------------

@@ -33,9 +33,7 @@ constexpr double kRho = 90.0;  // Table 2 / physics.md default particle density,
 
 // Uniform in [−1, 1) from 53 random bits: portable (std::uniform_real_distribution is not
 // specified bit-for-bit across standard libraries).
-double Uniform(std::mt19937_64& gen) {
-  return static_cast<double>(gen() >> 11) * 0x1.0p-52 - 1.0;
-}
+double Uniform(std::mt19937_64& gen) { return static_cast<double>(gen() >> 11) * 0x1.0p-52 - 1.0; }
 
 struct Totals {
   Vec3 p;            // Σ m v, kg m/s
@@ -59,7 +57,7 @@ Totals Accumulate(const std::vector<Vec3>& x, const std::vector<Vec3>& v,
 }
 
 TEST(MomentumTest, FreeSpinningAgglomerateConservesMomentumAndAngularMomentum) {
-  // A small agglomerate (D = 1.5 mm, r = 150 µm, φ = 0.5 → ~62 particles) with the Table 2
+  // A small agglomerate (D = 1.5 mm, r = 150 µm, φ = 0.5 → 63 particles) with the Table 2
   // laws, except μ_r = 0 (see above) and bonded_contact = always, so that contacts act
   // between bonded neighbours as soon as they overlap (they do: bonds exist down to a gap
   // of −0.1 µm, and the random velocities close gaps of a few µm).
@@ -87,6 +85,7 @@ TEST(MomentumTest, FreeSpinningAgglomerateConservesMomentumAndAngularMomentum) {
   auto prepared = PrepareScene(scene, &stats);
   ASSERT_TRUE(prepared.ok()) << prepared.status();
   v1::Scene s = *std::move(prepared);
+  ASSERT_TRUE(stats.packing_converged()) << stats.DebugString();
   ASSERT_GT(s.particles_size(), 30);
   ASSERT_GT(s.bonds_size(), s.particles_size());  // coordination > 2
 
@@ -127,16 +126,16 @@ TEST(MomentumTest, FreeSpinningAgglomerateConservesMomentumAndAngularMomentum) {
       x[p.index()] = FromProto(p.position_m());
       v[p.index()] = FromProto(p.velocity_m_s());
       w[p.index()] = FromProto(p.angular_velocity_rad_s());
-      change += physics_testing::SphereMass(radius[p.index()], kRho) *
-                Norm(v[p.index()] - v0[p.index()]);
+      change +=
+          physics_testing::SphereMass(radius[p.index()], kRho) * Norm(v[p.index()] - v0[p.index()]);
       any_force = any_force || Norm(FromProto(p.force_n())) > 0.0;
     }
     const Totals now = Accumulate(x, v, w, radius);
-    physics_testing::ReportMeasure("|dP| / sum m|v| at t = " + std::to_string(sample.time_s()),
-                                   Norm(now.p - initial.p) / initial.p_ref, 0.0);
-    physics_testing::ReportMeasure("|dL| / L_ref at t = " + std::to_string(sample.time_s()),
-                                   Norm(now.l - initial.l) / initial.l_ref, 0.0);
-    physics_testing::ReportMeasure("sum m|v - v0| / sum m|v0|", change / initial.p_ref, 0.0);
+    physics_testing::ReportValue("|dP| / sum m|v| at t = " + std::to_string(sample.time_s()),
+                                 Norm(now.p - initial.p) / initial.p_ref);
+    physics_testing::ReportValue("|dL| / L_ref at t = " + std::to_string(sample.time_s()),
+                                 Norm(now.l - initial.l) / initial.l_ref);
+    physics_testing::ReportValue("sum m|v - v0| / sum m|v0|", change / initial.p_ref);
     EXPECT_LE(Norm(now.p - initial.p), 1e-11 * initial.p_ref) << "t = " << sample.time_s();
     EXPECT_LE(Norm(now.l - initial.l), 1e-11 * initial.l_ref) << "t = " << sample.time_s();
     // Not a trivial pass: the bonds changed the velocities by a sizeable fraction.

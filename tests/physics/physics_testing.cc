@@ -97,7 +97,9 @@ double SphereMass(double radius_m, double density_kg_m3) {
   return 4.0 / 3.0 * kPi * radius_m * radius_m * radius_m * density_kg_m3;
 }
 
-double SphereInertia(double mass_kg, double radius_m) { return 0.4 * mass_kg * radius_m * radius_m; }
+double SphereInertia(double mass_kg, double radius_m) {
+  return 0.4 * mass_kg * radius_m * radius_m;
+}
 
 double EffectiveModulus(double e1_pa, double nu1, double e2_pa, double nu2) {
   return 1.0 / ((1.0 - nu1 * nu1) / e1_pa + (1.0 - nu2 * nu2) / e2_pa);
@@ -108,8 +110,7 @@ double Harmonic(double a, double b) { return 1.0 / (1.0 / a + 1.0 / b); }
 HertzImpact ElasticHertzImpact(double m_eff_kg, double r_eff_m, double e_eff_pa, double v0_m_s) {
   HertzImpact h;
   const double sqrt_r = std::sqrt(r_eff_m);
-  h.max_overlap_m =
-      std::pow(15.0 * m_eff_kg * v0_m_s * v0_m_s / (16.0 * e_eff_pa * sqrt_r), 0.4);
+  h.max_overlap_m = std::pow(15.0 * m_eff_kg * v0_m_s * v0_m_s / (16.0 * e_eff_pa * sqrt_r), 0.4);
   h.max_force_n = 4.0 / 3.0 * e_eff_pa * sqrt_r * std::pow(h.max_overlap_m, 1.5);
   h.contact_time_s =
       2.868 * std::pow(m_eff_kg * m_eff_kg / (r_eff_m * e_eff_pa * e_eff_pa * v0_m_s), 0.2);
@@ -147,6 +148,11 @@ void ReportMeasure(const std::string& what, double measured, double theory) {
               measured, theory, rel);
   ::testing::Test::RecordProperty(what + ".measured", std::to_string(measured));
   ::testing::Test::RecordProperty(what + ".rel_error", std::to_string(rel));
+}
+
+void ReportValue(const std::string& what, double measured) {
+  std::printf("[measured] %s: %.9g\n", what.c_str(), measured);
+  ::testing::Test::RecordProperty(what + ".measured", std::to_string(measured));
 }
 
 void ClearNondeterministicFacts(v1::SimulationResult* result) {

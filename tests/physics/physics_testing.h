@@ -53,8 +53,8 @@ std::vector<double> StepAlignedTimes(double dt_s, std::uint64_t first_step, std:
                                      double t_end_s);
 
 // ---- reference values -------------------------------------------------------------------
-double SphereMass(double radius_m, double density_kg_m3);           // (4/3) π r³ ρ, kg
-double SphereInertia(double mass_kg, double radius_m);              // 0.4 m r², kg m²
+double SphereMass(double radius_m, double density_kg_m3);  // (4/3) π r³ ρ, kg
+double SphereInertia(double mass_kg, double radius_m);     // 0.4 m r², kg m²
 // 1/E* = (1 − ν₁²)/E₁ + (1 − ν₂²)/E₂ (Johnson, Contact Mechanics, eq. 4.22), Pa.
 double EffectiveModulus(double e1_pa, double nu1, double e2_pa, double nu2);
 // Harmonic combination 1/x* = 1/a + 1/b (effective radius or mass).
@@ -85,6 +85,9 @@ bool HasWall(const v1::StateSample& sample, const std::string& name);
 // Prints "[measured] <what>: measured = …, theory = …, rel. error = …" on stdout (the numbers
 // docs/validation.md quotes) and records them as gtest properties of the current test.
 void ReportMeasure(const std::string& what, double measured, double theory);
+// Same for a measured value without a theoretical counterpart (e.g. a drift that should be 0,
+// or the displacement at first yield).
+void ReportValue(const std::string& what, double measured);
 
 // Clears the run facts that legitimately differ between otherwise identical runs (wall
 // time, steps/s, thread count, device string), so that two results can be compared as bytes.

@@ -160,6 +160,92 @@ TEST(Divergence, UnstableForcedTimeStepEndsWithAbort) {
   EXPECT_NE(std::string(r.status().message()).find("diverged at step "), std::string::npos);
 }
 
+// Forces at t = 0 of a scene (a dynamic run recording only time 0).
+v1::StateSample ForcesAtStart(const v1::Scene& scene) {
+  v1::SimulationSpec spec;
+  *spec.mutable_scene() = scene;
+  spec.mutable_scenario()->set_time_step_s(1e-8);
+  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(1e-8);
+  spec.mutable_scenario()->mutable_dynamic()->add_output_times_s(0.0);
+  absl::StatusOr<v1::SimulationResult> r = RunSimulation(spec);
+  EXPECT_TRUE(r.ok()) << r.status();
+  return r.ok() && r->states_size() > 0 ? r->states(0) : v1::StateSample();
+}
+
+TEST(BondedContact, ModesDecideWhetherABondedOverlappingPairTouches) {
+  // Two spheres r = 1 mm overlapping by ξ = 2 µm, joined by a bond whose L0 is the current
+  // distance (zero bond force). Contact force = Hertz (4/3) E* sqrt(r*) ξ^1.5 with
+  // E* = E/(2(1−ν²)) = 5.3333e6 Pa, r* = 0.5 mm (hand:
+  // 1.3333 × 5.3333e6 × 0.022361 × 2.8284e-9 = 4.4975e-4 N). always: that force; after_yield
+  // (intact bond) and never: no contact, zero force. 1e-9 relative.
+  v1::Scene s = BaseScene();
+  AddParticle(&s, 0, 0, 0, 1e-3);
+  AddParticle(&s, 2e-3 - 2e-6, 0, 0, 1e-3);
+  v1::Bond* b = s.add_bonds();
+  b->set_i(0);
+  b->set_j(1);
+  b->set_radius_m(5e-4);
+  const double f = (4.0 / 3.0) * (1e7 / (2 * (1 - 0.0625))) * std::sqrt(5e-4) * std::pow(2e-6, 1.5);
+  EXPECT_NEAR(f, 4.4975e-4, 0.0001e-4);
+  s.set_bonded_contact(v1::BONDED_CONTACT_ALWAYS);
+  v1::StateSample st = ForcesAtStart(s);
+  ASSERT_EQ(st.particles_size(), 2);
+  EXPECT_NEAR(st.particles(1).force_n().x(), f, 1e-9 * f);  // pushes j (at +x) further +x
+  EXPECT_NEAR(st.particles(0).force_n().x(), -f, 1e-9 * f);
+  for (auto mode :
+       {v1::BONDED_CONTACT_AFTER_YIELD, v1::BONDED_CONTACT_NEVER, v1::BONDED_CONTACT_UNSPECIFIED}) {
+    s.set_bonded_contact(mode);
+    st = ForcesAtStart(s);
+    ASSERT_EQ(st.particles_size(), 2);
+    EXPECT_EQ(st.particles(1).force_n().x(), 0.0) << "mode " << mode;
+  }
+}
+
+TEST(Walls, CylinderInsidePushesTheParticleTowardTheAxis) {
+  // Sphere r = 1 mm at x = 4.003 mm inside a cylinder of radius 5 mm (axis z through the
+  // origin): overlap ξ = r + ρ − R = 3 µm. Wall contact: r* = r, E* = 1/((1−ν²)/E +
+  // (1−ν_s²)/E_s) = 1.06666e7 Pa; F = (4/3) E* sqrt(r) ξ^1.5 = 0.0024 N toward the axis (−x).
+  // The wall's recorded force is the opposite (+x). 1e-9 relative.
+  v1::Scene s = BaseScene();
+  AddParticle(&s, 4.003e-3, 0, 0, 1e-3);
+  v1::Wall* w = s.add_walls();
+  w->set_name("die");
+  w->set_material(1);
+  w->mutable_cylinder()->set_radius_m(5e-3);
+  const double e_star = 1.0 / ((1 - 0.0625) / 1e7 + (1 - 0.09) / 2.1e11);
+  const double f = (4.0 / 3.0) * e_star * std::sqrt(1e-3) * std::pow(3e-6, 1.5);
+  const v1::StateSample st = ForcesAtStart(s);
+  ASSERT_EQ(st.particles_size(), 1);
+  EXPECT_NEAR(st.particles(0).force_n().x(), -f, 1e-9 * f);
+  EXPECT_NEAR(st.particles(0).force_n().y(), 0.0, 1e-15);
+  ASSERT_EQ(st.walls_size(), 1);
+  EXPECT_EQ(st.walls(0).name(), "die");
+  EXPECT_NEAR(st.walls(0).force_n().x(), f, 1e-9 * f);
+}
+
+TEST(Callbacks, ProgressIsReportedAndCancelStopsTheRun) {
+  // progress every 100 steps; cancelled() answers true from the third poll on: the run ends
+  // with CANCELLED at step 300 (the third poll), after exactly three progress reports.
+  v1::SimulationSpec spec;
+  *spec.mutable_scene() = BaseScene();
+  AddParticle(spec.mutable_scene(), 0, 0, 0, 1e-3);
+  spec.mutable_scenario()->set_time_step_s(1e-6);
+  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(1.0);
+  spec.mutable_scenario()->mutable_outputs()->set_progress_interval_steps(100);
+  int reports = 0, polls = 0;
+  RunOptions opt;
+  opt.on_progress = [&](const RunProgress& p) {
+    ++reports;
+    EXPECT_EQ(p.steps, 100u * reports);
+    EXPECT_NEAR(p.fraction, p.model_time_s / 1.0, 1e-12);
+  };
+  opt.cancelled = [&] { return ++polls >= 3; };
+  absl::StatusOr<v1::SimulationResult> r = RunSimulation(spec, opt);
+  ASSERT_EQ(r.status().code(), absl::StatusCode::kCancelled) << r.status();
+  EXPECT_NE(std::string(r.status().message()).find("step 300"), std::string::npos);
+  EXPECT_EQ(reports, 3);
+}
+
 v1::SimulationSpec ClusterCompaction() {
   // A 3×3×2 block of bonded spheres (r 0.5 mm, touching), compressed until bonds yield.
   v1::SimulationSpec spec;

@@ -95,7 +95,8 @@ TEST(RecommendedTimeStep, SingleParticleIsRayleighOrHertzByHand) {
   //   k_n = 2 E* sqrt(ξ r*), ξ = 0.05 r*, r* = r/2, E* = E/(2(1−ν²)), m* = m/2
   //   k_t = 8 G* sqrt(ξ r*), G* = G/(2(2−ν))
   // and RecommendedTimeStep = 0.1 Δt_limit. For E 10 MPa, ν 0.25, ρ 1000, r 1 mm:
-  // T_R = π 1e-3 sqrt(1000/4e6)/0.91738 = 5.415e-5 s; k_n = 2 × 5.333e6 × 0.2236 × 5e-4 = 1192.6 N/m, m* = 2.094e-6 kg
+  // T_R = π 1e-3 sqrt(1000/4e6)/0.91738 = 5.415e-5 s; k_n = 2 × 5.333e6 × 0.2236 × 5e-4 = 1192.6
+  // N/m, m* = 2.094e-6 kg
   // -> 2 sqrt(m*/k_n) = 8.38e-5 s; k_t = k_n × 4G*/E* = 1192.6 × 0.857 = 1022 N/m -> 9.05e-5 s.
   // So T_R wins: recommended = 5.415e-6 s. Tolerance 1e-12 relative (same formula).
   v1::Scene s = BaseScene();

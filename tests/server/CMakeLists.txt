@@ -12,3 +12,10 @@ endforeach()
 # Load generator for a running coordinator (not a test; see its header comment).
 add_executable(coordinator_cycle_load cycle_load.cc)
 target_link_libraries(coordinator_cycle_load PRIVATE bpmcal_grpc)
+
+add_executable(coordinator_process_test coordinator_process_test.cc)
+target_link_libraries(coordinator_process_test PRIVATE bpmcal_server_store GTest::gtest_main)
+target_compile_definitions(coordinator_process_test PRIVATE
+  BPMCAL_COORDINATOR_PATH="$<TARGET_FILE:bpmcal-coordinator>")
+add_dependencies(coordinator_process_test bpmcal-coordinator)
+gtest_discover_tests(coordinator_process_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   auto* m = spec->mutable_scene()->add_materials();
   m->set_youngs_modulus_pa(1e9);
   m->set_density_kg_m3(1000);
+  spec->mutable_scene()->mutable_particle_contact()->set_restitution(0.5);
   spec->mutable_scene()->add_particles()->set_radius_m(1e-3);
   spec->mutable_scenario()->set_time_step_s(1e-7);
   spec->mutable_scenario()->mutable_dynamic()->set_end_time_s(1e-6);

@@ -19,13 +19,14 @@ constexpr char kClientToken[] = "client-secret";
 constexpr char kWorkerToken[] = "worker-secret";
 constexpr int kMaxMessageBytes = 4 << 20;  // small limit so the oversize test stays cheap
 
-// A spec that passes edge validation: one particle, one material, a dynamic run.
+// A spec that passes bpmcal::ValidateSpec: one particle, one material, a dynamic run.
 v1::SimulationSpec ValidSpec() {
   v1::SimulationSpec spec;
   auto* m = spec.mutable_scene()->add_materials();
   m->set_youngs_modulus_pa(1e9);
   m->set_poisson_ratio(0.3);
   m->set_density_kg_m3(1000);
+  spec.mutable_scene()->mutable_particle_contact()->set_restitution(0.5);  // in (0, 1]
   spec.mutable_scene()->add_particles()->set_radius_m(1e-3);
   spec.mutable_scenario()->set_time_step_s(1e-7);
   spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(1e-6);
@@ -131,6 +132,9 @@ TEST_F(ServiceTest, BadSubmissionsNameTheField) {
   *req.mutable_spec() = ValidSpec();
   req.mutable_spec()->mutable_scene()->mutable_particles(0)->set_radius_m(-1);
   ExpectInvalid(Submit(req, &resp), "spec.scene.particles[0].radius_m");
+  *req.mutable_spec() = ValidSpec();  // a rule only the solver's ValidateSpec knows
+  req.mutable_spec()->mutable_scene()->mutable_particle_contact()->set_restitution(0);
+  ExpectInvalid(Submit(req, &resp), "spec.scene.particle_contact.restitution");
   *req.mutable_spec() = ValidSpec();
   req.mutable_requirements()->set_backend(static_cast<v1::Backend>(7));  // not in the enum
   grpc::Status s = Submit(req, &resp);

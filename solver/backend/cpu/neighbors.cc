@@ -10,6 +10,10 @@
 // The lists are rebuilt, before the loads are evaluated, on the first step where either bound
 // is exceeded; hence every contact is always seen. (Rebuilds are rare: the piston at 3 mm/s and
 // Δt = 5e-8 s moves 0.15 nm per step, i.e. one rebuild per ~1e5 steps for a 15 µm skin.)
+// Pairs whose bond blocks contact (bonded_contact: intact bonds for after_yield, any bond for
+// never) are left out of the list; a step in which any bond changes state triggers a rebuild
+// before the next load evaluation, so an unblocked pair interacts from the step after its bond
+// yielded (a lag of one Δt; bond states only ever move intact -> quasi-broken -> removed).
 #include <algorithm>
 #include <cmath>
 
@@ -38,8 +42,8 @@ bool CpuSystem::NeedsRebuild(double max_disp2) const {
   double wall_move = 0.0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     if (walls_[w].kind != CpuWall::kPlane) continue;
-    wall_move = std::max(wall_move,
-                         std::fabs(Dot(WallPoint(w) - wall_point_build_[w], walls_[w].normal)));
+    wall_move =
+        std::max(wall_move, std::fabs(Dot(WallPoint(w) - wall_point_build_[w], walls_[w].normal)));
   }
   return delta + wall_move > skin_;
 }
@@ -62,6 +66,7 @@ void CpuSystem::Rebuild() {
           break;
         }
       }
+      if (ContactBlocked(bond)) return;  // listed again at the rebuild after its bond yields
       fresh.push_back({i, j, bond});
     });
   }
@@ -69,9 +74,12 @@ void CpuSystem::Rebuild() {
   for (std::size_t a = 0, b = 0; a < fresh.size() && b < pairs_.size();) {
     const auto ka = std::make_pair(fresh[a].i, fresh[a].j);
     const auto kb = std::make_pair(pairs_[b].i, pairs_[b].j);
-    if (ka == kb) springs[a++] = pair_spring_[b++];
-    else if (ka < kb) ++a;
-    else ++b;
+    if (ka == kb)
+      springs[a++] = pair_spring_[b++];
+    else if (ka < kb)
+      ++a;
+    else
+      ++b;
   }
   pairs_ = std::move(fresh);
   pair_spring_ = std::move(springs);
@@ -88,9 +96,12 @@ void CpuSystem::Rebuild() {
   for (std::size_t a = 0, b = 0; a < fresh_w.size() && b < wall_pairs_.size();) {
     const auto ka = std::make_pair(fresh_w[a].wall, fresh_w[a].i);
     const auto kb = std::make_pair(wall_pairs_[b].wall, wall_pairs_[b].i);
-    if (ka == kb) springs_w[a++] = wall_spring_[b++];
-    else if (ka < kb) ++a;
-    else ++b;
+    if (ka == kb)
+      springs_w[a++] = wall_spring_[b++];
+    else if (ka < kb)
+      ++a;
+    else
+      ++b;
   }
   wall_pairs_ = std::move(fresh_w);
   wall_spring_ = std::move(springs_w);

@@ -215,16 +215,18 @@ std::int64_t CpuSystem::Step(std::string* cause) {
   double max_disp2 = 0.0;
   std::int64_t bad = std::numeric_limits<std::int64_t>::max();
   // Drift: deterministic per particle; max and min reductions are order-independent.
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : max_disp2) \
-    reduction(min : bad)
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max          \
+                                                                          : max_disp2) \
+    reduction(min                                                                      \
+              : bad)
   for (std::int64_t i = 0; i < n; ++i) {
     v_[i] += dt * (inv_mass_[i] * f_[i] + g);
     w_[i] += (dt * inv_inertia_[i]) * m_[i];
     x_[i] += dt * v_[i];
     const Vec3 p = x_[i];
     const double sum = p.x + p.y + p.z + v_[i].x + v_[i].y + v_[i].z + w_[i].x + w_[i].y + w_[i].z;
-    if (!std::isfinite(sum) || p.x < domain_min_.x || p.y < domain_min_.y ||
-        p.z < domain_min_.z || p.x > domain_max_.x || p.y > domain_max_.y || p.z > domain_max_.z) {
+    if (!std::isfinite(sum) || p.x < domain_min_.x || p.y < domain_min_.y || p.z < domain_min_.z ||
+        p.x > domain_max_.x || p.y > domain_max_.y || p.z > domain_max_.z) {
       bad = std::min(bad, i);
     }
     max_disp2 = std::max(max_disp2, Norm2(p - x_build_[i]));
@@ -234,16 +236,15 @@ std::int64_t CpuSystem::Step(std::string* cause) {
   if (bad != std::numeric_limits<std::int64_t>::max()) {
     if (cause != nullptr) {
       const Vec3 p = x_[bad];
-      const double sum = p.x + p.y + p.z + v_[bad].x + v_[bad].y + v_[bad].z + w_[bad].x +
-                         w_[bad].y + w_[bad].z;
-      *cause = std::isfinite(sum)
-                   ? absl::StrCat("particle ", bad, " left the domain at (", p.x, ", ", p.y,
-                                  ", ", p.z, ") m")
-                   : absl::StrCat("particle ", bad, " has a non-finite state");
+      const double sum =
+          p.x + p.y + p.z + v_[bad].x + v_[bad].y + v_[bad].z + w_[bad].x + w_[bad].y + w_[bad].z;
+      *cause = std::isfinite(sum) ? absl::StrCat("particle ", bad, " left the domain at (", p.x,
+                                                 ", ", p.y, ", ", p.z, ") m")
+                                  : absl::StrCat("particle ", bad, " has a non-finite state");
     }
     return bad;
   }
-  if (NeedsRebuild(max_disp2)) {
+  if (bond_state_changed_ || NeedsRebuild(max_disp2)) {
     Rebuild();
   }
   ComputeLoads();
@@ -251,14 +252,18 @@ std::int64_t CpuSystem::Step(std::string* cause) {
 }
 
 void CpuSystem::BondArrays::Resize(std::size_t n) {
-  for (std::vector<double>* v : {&l0, &inv_l0, &ea, &k_t, &k_tw, &k_be, &c_n, &c_t, &shear_x,
-                                 &shear_y, &shear_z, &twist, &bend_x, &bend_y, &bend_z, &axis_x,
-                                 &axis_y, &axis_z, &state, &plastic}) {
+  for (std::vector<double>* v : {&l0,     &inv_l0,  &ea,      &k_t,     &k_tw,  &k_be,   &c_n,
+                                 &c_t,    &shear_x, &shear_y, &shear_z, &twist, &bend_x, &bend_y,
+                                 &bend_z, &axis_x,  &axis_y,  &axis_z,  &state, &plastic}) {
     v->assign(n, 0.0);
   }
 }
 
-void CpuSystem::ComputeBondBlock(std::size_t block) {
+// flatten: the law is inlined whole (so the packs stay in registers); target_clones: an AVX2
+// build of this function is picked at load time where the CPU has it (identical results: the
+// same IEEE operations lane by lane, no FMA), the baseline x86-64 build elsewhere.
+__attribute__((flatten, target_clones("avx2", "default"))) bool CpuSystem::ComputeBondBlock(
+    std::size_t block) {
   const std::size_t b0 = 4 * block;
   const std::uint32_t* pi = &bond_pi_[b0];
   const std::uint32_t* pj = &bond_pj_[b0];
@@ -291,11 +296,12 @@ void CpuSystem::ComputeBondBlock(std::size_t block) {
   h.twist = D4::Load(&a.twist[b0]);
   h.bend = load3(a.bend_x, a.bend_y, a.bend_z);
   h.axis = load3(a.axis_x, a.axis_y, a.axis_z);
-  h.state = D4::Load(&a.state[b0]);
+  const D4 state_before = D4::Load(&a.state[b0]);
+  h.state = state_before;
   h.plastic = D4::Load(&a.plastic[b0]);
-  const BondLoadsT<D4> l = BeamBondT<D4>(bond_params_, sh, gather(x_, pi), gather(x_, pj),
-                                         gather(v_, pi), gather(v_, pj), gather(w_, pi),
-                                         gather(w_, pj), dt_, &h);
+  const BondLoadsT<D4> l =
+      BeamBondT<D4>(bond_params_, sh, gather(x_, pi), gather(x_, pj), gather(v_, pi),
+                    gather(v_, pj), gather(w_, pi), gather(w_, pj), dt_, &h);
   h.shear.x.Store(&a.shear_x[b0]);
   h.shear.y.Store(&a.shear_y[b0]);
   h.shear.z.Store(&a.shear_z[b0]);
@@ -317,22 +323,30 @@ void CpuSystem::ComputeBondBlock(std::size_t block) {
     slot_m_[s] = {l.moment_i.x.v[lane], l.moment_i.y.v[lane], l.moment_i.z.v[lane]};
     slot_m_[s + 1] = {l.moment_j.x.v[lane], l.moment_j.y.v[lane], l.moment_j.z.v[lane]};
   }
+  const M4 changed = Not(h.state == state_before);
+  return (changed.v[0] | changed.v[1] | changed.v[2] | changed.v[3]) != 0;
+}
+
+bool CpuSystem::ContactBlocked(std::int32_t bond) const {
+  if (bond < 0) return false;
+  const double st = bond_.state[bond];
+  if (bonded_contact_ == v1::BONDED_CONTACT_AFTER_YIELD)
+    return st == static_cast<double>(kBondIntact);
+  if (bonded_contact_ == v1::BONDED_CONTACT_NEVER) return st != static_cast<double>(kBondRemoved);
+  return false;
 }
 
 void CpuSystem::ComputePair(std::size_t k) {
   const Pair& pr = pairs_[k];
   const std::size_t s = 2 * (bond_slots_ + k);
-  bool skip = false;
-  if (pr.bond >= 0) {
-    const double st = bond_.state[pr.bond];
-    if (bonded_contact_ == v1::BONDED_CONTACT_AFTER_YIELD) skip = st == kBondIntact;
-    if (bonded_contact_ == v1::BONDED_CONTACT_NEVER) skip = st != kBondRemoved;
-  }
+  // Pairs whose bond blocks contact are not in the list (Rebuild), and bond states only move
+  // towards less blocking, so a listed pair never needs its bond's state here (which lets the
+  // pair loop run concurrently with the bond loop).
   const std::uint32_t i = pr.i, j = pr.j;
   const Vec3 d = x_[i] - x_[j];
   const double rs = radius_[i] + radius_[j];
-  if (skip || Norm2(d) >= rs * rs) {
-    // Separated (or not in contact mode): history dropped, slots zero. A pair that was already
+  if (Norm2(d) >= rs * rs) {
+    // Separated: history dropped, slots zero. A pair that was already
     // inactive has zero slots and spring, so nothing is written (saves stores in the hot loop).
     if (pair_active_[k]) {
       pair_active_[k] = 0;
@@ -385,8 +399,8 @@ void CpuSystem::ComputeWallPair(std::size_t k) {
   c.v_i = v_[i];
   c.w_i = w_[i];
   c.v_j = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
-  const ContactLoads l = HertzMindlinContact(pw_params_[wp.wall * n_materials_ + material_[i]],
-                                             c, dt_, &wall_spring_[k]);
+  const ContactLoads l = HertzMindlinContact(pw_params_[wp.wall * n_materials_ + material_[i]], c,
+                                             dt_, &wall_spring_[k]);
   slot_f_[s] = l.force_i;
   slot_m_[s] = l.moment_i;
 }
@@ -396,17 +410,18 @@ void CpuSystem::ComputeLoads() {
   const std::int64_t np = static_cast<std::int64_t>(pairs_.size());
   const std::int64_t nw = static_cast<std::int64_t>(wall_pairs_.size());
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
+  bool changed = false;
 #pragma omp parallel num_threads(threads_)
   {
-    // Barrier after the bonds: a pair's contact mode reads its bond's state of this step.
-#pragma omp for schedule(static)
-    for (std::int64_t blk = 0; blk < nblocks; ++blk) ComputeBondBlock(blk);
+#pragma omp for schedule(static) reduction(| : changed) nowait
+    for (std::int64_t blk = 0; blk < nblocks; ++blk) changed |= ComputeBondBlock(blk);
 #pragma omp for schedule(static) nowait
     for (std::int64_t k = 0; k < np; ++k) ComputePair(k);
 #pragma omp for schedule(static)
     for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k);
-    // Fixed-order reduction per particle (see the header's determinism note).
-#pragma omp for schedule(static)
+      // Fixed-order reduction per particle (see the header's determinism note); the region's
+      // closing barrier ends it.
+#pragma omp for schedule(static) nowait
     for (std::int64_t i = 0; i < n; ++i) {
       Vec3 f, m;
       for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
@@ -417,6 +432,7 @@ void CpuSystem::ComputeLoads() {
       m_[i] = m;
     }
   }
+  bond_state_changed_ = changed;
   for (Vec3& wf : wall_force_) wf = Vec3{};
   const std::size_t base = 2 * (bond_slots_ + pairs_.size());
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {

@@ -37,17 +37,17 @@ struct CpuWall {
   enum Kind : std::uint8_t { kPlane = 0, kCylinder = 1 };
   Kind kind = kPlane;
   std::string name;
-  Vec3 point;     // plane: a point at t = 0 [m]; cylinder: a point on the axis (x, y used)
-  Vec3 normal;    // plane: unit normal towards the particles
-  Vec3 velocity;  // plane: translation velocity [m/s]
+  Vec3 point;           // plane: a point at t = 0 [m]; cylinder: a point on the axis (x, y used)
+  Vec3 normal;          // plane: unit normal towards the particles
+  Vec3 velocity;        // plane: translation velocity [m/s]
   double radius = 0.0;  // cylinder radius [m]
   std::uint32_t material = 0;
 };
 
 struct CpuSystemOptions {
-  double time_step_s = 0.0;  // Δt > 0
-  double skin_m = 0.0;       // Verlet skin s > 0 [m]
-  int threads = 0;           // 0 = omp_get_max_threads()
+  double time_step_s = 0.0;     // Δt > 0
+  double skin_m = 0.0;          // Verlet skin s > 0 [m]
+  int threads = 0;              // 0 = omp_get_max_threads()
   Vec3 domain_min, domain_max;  // a particle centre outside this box is a divergence
 };
 
@@ -75,16 +75,14 @@ class CpuSystem {
   const std::vector<Vec3>& positions() const { return x_; }
   const std::vector<Vec3>& velocities() const { return v_; }
   const std::vector<Vec3>& spins() const { return w_; }
-  const std::vector<Vec3>& forces() const { return f_; }     // at the current state [N]
-  const std::vector<Vec3>& moments() const { return m_; }    // [N m]
+  const std::vector<Vec3>& forces() const { return f_; }   // at the current state [N]
+  const std::vector<Vec3>& moments() const { return m_; }  // [N m]
   const std::vector<double>& radii() const { return radius_; }
   const std::vector<std::uint32_t>& agglomerates() const { return agglomerate_; }
   const std::vector<std::uint32_t>& bond_i() const { return bond_i_; }
   const std::vector<std::uint32_t>& bond_j() const { return bond_j_; }
   // State of bond b (kBondIntact ... kBondRemoved).
-  std::uint8_t bond_state(std::size_t b) const {
-    return static_cast<std::uint8_t>(bond_.state[b]);
-  }
+  std::uint8_t bond_state(std::size_t b) const { return static_cast<std::uint8_t>(bond_.state[b]); }
   const std::vector<double>& bond_stress() const { return bond_stress_; }  // σ [Pa], tension +
 
   std::size_t wall_count() const { return walls_.size(); }
@@ -98,11 +96,14 @@ class CpuSystem {
 
  private:
   CpuSystem() = default;
-  void Rebuild();          // neighbour lists, spring transfer, incidence CSR (serial)
+  void Rebuild();  // neighbour lists, spring transfer, incidence CSR (serial)
   void BuildIncidence();
   bool NeedsRebuild(double max_disp2) const;
-  void ComputeLoads();     // parallel; fills f_, m_, wall_force_
-  void ComputeBondBlock(std::size_t block);  // bonds 4 block .. 4 block + 3, SIMD
+  void ComputeLoads();  // parallel; fills f_, m_, wall_force_
+  // Bonds 4 block .. 4 block + 3 (SIMD). Returns true if a bond's state changed.
+  bool ComputeBondBlock(std::size_t block);
+  // True if bond b currently suppresses the contact of its pair (bonded_contact mode).
+  bool ContactBlocked(std::int32_t bond) const;
   void ComputePair(std::size_t k);
   void ComputeWallPair(std::size_t k);
   double WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const;
@@ -118,7 +119,7 @@ class CpuSystem {
   struct BondArrays {
     std::vector<double> l0, inv_l0, ea, k_t, k_tw, k_be, c_n, c_t;  // BondShapeT fields
     std::vector<double> shear_x, shear_y, shear_z, twist, bend_x, bend_y, bend_z;
-    std::vector<double> axis_x, axis_y, axis_z, state, plastic;     // BondHistoryT fields
+    std::vector<double> axis_x, axis_y, axis_z, state, plastic;  // BondHistoryT fields
     void Resize(std::size_t n);
   };
   BondArrays bond_;
@@ -153,7 +154,8 @@ class CpuSystem {
   // Contact constants: particle–particle [mi * nm + mj], particle–wall [w * nm + mi].
   std::vector<ContactParams> pp_params_, pw_params_;
   std::size_t n_materials_ = 0;
-  int bonded_contact_ = 1;  // v1::BondedContact, UNSPECIFIED mapped to AFTER_YIELD
+  int bonded_contact_ = 1;           // v1::BondedContact, UNSPECIFIED mapped to AFTER_YIELD
+  bool bond_state_changed_ = false;  // a bond changed state: rebuild (it may unblock a pair)
   Vec3 gravity_;
   Vec3 domain_min_, domain_max_;
   double dt_ = 0.0, skin_ = 0.0, time_ = 0.0, r_max_ = 0.0;

@@ -1,0 +1,48 @@
+#include "solver/io/progress.h"
+
+#include <cstdio>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/io/test_files.h"
+
+namespace bpmcal {
+namespace {
+
+RunProgress Sample(double fraction) {
+  RunProgress p;
+  p.steps = 1000;
+  p.fraction = fraction;
+  p.model_time_s = 1e-3;
+  p.piston_force_n = 12.5;
+  p.displacement_m = 1e-4;
+  p.steps_per_s = 1234;
+  return p;
+}
+
+TEST(ProgressPrinter, DescribeShowsPercentTimeForceDisplacementRate) {
+  // 0.5 -> 50.0 %, 1e-4 m -> 0.1000 mm; fractions outside [0, 1] are clamped.
+  EXPECT_EQ(ProgressPrinter::Describe(Sample(0.5)),
+            " 50.0 %  t 1.0000e-03 s  F   12.500 N  d 0.1000 mm  1234 steps/s");
+  EXPECT_THAT(ProgressPrinter::Describe(Sample(1.7)), ::testing::StartsWith("100.0 %"));
+}
+
+TEST(ProgressPrinter, LinesModeIsThrottledAndQuietPrintsNothing) {
+  testing_io::TempDir dir;
+  std::FILE* f = std::fopen(dir.File("log").c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(ProgressPrinter::ModeFor(f, false), ProgressPrinter::Mode::kLines);  // not a tty
+  EXPECT_EQ(ProgressPrinter::ModeFor(f, true), ProgressPrinter::Mode::kQuiet);
+  ProgressPrinter lines(f, ProgressPrinter::Mode::kLines, 3600.0);
+  lines.Report(Sample(0.1));  // first report always prints
+  lines.Report(Sample(0.2));  // within the hour: suppressed
+  lines.Finish();
+  ProgressPrinter quiet(f, ProgressPrinter::Mode::kQuiet);
+  quiet.Report(Sample(0.3));
+  std::fclose(f);
+  EXPECT_EQ(testing_io::ReadAll(dir.File("log")),
+            "progress  10.0 %  t 1.0000e-03 s  F   12.500 N  d 0.1000 mm  1234 steps/s\n");
+}
+
+}  // namespace
+}  // namespace bpmcal
