@@ -251,6 +251,8 @@ class Cli {
         }
       } else {
         unreachable_since = std::chrono::steady_clock::time_point::min();
+        // A job too short for a heartbeat never reported progress: show a success as done.
+        if (job->state() == v1::JOB_STATE_SUCCEEDED) job->mutable_progress()->set_fraction(1.0);
         const int decile = static_cast<int>(job->progress().fraction() * 10);
         if (tty_) {
           err_ << "\r" << ProgressLine(*job, 30) << "\033[K" << std::flush;

@@ -3,11 +3,11 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 
-#include <cstdlib>
 #include <algorithm>
+#include <cstdlib>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 
 namespace bpmcal::server {
@@ -130,9 +130,10 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }
   if (!IsLoopbackAddress(f.listen) && (f.client_token.empty() || f.worker_token.empty())) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--listen ", f.listen, " is not a loopback address: --client-token and --worker-token "
-        "(or BPMCAL_CLIENT_TOKEN / BPMCAL_WORKER_TOKEN) are required"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--listen ", f.listen,
+                     " is not a loopback address: --client-token and --worker-token "
+                     "(or BPMCAL_CLIENT_TOKEN / BPMCAL_WORKER_TOKEN) are required"));
   }
   if (!f.client_token.empty() && f.client_token == f.worker_token) {
     return absl::InvalidArgumentError("--client-token and --worker-token must differ (roles)");

@@ -8,15 +8,15 @@
 namespace bpmcal::server {
 
 struct CoordinatorFlags {
-  std::string db;                          // required
-  std::string listen = "127.0.0.1:7400";   // port 0 = pick a free one
-  std::string port_file;                   // written with "<port>\n" once serving
+  std::string db;                         // required
+  std::string listen = "127.0.0.1:7400";  // port 0 = pick a free one
+  std::string port_file;                  // written with "<port>\n" once serving
   double lease_seconds = 30.0;
-  int64_t heartbeat_ms = -1;               // -1 -> lease / 4
+  int64_t heartbeat_ms = -1;  // -1 -> lease / 4
   unsigned max_attempts = 3;
   int64_t max_wait_ms = 30000;
-  std::string client_token;                // or env BPMCAL_CLIENT_TOKEN
-  std::string worker_token;                // or env BPMCAL_WORKER_TOKEN
+  std::string client_token;  // or env BPMCAL_CLIENT_TOKEN
+  std::string worker_token;  // or env BPMCAL_WORKER_TOKEN
   std::string tls_cert;
   std::string tls_key;
   std::string log_level = "info";

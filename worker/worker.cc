@@ -123,13 +123,15 @@ absl::Status Worker::Register() {
   if (!response.worker_id().empty()) worker_id_ = response.worker_id();
   if (response.heartbeat_interval_ms() > 0) {
     heartbeat_interval_ = milliseconds(response.heartbeat_interval_ms());
+  } else if (response.lease_ms() > 0) {
+    heartbeat_interval_ = milliseconds(response.lease_ms() / 4);
   } else if (response.lease_seconds() > 0) {
     heartbeat_interval_ = milliseconds(response.lease_seconds() * 1000 / 4);
   }
   registered_ = true;
   counters_.registrations++;
-  spdlog::info("event=registered worker={} heartbeat_ms={} lease_s={} backend={} threads={}",
-               worker_id_, heartbeat_interval_.count(), response.lease_seconds(),
+  spdlog::info("event=registered worker={} heartbeat_ms={} lease_ms={} backend={} threads={}",
+               worker_id_, heartbeat_interval_.count(), response.lease_ms(),
                v1::Backend_Name(request.capabilities().backend()),
                request.capabilities().threads());
   return absl::OkStatus();

@@ -23,8 +23,7 @@ std::string JobIdOfLease(const std::string& lease_id) {
 }
 
 AppendEvent Event(int64_t now, std::string kind, const JobRecord& job, std::string message = "") {
-  return AppendEvent{now, std::move(kind), job.id, job.worker_id, job.lease_id,
-                     std::move(message)};
+  return AppendEvent{now, std::move(kind), job.id, job.worker_id, job.lease_id, std::move(message)};
 }
 
 bool IsLive(v1::JobState s) { return s == v1::JOB_STATE_QUEUED || s == v1::JOB_STATE_LEASED; }
@@ -44,8 +43,8 @@ absl::StatusOr<std::unique_ptr<JobQueue>> JobQueue::Create(JobStore* store, cons
   for (const JobRecord& j : *jobs) q->PutLiveLocked(j);
   q->next_seq_ = *max_seq + 1;
   for (WorkerRecord& w : *workers) q->workers_[w.id].record = std::move(w);
-  spdlog::info("queue: loaded {} live jobs, {} workers, next seq {}", jobs->size(),
-               workers->size(), q->next_seq_);
+  spdlog::info("queue: loaded {} live jobs, {} workers, next seq {}", jobs->size(), workers->size(),
+               q->next_seq_);
   return q;
 }
 
@@ -208,9 +207,9 @@ absl::StatusOr<WorkerRecord> JobQueue::RegisterWorker(WorkerRecord worker) {
 absl::StatusOr<std::vector<LeaseGrant>> JobQueue::Acquire(const std::string& worker_id,
                                                           uint32_t max_jobs, int64_t wait_ms) {
   max_jobs = std::max<uint32_t>(max_jobs, 1);
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(std::clamp<int64_t>(wait_ms, 0,
-                                                                      options_.max_wait_ms));
+  const auto deadline =
+      std::chrono::steady_clock::now() +
+      std::chrono::milliseconds(std::clamp<int64_t>(wait_ms, 0, options_.max_wait_ms));
   std::unique_lock<std::mutex> lock(mu_);
   auto w = workers_.find(worker_id);
   if (w == workers_.end()) {
@@ -319,7 +318,8 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
     const std::string& worker_id, const std::string& lease_id,
     std::shared_ptr<const v1::SimulationResult> result) {
   const std::string job_id = JobIdOfLease(lease_id);
-  if (job_id.empty()) return absl::NotFoundError(absl::StrCat("lease_id: unknown lease '", lease_id, "'"));
+  if (job_id.empty())
+    return absl::NotFoundError(absl::StrCat("lease_id: unknown lease '", lease_id, "'"));
   std::string blob = result->SerializeAsString();  // outside the lock: results can be large
   std::unique_lock<std::mutex> lock(mu_);
   const int64_t now = clock_->NowMs();
@@ -330,8 +330,8 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
     std::optional<v1::JobState> live_state;
     if (it != live_.end()) live_state = it->second.state;
     lock.unlock();
-    spdlog::info("job={} lease={} worker={} late or duplicate completion ignored", job_id,
-                 lease_id, worker_id);
+    spdlog::info("job={} lease={} worker={} late or duplicate completion ignored", job_id, lease_id,
+                 worker_id);
     if (live_state) return CompleteReply{false, *live_state};
     absl::StatusOr<v1::JobState> state = StoredState(job_id);
     if (!state.ok()) return state.status();
@@ -346,7 +346,8 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
     batch.mutations.push_back(Event(now, "cancelled", job, "result dropped"));
   } else {
     FinishLocked(job, v1::JOB_STATE_SUCCEEDED, now, batch);
-    batch.mutations.push_back(InsertResult{job.id, lease_id, std::move(result), std::move(blob), now});
+    batch.mutations.push_back(
+        InsertResult{job.id, lease_id, std::move(result), std::move(blob), now});
     batch.mutations.push_back(Event(now, "succeeded", job));
     reply.recorded = true;
   }
@@ -361,10 +362,11 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
 }
 
 absl::StatusOr<v1::JobState> JobQueue::Fail(const std::string& worker_id,
-                                            const std::string& lease_id,
-                                            const std::string& error, bool retryable) {
+                                            const std::string& lease_id, const std::string& error,
+                                            bool retryable) {
   const std::string job_id = JobIdOfLease(lease_id);
-  if (job_id.empty()) return absl::NotFoundError(absl::StrCat("lease_id: unknown lease '", lease_id, "'"));
+  if (job_id.empty())
+    return absl::NotFoundError(absl::StrCat("lease_id: unknown lease '", lease_id, "'"));
   std::unique_lock<std::mutex> lock(mu_);
   const int64_t now = clock_->NowMs();
   ExpireDueLocked(now);
@@ -410,7 +412,8 @@ absl::StatusOr<JobRecord> JobQueue::Cancel(const std::string& job_id) {
     lock.unlock();
     absl::StatusOr<std::optional<JobRecord>> stored = store_->FindJob(job_id);
     if (!stored.ok()) return stored.status();
-    if (!stored->has_value()) return absl::NotFoundError(absl::StrCat("id: job '", job_id, "' not found"));
+    if (!stored->has_value())
+      return absl::NotFoundError(absl::StrCat("id: job '", job_id, "' not found"));
     return **stored;  // already finished: cancelling is a no-op
   }
   JobRecord& job = it->second;

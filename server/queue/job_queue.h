@@ -14,7 +14,8 @@
 // (QUEUED/LEASED) jobs; the matching WriteBatch is submitted to the store under the same
 // mutex (so the database sees mutations in decision order), then the caller waits for the
 // commit outside the mutex (so commits of many callers are grouped). A caller is answered
-// only after its change is committed. If a commit fails, the job is reloaded from the store.
+// only after its change is committed (Acquire excepted, see there). If a commit fails, the job
+// is reloaded from the store.
 //
 // Time: lease expiry uses the injected Clock. Long-poll waits (Acquire's wait_ms) use the
 // real steady clock. ExpireLeases() must be called periodically (the server does it every
@@ -105,8 +106,8 @@ class JobQueue {
   // safe because a lease the database never saw only makes the job run again (its
   // Complete/Heartbeat then find no live lease), and every later mutation of the job is
   // submitted after it, so the database never sees them out of order.
-  absl::StatusOr<std::vector<LeaseGrant>> Acquire(const std::string& worker_id,
-                                                  uint32_t max_jobs, int64_t wait_ms);
+  absl::StatusOr<std::vector<LeaseGrant>> Acquire(const std::string& worker_id, uint32_t max_jobs,
+                                                  int64_t wait_ms);
 
   // Extends the lease to now + lease_ms and records progress. lease_valid=false (and nothing
   // changed) when lease_id is not the job's live lease or belongs to another worker.
@@ -176,13 +177,13 @@ class JobQueue {
   std::condition_variable work_cv_;  // a job became QUEUED, or shutdown
   bool shutdown_ = false;
   int64_t next_seq_ = 1;
-  std::unordered_map<std::string, JobRecord> live_;          // QUEUED/LEASED, by id
-  std::map<int64_t, std::string> queued_;                    // seq -> id, FIFO order
-  std::unordered_map<std::string, std::string> keys_;        // idempotency key -> job id
+  std::unordered_map<std::string, JobRecord> live_;    // QUEUED/LEASED, by id
+  std::map<int64_t, std::string> queued_;              // seq -> id, FIFO order
+  std::unordered_map<std::string, std::string> keys_;  // idempotency key -> job id
   // Specs of live jobs submitted in this process, up to kMaxCachedSpecBytes each, so that
   // Acquire needs neither a read nor to wait for the lease's commit (see Acquire).
   std::unordered_map<std::string, std::string> specs_;
-  std::set<std::pair<int64_t, std::string>> expiry_;    // (lease expiry, id) of LEASED jobs
+  std::set<std::pair<int64_t, std::string>> expiry_;  // (lease expiry, id) of LEASED jobs
   std::unordered_map<std::string, WorkerState> workers_;
   std::mt19937_64 rng_;
 };

@@ -108,8 +108,8 @@ grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext* ctx,
   absl::StatusOr<StoredResult> result = store_->GetResult(job->id);
   BPMCAL_RETURN_IF_ERROR(result.status());
   if (!resp->mutable_result()->ParseFromString(result->result_blob)) {
-    return ToGrpcStatus(absl::DataLossError(absl::StrCat("stored result of ", job->id,
-                                                         " does not parse")));
+    return ToGrpcStatus(
+        absl::DataLossError(absl::StrCat("stored result of ", job->id, " does not parse")));
   }
   return grpc::Status::OK;
 }

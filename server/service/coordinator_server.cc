@@ -27,12 +27,10 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   if (!queue.ok()) return queue.status();
   s->queue_ = std::move(*queue);
   s->auth_ = std::make_unique<TokenAuth>(options.client_token, options.worker_token);
-  s->calibration_ = std::make_unique<CalibrationServiceImpl>(s->queue_.get(), s->store_.get(),
-                                                             s->auth_.get(), s->clock_,
-                                                             &s->inflight_);
-  s->worker_ =
-      std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get(),
-                                          &s->inflight_);
+  s->calibration_ = std::make_unique<CalibrationServiceImpl>(
+      s->queue_.get(), s->store_.get(), s->auth_.get(), s->clock_, &s->inflight_);
+  s->worker_ = std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get(),
+                                                   &s->inflight_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -52,8 +50,8 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   builder.SetMaxSendMessageSize(options.max_message_bytes);
   s->server_ = builder.BuildAndStart();
   if (!s->server_ || s->port_ == 0) {
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen,
-                                               " (address in use or invalid?)"));
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on ", options.listen, " (address in use or invalid?)"));
   }
   // Expire leases promptly: within ~5% of a lease period, at most every 100 ms.
   s->tick_ms_ = std::clamp<int64_t>(options.queue.lease_ms / 20, 5, 100);

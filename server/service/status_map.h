@@ -12,9 +12,9 @@ grpc::Status ToGrpcStatus(const absl::Status& status);
 }  // namespace bpmcal::server
 
 // In a gRPC handler: returns the mapped status when `expr` (an absl::Status) is not OK.
-#define BPMCAL_RETURN_IF_ERROR(expr)                                             \
-  do {                                                                           \
-    if (::absl::Status bpmcal_s = (expr); !bpmcal_s.ok()) {                      \
-      return ::bpmcal::server::ToGrpcStatus(bpmcal_s);                           \
-    }                                                                            \
+#define BPMCAL_RETURN_IF_ERROR(expr)                        \
+  do {                                                      \
+    if (::absl::Status bpmcal_s = (expr); !bpmcal_s.ok()) { \
+      return ::bpmcal::server::ToGrpcStatus(bpmcal_s);      \
+    }                                                       \
   } while (0)

@@ -35,7 +35,8 @@ absl::Status CheckEnumsAt(const Message& m, const std::string& path) {
           return Invalid(at, absl::StrCat("unknown ", f->enum_type()->name(), " value ", v));
         }
       } else {
-        const Message& sub = f->is_repeated() ? r->GetRepeatedMessage(m, f, i) : r->GetMessage(m, f);
+        const Message& sub =
+            f->is_repeated() ? r->GetRepeatedMessage(m, f, i) : r->GetMessage(m, f);
         if (absl::Status s = CheckEnumsAt(sub, at); !s.ok()) return s;
       }
     }

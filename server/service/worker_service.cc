@@ -84,15 +84,14 @@ grpc::Status WorkerServiceImpl::AcquireJob(grpc::ServerContext* ctx,
     lease->set_attempt(g.job.attempts);
     lease->set_expires_unix_ms(g.job.lease_expires_ms);
     if (!lease->mutable_spec()->ParseFromString(g.spec_blob)) {
-      return ToGrpcStatus(absl::DataLossError(absl::StrCat("stored spec of ", g.job.id,
-                                                           " does not parse")));
+      return ToGrpcStatus(
+          absl::DataLossError(absl::StrCat("stored spec of ", g.job.id, " does not parse")));
     }
   }
   return grpc::Status::OK;
 }
 
-grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx,
-                                          const v1::HeartbeatRequest* req,
+grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx, const v1::HeartbeatRequest* req,
                                           v1::HeartbeatResponse* resp) {
   InflightRpcs::Scope inflight(inflight_);
   if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
@@ -138,9 +137,8 @@ grpc::Status WorkerServiceImpl::FailJob(grpc::ServerContext* ctx, const v1::Fail
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
   if (req->error().empty()) return ToGrpcStatus(Invalid("error: required (say why it failed)"));
-  absl::StatusOr<v1::JobState> state =
-      queue_->Fail(req->worker_id(), req->lease_id(), req->error().substr(0, kMaxErrorLength),
-                   req->retryable());
+  absl::StatusOr<v1::JobState> state = queue_->Fail(
+      req->worker_id(), req->lease_id(), req->error().substr(0, kMaxErrorLength), req->retryable());
   BPMCAL_RETURN_IF_ERROR(state.status());
   resp->set_state(*state);
   return grpc::Status::OK;

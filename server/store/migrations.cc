@@ -14,8 +14,8 @@ absl::StatusOr<int> ApplyMigrations(sqlite3* db, std::span<const Migration> migr
   const int newest = migrations.empty() ? 0 : migrations.back().version;
   if (*current > newest) {
     return absl::FailedPreconditionError(absl::StrCat(
-        "database schema version ", *current, " is newer than this coordinator knows (",
-        newest, "); use a newer bpmcal-coordinator or another database"));
+        "database schema version ", *current, " is newer than this coordinator knows (", newest,
+        "); use a newer bpmcal-coordinator or another database"));
   }
   for (const Migration& m : migrations) {
     if (m.version <= *current) continue;

@@ -55,7 +55,7 @@ struct InsertResult {
   std::string job_id;
   std::string lease_id;
   std::shared_ptr<const v1::SimulationResult> result;  // curve rows are written from it
-  std::string result_blob;                              // its serialization
+  std::string result_blob;                             // its serialization
   int64_t created_ms = 0;
 };
 struct UpsertWorker {

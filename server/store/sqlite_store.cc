@@ -188,8 +188,8 @@ class SqliteStore::Writer {
 
   SqliteDb db_;
   std::optional<Durability> current_;
-  Statement insert_job_, update_job_, insert_result_, insert_curve_, upsert_worker_,
-      insert_event_, insert_artifact_;
+  Statement insert_job_, update_job_, insert_result_, insert_curve_, upsert_worker_, insert_event_,
+      insert_artifact_;
 };
 
 absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path) {
@@ -232,8 +232,8 @@ SqliteStore::~SqliteStore() {
   cv_.notify_all();
   thread_.join();
   // Fold the WAL back into the main file so a clean shutdown leaves one self-contained file.
-  if (writer_) sqlite3_wal_checkpoint_v2(writer_->db(), nullptr, SQLITE_CHECKPOINT_TRUNCATE,
-                                         nullptr, nullptr);
+  if (writer_)
+    sqlite3_wal_checkpoint_v2(writer_->db(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
 }
 
 std::shared_future<absl::Status> SqliteStore::Submit(WriteBatch batch) {
@@ -323,50 +323,54 @@ absl::StatusOr<T> SqliteStore::WithReader(Fn&& fn) {
 }
 
 absl::StatusOr<std::vector<JobRecord>> SqliteStore::LoadActiveJobs() {
-  return WithReader<std::vector<JobRecord>>([](sqlite3* db) -> absl::StatusOr<std::vector<JobRecord>> {
-    const std::string sql =
-        absl::StrCat("SELECT ", kJobColumns, " FROM jobs WHERE state IN (1, 2) ORDER BY seq");
-    absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
-    if (!st.ok()) return st.status();
-    return ReadJobs(*st);
-  });
+  return WithReader<std::vector<JobRecord>>(
+      [](sqlite3* db) -> absl::StatusOr<std::vector<JobRecord>> {
+        const std::string sql =
+            absl::StrCat("SELECT ", kJobColumns, " FROM jobs WHERE state IN (1, 2) ORDER BY seq");
+        absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
+        if (!st.ok()) return st.status();
+        return ReadJobs(*st);
+      });
 }
 
 absl::StatusOr<std::vector<JobRecord>> SqliteStore::ListJobs(const JobFilter& filter) {
-  return WithReader<std::vector<JobRecord>>([&](sqlite3* db) -> absl::StatusOr<std::vector<JobRecord>> {
-    const std::string sql = absl::StrCat(
-        "SELECT ", kJobColumns,
-        " FROM jobs WHERE (?1 = 0 OR state = ?1) AND (?2 = '' OR campaign_id = ?2) "
-        "ORDER BY seq DESC LIMIT ?3");
-    absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
-    if (!st.ok()) return st.status();
-    st->Bind(1, static_cast<int64_t>(filter.state)).Bind(2, filter.campaign_id);
-    st->Bind(3, static_cast<int64_t>(filter.limit));
-    return ReadJobs(*st);
-  });
+  return WithReader<std::vector<JobRecord>>(
+      [&](sqlite3* db) -> absl::StatusOr<std::vector<JobRecord>> {
+        const std::string sql = absl::StrCat(
+            "SELECT ", kJobColumns,
+            " FROM jobs WHERE (?1 = 0 OR state = ?1) AND (?2 = '' OR campaign_id = ?2) "
+            "ORDER BY seq DESC LIMIT ?3");
+        absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
+        if (!st.ok()) return st.status();
+        st->Bind(1, static_cast<int64_t>(filter.state)).Bind(2, filter.campaign_id);
+        st->Bind(3, static_cast<int64_t>(filter.limit));
+        return ReadJobs(*st);
+      });
 }
 
 absl::StatusOr<std::vector<WorkerRecord>> SqliteStore::LoadWorkers() {
-  return WithReader<std::vector<WorkerRecord>>([](sqlite3* db) -> absl::StatusOr<std::vector<WorkerRecord>> {
-    absl::StatusOr<Statement> st = Statement::Prepare(
-        db, "SELECT id, hostname, capabilities, registered_ms, last_seen_ms FROM workers "
+  return WithReader<std::vector<WorkerRecord>>(
+      [](sqlite3* db) -> absl::StatusOr<std::vector<WorkerRecord>> {
+        absl::StatusOr<Statement> st = Statement::Prepare(
+            db,
+            "SELECT id, hostname, capabilities, registered_ms, last_seen_ms FROM workers "
             "ORDER BY id");
-    if (!st.ok()) return st.status();
-    std::vector<WorkerRecord> out;
-    while (true) {
-      absl::StatusOr<bool> row = st->Step();
-      if (!row.ok()) return row.status();
-      if (!*row) break;
-      WorkerRecord w;
-      w.id = st->ColumnText(0);
-      w.hostname = st->ColumnText(1);
-      w.capabilities.ParseFromString(st->ColumnBlob(2));
-      w.registered_ms = st->ColumnInt(3);
-      w.last_seen_ms = st->ColumnInt(4);
-      out.push_back(std::move(w));
-    }
-    return out;
-  });
+        if (!st.ok()) return st.status();
+        std::vector<WorkerRecord> out;
+        while (true) {
+          absl::StatusOr<bool> row = st->Step();
+          if (!row.ok()) return row.status();
+          if (!*row) break;
+          WorkerRecord w;
+          w.id = st->ColumnText(0);
+          w.hostname = st->ColumnText(1);
+          w.capabilities.ParseFromString(st->ColumnBlob(2));
+          w.registered_ms = st->ColumnInt(3);
+          w.last_seen_ms = st->ColumnInt(4);
+          out.push_back(std::move(w));
+        }
+        return out;
+      });
 }
 
 absl::StatusOr<int64_t> SqliteStore::MaxJobSeq() {
@@ -375,31 +379,33 @@ absl::StatusOr<int64_t> SqliteStore::MaxJobSeq() {
 }
 
 absl::StatusOr<std::optional<JobRecord>> SqliteStore::FindJob(const std::string& id) {
-  return WithReader<std::optional<JobRecord>>([&](sqlite3* db) -> absl::StatusOr<std::optional<JobRecord>> {
-    const std::string sql = absl::StrCat("SELECT ", kJobColumns, " FROM jobs WHERE id = ?1");
-    absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
-    if (!st.ok()) return st.status();
-    st->Bind(1, id);
-    absl::StatusOr<std::vector<JobRecord>> jobs = ReadJobs(*st);
-    if (!jobs.ok()) return jobs.status();
-    if (jobs->empty()) return std::optional<JobRecord>();
-    return std::optional<JobRecord>(std::move(jobs->front()));
-  });
+  return WithReader<std::optional<JobRecord>>(
+      [&](sqlite3* db) -> absl::StatusOr<std::optional<JobRecord>> {
+        const std::string sql = absl::StrCat("SELECT ", kJobColumns, " FROM jobs WHERE id = ?1");
+        absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
+        if (!st.ok()) return st.status();
+        st->Bind(1, id);
+        absl::StatusOr<std::vector<JobRecord>> jobs = ReadJobs(*st);
+        if (!jobs.ok()) return jobs.status();
+        if (jobs->empty()) return std::optional<JobRecord>();
+        return std::optional<JobRecord>(std::move(jobs->front()));
+      });
 }
 
 absl::StatusOr<std::optional<JobRecord>> SqliteStore::FindJobByIdempotencyKey(
     const std::string& key) {
-  return WithReader<std::optional<JobRecord>>([&](sqlite3* db) -> absl::StatusOr<std::optional<JobRecord>> {
-    const std::string sql =
-        absl::StrCat("SELECT ", kJobColumns, " FROM jobs WHERE idempotency_key = ?1");
-    absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
-    if (!st.ok()) return st.status();
-    st->Bind(1, key);
-    absl::StatusOr<std::vector<JobRecord>> jobs = ReadJobs(*st);
-    if (!jobs.ok()) return jobs.status();
-    if (jobs->empty()) return std::optional<JobRecord>();
-    return std::optional<JobRecord>(std::move(jobs->front()));
-  });
+  return WithReader<std::optional<JobRecord>>(
+      [&](sqlite3* db) -> absl::StatusOr<std::optional<JobRecord>> {
+        const std::string sql =
+            absl::StrCat("SELECT ", kJobColumns, " FROM jobs WHERE idempotency_key = ?1");
+        absl::StatusOr<Statement> st = Statement::Prepare(db, sql.c_str());
+        if (!st.ok()) return st.status();
+        st->Bind(1, key);
+        absl::StatusOr<std::vector<JobRecord>> jobs = ReadJobs(*st);
+        if (!jobs.ok()) return jobs.status();
+        if (jobs->empty()) return std::optional<JobRecord>();
+        return std::optional<JobRecord>(std::move(jobs->front()));
+      });
 }
 
 absl::StatusOr<std::string> SqliteStore::LoadSpec(const std::string& id) {
@@ -428,16 +434,17 @@ absl::StatusOr<StoredResult> SqliteStore::GetResult(const std::string& job_id) {
 }
 
 absl::StatusOr<std::optional<Artifact>> SqliteStore::GetArtifact(const std::string& sha256) {
-  return WithReader<std::optional<Artifact>>([&](sqlite3* db) -> absl::StatusOr<std::optional<Artifact>> {
-    absl::StatusOr<Statement> st =
-        Statement::Prepare(db, "SELECT kind, bytes FROM artifacts WHERE sha256 = ?1");
-    if (!st.ok()) return st.status();
-    st->Bind(1, sha256);
-    absl::StatusOr<bool> row = st->Step();
-    if (!row.ok()) return row.status();
-    if (!*row) return std::optional<Artifact>();
-    return std::optional<Artifact>(Artifact{st->ColumnText(0), st->ColumnBlob(1)});
-  });
+  return WithReader<std::optional<Artifact>>(
+      [&](sqlite3* db) -> absl::StatusOr<std::optional<Artifact>> {
+        absl::StatusOr<Statement> st =
+            Statement::Prepare(db, "SELECT kind, bytes FROM artifacts WHERE sha256 = ?1");
+        if (!st.ok()) return st.status();
+        st->Bind(1, sha256);
+        absl::StatusOr<bool> row = st->Step();
+        if (!row.ok()) return row.status();
+        if (!*row) return std::optional<Artifact>();
+        return std::optional<Artifact>(Artifact{st->ColumnText(0), st->ColumnBlob(1)});
+      });
 }
 
 }  // namespace bpmcal::server

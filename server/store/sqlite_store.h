@@ -7,8 +7,10 @@
 //   failing batch is rolled back alone. A group is committed with synchronous=FULL if any of
 //   its batches asks for Durability::kDurable, else NORMAL. Callers are answered (their
 //   future made ready) only after the commit returned, i.e. after the fsync for FULL.
-//   Measured here: FULL ~210 us/commit, NORMAL ~26 us/commit (python sqlite3, WAL, one row),
-//   which is why grouping matters at thousands of results per second.
+//   Measured on the 2-core dev VM (python sqlite3, WAL, one-row commits): FULL 0.21 ms when
+//   the disk was quiet, 5.3 ms while other builds loaded it; NORMAL 0.03 ms. A single
+//   sequential client is therefore bound by one fsync per result; grouping is what lets many
+//   workers share each fsync.
 // - Reads use a pool of read-only connections (WAL readers never block the writer) and see
 //   committed data only.
 // - All methods are thread-safe. The destructor drains queued batches, then closes.
@@ -59,8 +61,7 @@ class SqliteStore final : public JobStore {
   absl::StatusOr<std::vector<WorkerRecord>> LoadWorkers() override;
   absl::StatusOr<int64_t> MaxJobSeq() override;
   absl::StatusOr<std::optional<JobRecord>> FindJob(const std::string& id) override;
-  absl::StatusOr<std::optional<JobRecord>> FindJobByIdempotencyKey(
-      const std::string& key) override;
+  absl::StatusOr<std::optional<JobRecord>> FindJobByIdempotencyKey(const std::string& key) override;
   absl::StatusOr<std::string> LoadSpec(const std::string& id) override;
 
   // Newest first (by seq).

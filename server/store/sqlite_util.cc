@@ -16,8 +16,8 @@ absl::StatusOr<SqliteDb> OpenDb(const std::string& path, int flags, int busy_tim
   const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
   SqliteDb db(raw);
   if (rc != SQLITE_OK) {
-    return absl::InternalError(absl::StrCat(
-        "cannot open database ", path, ": ", raw ? sqlite3_errmsg(raw) : sqlite3_errstr(rc)));
+    return absl::InternalError(absl::StrCat("cannot open database ", path, ": ",
+                                            raw ? sqlite3_errmsg(raw) : sqlite3_errstr(rc)));
   }
   sqlite3_busy_timeout(db.get(), busy_timeout_ms);
   sqlite3_extended_result_codes(db.get(), 1);

@@ -133,7 +133,8 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
     EXPECT_TRUE(std::filesystem::exists(out_dir + "/" + f)) << f;
   }
   // 2000 steps of 1 us; summary.json is protobuf JSON of the run facts (uint64 as a string).
-  EXPECT_NE(ReadFile(out_dir + "/summary.json").find("2000"), std::string::npos);
+  EXPECT_NE(ReadFile(out_dir + "/summary.json").find("\"steps\":\"2000\""), std::string::npos)
+      << ReadFile(out_dir + "/summary.json");
   EXPECT_EQ(Count("SELECT COUNT(*) FROM results"), 1);
 
   // Read commands, table and JSON.

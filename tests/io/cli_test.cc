@@ -231,7 +231,12 @@ TEST(BpmcalSim, InterruptExitsFiveAndLeavesNothing) {
   sc->mutable_outputs()->set_progress_interval_steps(50);
   const std::string path = dir.Write("long.json", ToJson(*spec));
   const pid_t pid = Start(dir, {"run", path, "--out", dir.File("out"), "--threads", "1"});
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // Interrupt once the run reports progress (the first report always prints), so the signal
+  // hits a running simulation even on a loaded machine; give up after 60 s.
+  for (int k = 0; k < 600 && ReadAll(dir.File("stderr.txt")).find("progress") == std::string::npos;
+       ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   ASSERT_EQ(kill(pid, SIGINT), 0);
   Outcome o = Wait(dir, pid);
   EXPECT_EQ(o.code, 5) << o.err;

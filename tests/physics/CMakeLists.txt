@@ -12,5 +12,8 @@ foreach(name ${BPMCAL_PHYSICS_TESTS})
   gtest_discover_tests(physics_${name}_test
                        TEST_PREFIX "physics."
                        PROPERTIES LABELS physics TIMEOUT 120
+                                  # libgomp's spinning barriers stall when ctest -j2 runs two
+                                  # multi-threaded tests on 2 cores; passive waits do not.
+                                  ENVIRONMENT "OMP_WAIT_POLICY=passive"
                        DISCOVERY_MODE PRE_TEST)
 endforeach()

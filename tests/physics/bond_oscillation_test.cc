@@ -152,6 +152,76 @@ TEST(BondOscillationTest, AxialPeriodAndAmplitudeMatchBondStiffness) {
   EXPECT_NEAR(max_squeeze, amplitude, 0.005 * amplitude);
 }
 
+// bonded_contact = always (MUSEN's default): in the compression half the Hertz contact of the
+// touching spheres (L0 = r_i + r_j, so overlap ξ = −(L − L0)) acts together with the bond:
+//   m* x'' = −k_nb x + (4/3) E* √r* (−x)^(3/2)  for x = L − L0 < 0,   m* x'' = −k_nb x  for x > 0,
+// with E* = E/(2(1 − ν²)) = 5.49 MPa, r* = r/2, C_r = 1 (no damping). The tension half is
+// π/ω_a as before; the compression half has no closed form, so the reference is our own RK4
+// integration of that equation at 1e5 steps (halving the step changes it by 2e-12). With ξ_max ≈ 10
+// µm the contact stiffens the pair noticeably: the compression half is ~7 % shorter than π/ω_a.
+// Tolerance 0.2 % of the half period, as for the other periods. never/after_yield would give
+// π/ω_a, which this test rejects.
+double CompressionHalfPeriodWithContact(double k_nb, double m_eff, double hertz, double v_rel) {
+  // State (x, u = x'), from x = 0 moving into compression at −v_rel, until x returns to 0.
+  auto accel = [&](double x) {
+    return (-k_nb * x + (x < 0.0 ? hertz * std::pow(-x, 1.5) : 0.0)) / m_eff;
+  };
+  const double guess = kPi * std::sqrt(m_eff / k_nb);
+  const int n = 100000;
+  const double h = 1.5 * guess / n;
+  double x = 0.0, u = -v_rel, t = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double k1x = u, k1u = accel(x);
+    const double k2x = u + 0.5 * h * k1u, k2u = accel(x + 0.5 * h * k1x);
+    const double k3x = u + 0.5 * h * k2u, k3u = accel(x + 0.5 * h * k2x);
+    const double k4x = u + h * k3u, k4u = accel(x + h * k3x);
+    const double x_new = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double u_new = u + h / 6.0 * (k1u + 2 * k2u + 2 * k3u + k4u);
+    if (k > 0 && x_new >= 0.0) return t + h * (-x) / (x_new - x);  // linear crossing
+    x = x_new;
+    u = u_new;
+    t += h;
+  }
+  return 0.0;  // did not return within 1.5 π/ω_a: the caller's expectation fails
+}
+
+TEST(BondOscillationTest, AlwaysModeAddsHertzContactInCompression) {
+  v1::SimulationSpec spec = ParseSpec(kAxialPair);
+  spec.mutable_scene()->set_bonded_contact(v1::BONDED_CONTACT_ALWAYS);
+  spec.mutable_scene()->mutable_particle_contact()->set_restitution(1.0);
+  const Series s = RunAndRecord(spec);
+  ASSERT_GT(s.t.size(), 1000u);
+  const double k_nb = 1e7 * kArea / 1e-3, m_eff = kMass / 2.0;
+  const double e_eff = 1e7 / (2.0 * (1.0 - 0.3 * 0.3));
+  const double hertz = 4.0 / 3.0 * e_eff * std::sqrt(2.5e-4);
+  const double tension_half = kPi * std::sqrt(m_eff / k_nb);
+  const double compression_half =
+      CompressionHalfPeriodWithContact(k_nb, m_eff, hertz, 2.0 * 0.4330127);
+  const std::vector<double> zc = ZeroCrossings(s.t, s.stretch);
+  ASSERT_GE(zc.size(), 3u);
+  physics_testing::ReportMeasure("always: tension half period [s]", zc[0], tension_half);
+  physics_testing::ReportMeasure("always: compression half period [s]", zc[1] - zc[0],
+                                 compression_half);
+  EXPECT_NEAR(zc[0], tension_half, 0.002 * tension_half);
+  EXPECT_NEAR(zc[1] - zc[0], compression_half, 0.002 * compression_half);
+  EXPECT_NEAR(zc[2] - zc[1], tension_half, 0.002 * tension_half);
+  EXPECT_LT(compression_half, 0.98 * tension_half);  // the reference really differs
+}
+
+// bonded_contact = never (MUSEN CONNECTED_PP_CONTACT NO): while the bond exists there is no
+// contact, so the compression half equals the tension half, π/ω_a (tolerance 0.2 %).
+TEST(BondOscillationTest, NeverModeSuppressesContactOfBondedPair) {
+  v1::SimulationSpec spec = ParseSpec(kAxialPair);
+  spec.mutable_scene()->set_bonded_contact(v1::BONDED_CONTACT_NEVER);
+  const Series s = RunAndRecord(spec);
+  const double half = kPi * std::sqrt((kMass / 2.0) / (1e7 * kArea / 1e-3));
+  const std::vector<double> zc = ZeroCrossings(s.t, s.stretch);
+  ASSERT_GE(zc.size(), 2u);
+  physics_testing::ReportMeasure("never: compression half period [s]", zc[1] - zc[0], half);
+  EXPECT_NEAR(zc[0], half, 0.002 * half);
+  EXPECT_NEAR(zc[1] - zc[0], half, 0.002 * half);
+}
+
 TEST(BondOscillationTest, TorsionPeriodMatchesTwistStiffness) {
   const Series s = RunAndRecord(ParseSpec(kTwistPair));
   ASSERT_GT(s.t.size(), 2000u);

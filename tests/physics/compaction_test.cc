@@ -6,7 +6,7 @@
 // r_b = 0.803 r (the paper's 122.5/152.5), bond gaps up to 107.5 µm, Table 2 laws (physics.md §5),
 // C_r = 0.5. Loading: piston at 0.1 m/s (the paper: 3 mm/s). Quasi-static all the same: the
 // agglomerate's lowest elastic period is ~2π√(M/k) with M ≈ 1e-6 kg and k ≳ 100 N/m, i.e.
-// ≲ 0.6 ms, while the run lasts ~10 ms; and v_p is < 1e-3 of the bond's wave speed
+// ≲ 0.6 ms, while the run lasts ~7 ms; and v_p is < 1e-3 of the bond's wave speed
 // √(E_b/ρ) ≈ 200 m/s. Hence the force balance checked below.
 #include <algorithm>
 #include <cmath>
@@ -95,10 +95,13 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
         << "t = " << p.time_s();
   }
 
-  // 3. Force rises monotonically at first: up to the first bond yield (first bond-stats
-  //    sample with a quasi-broken bond) the structure is linear elastic plus Hertz contacts
-  //    with the plates, both stiffening, so F(d) must not decrease. Allowance: 2 % of the
-  //    largest force in that range for the rattle of a discrete packing under a moving plate.
+  // 3. Force rises monotonically at first: up to the first quasi-broken bond (first bond-stats
+  //    sample with one) the structure is elastic bonds plus Hertz contacts with the plates,
+  //    both stiffening, so F(d) must not decrease. Allowance: 2 % of the largest force in that
+  //    range, for the rattle of a discrete packing under a moving plate and for bonds that
+  //    already soften (physics.md §2.2: a bond past −ε_y stays INTACT on the softening line
+  //    until f reaches 0 at ε = −ε_y (1 − 1/β) = −7.4 %, so the first softening is not
+  //    observable in the outputs and may come a little earlier than the first quasi-broken).
   double d_yield = last.displacement_m();
   for (const v1::BondStatsSample& b : result->bond_stats()) {
     if (b.quasi_broken_compression() + b.quasi_broken_tension() + b.removed() > 0) {
@@ -113,15 +116,18 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
     f_max_elastic = std::max(f_max_elastic, p.piston_force_n());
     ++elastic_points;
   }
-  physics_testing::ReportValue("displacement at first yield [m]", d_yield);
-  physics_testing::ReportValue("force at first yield [N]", f_max_elastic);
+  physics_testing::ReportValue("displacement at first quasi-broken bond [m]", d_yield);
+  physics_testing::ReportValue("force at first quasi-broken bond [N]", f_max_elastic);
   EXPECT_GE(elastic_points, 5) << "the first yield came too early to see the elastic rise";
-  double running_max = 0.0;
+  double running_max = 0.0, largest_drop = 0.0;
   for (int k = 0; k < elastic_points; ++k) {
     const double f = result->curve(k).piston_force_n();
     EXPECT_GE(f, running_max - 0.02 * f_max_elastic) << "d = " << result->curve(k).displacement_m();
     running_max = std::max(running_max, f);
+    largest_drop = std::max(largest_drop, running_max - f);
   }
+  physics_testing::ReportValue("largest pre-yield force drop / pre-yield peak",
+                               f_max_elastic > 0.0 ? largest_drop / f_max_elastic : 0.0);
   EXPECT_GT(f_max_elastic, 0.0);
 
   // 4. Bonds yielded: quasi-broken bonds at the end; the states always add up to the total.

@@ -104,6 +104,7 @@ TEST(SlidingFrictionTest, SlidingSphereStartsRollingAtFiveSevenths) {
 // body decides: it sticks when tan θ ≤ μ_s, and slides with a = g (sin θ − μ_s cos θ) when
 // tan θ > μ_s (total friction μ_s Σ N, Σ N = 2 m g cos θ, whatever the split of N between the
 // spheres). Both spheres keep their contact in both cases (front-sphere N given per case).
+//
 // Centre-of-mass position and speed along the slope (x) at the requested times.
 struct DimerSample {
   double x = 0.0;

@@ -104,8 +104,9 @@ ImpactRun RunSphereWall(double r, double v0, double restitution, bool every_step
   AddMaterial(&scene, "soft", kE, kNu, kRho);
   AddMaterial(&scene, "steel", kSteelE, kSteelNu, 7800.0);
   physics_testing::SetContactLaw(scene.mutable_wall_contact(), restitution, 0.3, 0.0);
-  // Unused (one particle), but a scene must always carry a valid particle law.
-  physics_testing::SetContactLaw(scene.mutable_particle_contact(), restitution, 0.3, 0.0);
+  // Unused (one particle), but a scene must always carry a valid particle law. Deliberately
+  // different from every tested C_r, so that a kernel applying it to walls fails.
+  physics_testing::SetContactLaw(scene.mutable_particle_contact(), 0.65, 0.3, 0.0);
   AddParticle(&scene, {0, 0, r + gap}, {0, 0, -v0}, {}, r, 0);
   AddPlane(&scene, "floor", {0, 0, 0}, {0, 0, 1}, 1);
   const double end = gap / v0 + 1.6 * run.theory.contact_time_s;
@@ -135,7 +136,7 @@ ImpactRun RunSphereCylinder(double r, double v0) {
   AddMaterial(&scene, "soft", kE, kNu, kRho);
   AddMaterial(&scene, "steel", kSteelE, kSteelNu, 7800.0);
   physics_testing::SetContactLaw(scene.mutable_wall_contact(), 1.0, 0.3, 0.0);
-  physics_testing::SetContactLaw(scene.mutable_particle_contact(), 1.0, 0.3, 0.0);
+  physics_testing::SetContactLaw(scene.mutable_particle_contact(), 0.65, 0.3, 0.0);  // unused
   AddParticle(&scene, {kCylinderRadius - r - gap, 0, 0}, {v0, 0, 0}, {}, r, 0);
   v1::Wall* die = scene.add_walls();
   die->set_name("die");
@@ -324,6 +325,47 @@ TEST(ElasticImpactTest, SphereCylinderWallMatchesPlaneHertz) {
   const Vec3 u = FromProto(physics_testing::FindParticle(last, 0)->velocity_m_s());
   physics_testing::ReportMeasure("sphere-cylinder rebound speed [m/s]", -u.x, v0);
   EXPECT_NEAR(-u.x, v0, 1e-3 * v0);
+}
+
+// Oblique impact in gross sliding (Maw, Barber & Fawcett, Wear 38 (1976) 101; the sliding
+// regime of the oblique-impact benchmark of Chung & Ooi, Granular Matter 13 (2011) 643).
+// A sphere hits the steel plane with normal speed v_n and tangential speed v_t0 so large
+// that the contact point slips throughout.
+// Then the friction force is μ_s |F_n| at every instant, so the tangential impulse is μ_s
+// times the normal one, J_n = m (1 + e) v_n = 2 m v_n (C_r = 1: no damping and no attractive
+// tail, which would add to ∫|F_n| but not to ∫F_n):
+//   Δv_t = −2 μ_s v_n,  Δω = r J_t / I = 5 μ_s v_n / r,  v_n' = v_n.
+// Gross sliding holds if the slip speed never reaches zero: v_t0 > Δv_t + r Δω = 7 μ_s v_n
+// (here 1 m/s > 0.35 m/s). Tolerances: Δv_t 0.5 % (discretisation, as for the impulse);
+// Δω 1 %, because the lever arm is r − ξ_n/2, up to 0.5 % shorter than r at ξ_max ≈ 10 µm.
+TEST(ObliqueImpactTest, GrossSlidingTangentialImpulseIsMuTimesNormalImpulse) {
+  const double r = 1e-3, vn = 0.5, vt0 = 1.0, mu = 0.1;
+  const physics_testing::HertzImpact theory = SphereWallTheory(r, vn);
+  const double dt = theory.contact_time_s / kStepsPerContact;
+  const double gap = 5.5 * vn * dt;
+  v1::Scene scene;
+  AddMaterial(&scene, "soft", kE, kNu, kRho);
+  AddMaterial(&scene, "steel", kSteelE, kSteelNu, 7800.0);
+  physics_testing::SetContactLaw(scene.mutable_wall_contact(), 1.0, mu, 0.0);
+  physics_testing::SetContactLaw(scene.mutable_particle_contact(), 0.65, 0.3, 0.0);  // unused
+  AddParticle(&scene, {0, 0, r + gap}, {vt0, 0, -vn}, {}, r, 0);
+  AddPlane(&scene, "floor", {0, 0, 0}, {0, 0, 1}, 1);
+  const double end = gap / vn + 1.5 * theory.contact_time_s;
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, end, {end}));
+  ASSERT_TRUE(result.ok()) << result.status();
+  ASSERT_EQ(result->states_size(), 1);
+  const auto* p = physics_testing::FindParticle(result->states(0), 0);
+  ASSERT_NE(p, nullptr);
+  ASSERT_EQ(Norm(FromProto(p->force_n())), 0.0) << "still in contact at the end";
+  const double dvt = vt0 - p->velocity_m_s().x();
+  const double dw = p->angular_velocity_rad_s().y();
+  physics_testing::ReportMeasure("oblique: tangential speed loss [m/s]", dvt, 2 * mu * vn);
+  physics_testing::ReportMeasure("oblique: spin gained [rad/s]", dw, 5 * mu * vn / r);
+  physics_testing::ReportMeasure("oblique: normal rebound [m/s]", p->velocity_m_s().z(), vn);
+  EXPECT_NEAR(dvt, 2 * mu * vn, 0.005 * 2 * mu * vn);
+  EXPECT_NEAR(dw, 5 * mu * vn / r, 0.01 * 5 * mu * vn / r);
+  EXPECT_NEAR(p->velocity_m_s().z(), vn, 1e-3 * vn);
+  EXPECT_GT(p->velocity_m_s().x() - r * dw, 0.0);  // still slipping at separation
 }
 
 // ---- restitution ------------------------------------------------------------------------

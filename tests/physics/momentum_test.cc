@@ -142,6 +142,17 @@ TEST(MomentumTest, FreeSpinningAgglomerateConservesMomentumAndAngularMomentum) {
     EXPECT_TRUE(any_force);
     EXPECT_GT(change, 0.05 * initial.p_ref) << "t = " << sample.time_s();
   }
+
+  // ... and contacts took part: the same run without contacts between bonded pairs
+  // (bonded_contact = never) ends in a different state.
+  v1::Scene no_contacts = s;
+  no_contacts.set_bonded_contact(v1::BONDED_CONTACT_NEVER);
+  auto other = RunSimulation(physics_testing::MakeDynamicSpec(no_contacts, dt, end, {end}));
+  ASSERT_TRUE(other.ok()) << other.status();
+  ASSERT_EQ(other->states_size(), 1);
+  EXPECT_NE(physics_testing::DeterministicBytes(other->states(0)),
+            physics_testing::DeterministicBytes(result->states(2)))
+      << "no contact acted between bonded neighbours";
 }
 
 }  // namespace

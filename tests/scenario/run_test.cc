@@ -302,5 +302,27 @@ TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
   EXPECT_EQ(b->facts().threads(), 2u);
 }
 
+TEST(NeighborList, RebuildFrequencyDoesNotChangeTheBits) {
+  // The Verlet list only selects candidates; contact history (tangential springs) is carried
+  // across rebuilds by pair. So a 2 % skin (many rebuilds) and a 50 % skin (few) must give the
+  // same curve bit for bit: non-touching candidates add exact zeros, touching pairs are summed
+  // in the same ascending order. A lost spring at a rebuild would change the force.
+  v1::SimulationSpec thin = ClusterCompaction();
+  v1::SimulationSpec thick = ClusterCompaction();
+  thin.mutable_scenario()->set_verlet_skin_ratio(0.02);
+  thick.mutable_scenario()->set_verlet_skin_ratio(0.5);
+  RunOptions one;
+  one.threads = 1;
+  absl::StatusOr<v1::SimulationResult> a = RunSimulation(thin, one);
+  absl::StatusOr<v1::SimulationResult> b = RunSimulation(thick, one);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_GT(a->facts().neighbor_rebuilds(), b->facts().neighbor_rebuilds() + 10);
+  ASSERT_EQ(a->curve_size(), b->curve_size());
+  for (int k = 0; k < a->curve_size(); ++k) {
+    ASSERT_EQ(a->curve(k).piston_force_n(), b->curve(k).piston_force_n()) << k;
+  }
+}
+
 }  // namespace
 }  // namespace bpmcal

@@ -1,6 +1,6 @@
 # Unit tests of the coordinator: lease state machine, store/migrations, gRPC handlers.
 # All fast (< 10 s each on 2 cores); label "unit".
-foreach(t job_queue_test store_test service_test flags_test)
+foreach(t job_queue_test store_test service_test flags_test tls_test)
   add_executable(${t} ${t}.cc)
   target_link_libraries(${t} PRIVATE bpmcal_server_service GTest::gtest_main)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})

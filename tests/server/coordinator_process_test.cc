@@ -61,7 +61,8 @@ class CoordinatorProcessTest : public ::testing::Test {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end) {
       int status = 0;
-      if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      if (waitpid(pid, &status, WNOHANG) == pid)
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
       std::this_thread::sleep_for(milliseconds(10));
     }
     return -1;
@@ -73,7 +74,8 @@ class CoordinatorProcessTest : public ::testing::Test {
     fs::remove(port_file);
     pid_ = Spawn({"--db", db_, "--listen", "127.0.0.1:0", "--port-file", port_file,
                   "--lease-seconds", "1", "--log-level", "warn"});
-    for (int i = 0; i < 500 && !fs::exists(port_file); ++i) std::this_thread::sleep_for(milliseconds(10));
+    for (int i = 0; i < 500 && !fs::exists(port_file); ++i)
+      std::this_thread::sleep_for(milliseconds(10));
     ASSERT_TRUE(fs::exists(port_file)) << "no port file after 5 s";
     std::ifstream in(port_file);
     int port = 0;
@@ -113,8 +115,10 @@ TEST_F(CoordinatorProcessTest, ServesAndStopsCleanlyOnSigterm) {
   pid_ = -1;
   auto db = OpenDb(db_, SQLITE_OPEN_READONLY, 1000);
   ASSERT_TRUE(db.ok());
-  EXPECT_EQ(*QueryInt(db->get(), "SELECT count(*) FROM pragma_integrity_check "
-                                 "WHERE integrity_check = 'ok'"), 1);
+  EXPECT_EQ(*QueryInt(db->get(),
+                      "SELECT count(*) FROM pragma_integrity_check "
+                      "WHERE integrity_check = 'ok'"),
+            1);
 }
 
 TEST_F(CoordinatorProcessTest, LeaseExpiresAfterKillNineAndRestart) {

@@ -85,8 +85,9 @@ int main(int argc, char** argv) {
   for (auto& v : lat) all.insert(all.end(), v.begin(), v.end());
   std::sort(all.begin(), all.end());
   auto pct = [&](double p) { return all.empty() ? 0.0 : all[size_t(p * (all.size() - 1))]; };
-  std::printf("workers=%d cycles=%d seconds=%.3f cycles_per_s=%.0f acquire_p50_ms=%.3f "
-              "acquire_p99_ms=%.3f\n",
-              workers, done.load(), secs, done.load() / secs, pct(0.5), pct(0.99));
+  std::printf(
+      "workers=%d cycles=%d seconds=%.3f cycles_per_s=%.0f acquire_p50_ms=%.3f "
+      "acquire_p99_ms=%.3f\n",
+      workers, done.load(), secs, done.load() / secs, pct(0.5), pct(0.99));
   return 0;
 }

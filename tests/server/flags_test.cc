@@ -57,9 +57,9 @@ TEST_F(FlagsTest, RejectsBadInputNamingTheFlag) {
 TEST_F(FlagsTest, NonLoopbackListenRequiresBothTokens) {
   EXPECT_FALSE(Parse({"--db", "x", "--listen", "0.0.0.0:7400"}).ok());
   EXPECT_FALSE(Parse({"--db", "x", "--listen", "0.0.0.0:7400", "--client-token", "a"}).ok());
-  EXPECT_TRUE(Parse({"--db", "x", "--listen", "0.0.0.0:7400", "--client-token", "a",
-                     "--worker-token", "b"})
-                  .ok());
+  EXPECT_TRUE(
+      Parse({"--db", "x", "--listen", "0.0.0.0:7400", "--client-token", "a", "--worker-token", "b"})
+          .ok());
   // Tokens from the environment count too.
   setenv("BPMCAL_CLIENT_TOKEN", "a", 1);
   setenv("BPMCAL_WORKER_TOKEN", "b", 1);

@@ -33,10 +33,11 @@ class JobQueueTest : public ::testing::Test {
   }
 
   std::string Register(const std::string& id, v1::Backend backend = v1::BACKEND_CPU,
-                       uint64_t memory = 0) {
+                       uint64_t memory = 0, uint32_t max_batch = 16) {
     WorkerRecord w;
     w.id = id;
     w.capabilities.set_backend(backend);
+    w.capabilities.set_max_batch(max_batch);
     w.capabilities.set_device_memory_bytes(memory);
     auto r = queue_->RegisterWorker(w);
     EXPECT_TRUE(r.ok()) << r.status();
@@ -89,7 +90,7 @@ TEST_F(JobQueueTest, LeaseCompleteRecordsOnce) {
   EXPECT_EQ(job.state, v1::JOB_STATE_QUEUED);
   LeaseGrant g = AcquireOne("w1");
   EXPECT_EQ(g.job.id, job.id);
-  EXPECT_EQ(g.job.attempts, 1u);           // raised at acquire
+  EXPECT_EQ(g.job.attempts, 1u);  // raised at acquire
   EXPECT_EQ(g.job.lease_expires_ms, kT0 + kLeaseMs);
   EXPECT_EQ(g.spec_blob, "spec-bytes");
   EXPECT_EQ(g.job.lease_id.rfind(job.id + "/", 0), 0u);  // "<job id>/<hex>"
@@ -283,6 +284,12 @@ TEST_F(JobQueueTest, AcquireHandsOutAtMostMaxJobsInFifoOrder) {
   EXPECT_EQ(AcquireCount("w1"), 2u);  // the remaining two
 }
 
+TEST_F(JobQueueTest, AcquireNeverExceedsTheDeclaredBatch) {
+  Register("small", v1::BACKEND_CPU, 0, /*max_batch=*/2);
+  for (int i = 0; i < 5; ++i) Submit();
+  EXPECT_EQ(AcquireCount("small", /*max_jobs=*/10), 2u);  // min(10, max_batch 2)
+}
+
 TEST_F(JobQueueTest, UnknownWorkerIsNotFound) {
   Submit();
   EXPECT_EQ(queue_->Acquire("ghost", 1, 0).status().code(), absl::StatusCode::kNotFound);
@@ -302,7 +309,7 @@ TEST_F(JobQueueTest, LeasesSurviveRestartAndStillExpire) {
   Register("w1");
   JobRecord job = Submit();
   LeaseGrant g = AcquireOne("w1");
-  Recreate();  // coordinator restart on the same store
+  Recreate();                                             // coordinator restart on the same store
   auto hb = queue_->Heartbeat("w1", g.job.lease_id, {});  // the worker kept running
   ASSERT_TRUE(hb.ok());
   EXPECT_TRUE(hb->lease_valid);

@@ -152,8 +152,7 @@ TEST_F(ServiceTest, BadSubmissionsNameTheField) {
 TEST_F(ServiceTest, BadWorkerCallsNameTheField) {
   v1::RegisterWorkerRequest reg;
   v1::RegisterWorkerResponse reg_resp;
-  ExpectInvalid(worker_->RegisterWorker(Ctx(kWorkerToken).get(), reg, &reg_resp),
-                "capabilities");
+  ExpectInvalid(worker_->RegisterWorker(Ctx(kWorkerToken).get(), reg, &reg_resp), "capabilities");
   reg.mutable_capabilities();  // present, backend UNSPECIFIED
   ExpectInvalid(worker_->RegisterWorker(Ctx(kWorkerToken).get(), reg, &reg_resp),
                 "capabilities.backend");
@@ -275,8 +274,7 @@ std::string Sha256Hex(const std::string& data) {
 
 TEST_F(ServiceTest, ArtifactsRoundTripInChunksAndAreHashChecked) {
   // FIPS 180-2 test vector: SHA-256("abc").
-  ASSERT_EQ(Sha256Hex("abc"),
-            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  ASSERT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   std::string data(2'500'000, '\0');
   for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<char>((i * 7919) % 251);
   const std::string sha = Sha256Hex(data);

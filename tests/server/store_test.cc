@@ -64,12 +64,12 @@ TEST_F(StoreTest, MigratesAnEmptyFileToTheNewestVersion) {
   }
   EXPECT_EQ(Query(path, "PRAGMA user_version"), kNewest);
   // Tables of 0001 and the views of 0002 exist; WAL mode persisted in the file.
-  EXPECT_EQ(Query(path, "SELECT count(*) FROM sqlite_master WHERE name IN ('jobs', 'results', "
-                        "'curve_points', 'artifacts', 'workers', 'events', 'campaigns', "
-                        "'experiments', 'trials', 'jobs_view', 'workers_view')"),
+  EXPECT_EQ(Query(path,
+                  "SELECT count(*) FROM sqlite_master WHERE name IN ('jobs', 'results', "
+                  "'curve_points', 'artifacts', 'workers', 'events', 'campaigns', "
+                  "'experiments', 'trials', 'jobs_view', 'workers_view')"),
             11);
-  EXPECT_EQ(Query(path, "SELECT count(*) FROM pragma_journal_mode WHERE journal_mode = 'wal'"),
-            1);
+  EXPECT_EQ(Query(path, "SELECT count(*) FROM pragma_journal_mode WHERE journal_mode = 'wal'"), 1);
   // Re-opening is a no-op: still the newest version, nothing re-applied.
   auto again = SqliteStore::Open(path);
   ASSERT_TRUE(again.ok()) << again.status();
@@ -85,8 +85,9 @@ TEST_F(StoreTest, UpgradesTheCheckedInV1Fixture) {
   EXPECT_EQ((*store)->schema_version(), kNewest);
   // The fixture's rows survive the upgrade and are visible through the 0002 views.
   EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), 2);
-  EXPECT_EQ(Query(path, "SELECT steps FROM jobs_view WHERE id = 'job-000001' AND "
-                        "state = 'SUCCEEDED' AND stop_reason = 'time'"),
+  EXPECT_EQ(Query(path,
+                  "SELECT steps FROM jobs_view WHERE id = 'job-000001' AND "
+                  "state = 'SUCCEEDED' AND stop_reason = 'time'"),
             42);
   auto seq = (*store)->MaxJobSeq();
   ASSERT_TRUE(seq.ok());
@@ -111,8 +112,7 @@ TEST_F(StoreTest, RefusesASchemaNewerThanItKnows) {
   auto store = SqliteStore::Open(path);
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_NE(store.status().message().find("999 is newer"), std::string::npos)
-      << store.status();
+  EXPECT_NE(store.status().message().find("999 is newer"), std::string::npos) << store.status();
   EXPECT_EQ(Query(path, "PRAGMA user_version"), 999);  // untouched
 }
 
@@ -184,7 +184,8 @@ TEST_F(StoreTest, ResultsAreRecordedOnceWithTheirCurve) {
   result->mutable_facts()->set_steps(1234);
   for (int k = 0; k < 2; ++k) {
     WriteBatch b;
-    b.mutations.push_back(InsertResult{"job-1", "job-1/aa", result, result->SerializeAsString(), 5});
+    b.mutations.push_back(
+        InsertResult{"job-1", "job-1/aa", result, result->SerializeAsString(), 5});
     absl::Status s = (*store)->Submit(std::move(b)).get();
     EXPECT_EQ(s.ok(), k == 0) << s;  // the second insert violates results.job_id UNIQUE
   }

@@ -147,6 +147,7 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
   s->bond_pi_.assign(s->bond_slots_, 0);
   s->bond_pj_.assign(s->bond_slots_, 0);
   s->bond_stress_.assign(s->bond_slots_, 0.0);
+  s->block_changed_.assign(s->bond_slots_ / 4, 0);
   for (std::size_t b = nb; b < s->bond_slots_; ++b) {  // padding: removed, never referenced
     s->bond_.state[b] = kBondRemoved;
     s->bond_.l0[b] = s->bond_.inv_l0[b] = 1.0;
@@ -212,28 +213,38 @@ std::int64_t CpuSystem::Step(std::string* cause) {
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
   const double dt = dt_;
   const Vec3 g = gravity_;
+  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
   double max_disp2 = 0.0;
-  std::int64_t bad = std::numeric_limits<std::int64_t>::max();
-  // Drift: deterministic per particle; max and min reductions are order-independent.
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max          \
-                                                                          : max_disp2) \
-    reduction(min                                                                      \
-              : bad)
-  for (std::int64_t i = 0; i < n; ++i) {
-    v_[i] += dt * (inv_mass_[i] * f_[i] + g);
-    w_[i] += (dt * inv_inertia_[i]) * m_[i];
-    x_[i] += dt * v_[i];
-    const Vec3 p = x_[i];
-    const double sum = p.x + p.y + p.z + v_[i].x + v_[i].y + v_[i].z + w_[i].x + w_[i].y + w_[i].z;
-    if (!std::isfinite(sum) || p.x < domain_min_.x || p.y < domain_min_.y || p.z < domain_min_.z ||
-        p.x > domain_max_.x || p.y > domain_max_.y || p.z > domain_max_.z) {
-      bad = std::min(bad, i);
+  std::int64_t bad = kNone;
+  // One parallel region per step: drift, (serial) rebuild check, loads. Every thread sees the
+  // same `bad` after the single's barrier, so all or none enter the load loops.
+#pragma omp parallel num_threads(threads_)
+  {
+    // Drift: deterministic per particle; max and min reductions are order-independent.
+#pragma omp for schedule(static) reduction(max : max_disp2) reduction(min : bad)
+    for (std::int64_t i = 0; i < n; ++i) {
+      v_[i] += dt * (inv_mass_[i] * f_[i] + g);
+      w_[i] += (dt * inv_inertia_[i]) * m_[i];
+      x_[i] += dt * v_[i];
+      const Vec3 p = x_[i];
+      const double sum =
+          p.x + p.y + p.z + v_[i].x + v_[i].y + v_[i].z + w_[i].x + w_[i].y + w_[i].z;
+      if (!std::isfinite(sum) || p.x < domain_min_.x || p.y < domain_min_.y ||
+          p.z < domain_min_.z || p.x > domain_max_.x || p.y > domain_max_.y ||
+          p.z > domain_max_.z) {
+        bad = std::min(bad, i);
+      }
+      max_disp2 = std::max(max_disp2, Norm2(p - x_build_[i]));
     }
-    max_disp2 = std::max(max_disp2, Norm2(p - x_build_[i]));
+#pragma omp single
+    {
+      ++steps_;
+      time_ = static_cast<double>(steps_) * dt_;  // no accumulated rounding in t
+      if (bad == kNone && (bond_state_changed_ || NeedsRebuild(max_disp2))) Rebuild();
+    }
+    if (bad == kNone) LoadsInRegion();
   }
-  ++steps_;
-  time_ = static_cast<double>(steps_) * dt_;  // no accumulated rounding in t
-  if (bad != std::numeric_limits<std::int64_t>::max()) {
+  if (bad != kNone) {
     if (cause != nullptr) {
       const Vec3 p = x_[bad];
       const double sum =
@@ -244,10 +255,7 @@ std::int64_t CpuSystem::Step(std::string* cause) {
     }
     return bad;
   }
-  if (bond_state_changed_ || NeedsRebuild(max_disp2)) {
-    Rebuild();
-  }
-  ComputeLoads();
+  FinishLoads();
   return -1;
 }
 
@@ -336,7 +344,7 @@ bool CpuSystem::ContactBlocked(std::int32_t bond) const {
   return false;
 }
 
-void CpuSystem::ComputePair(std::size_t k) {
+__attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k) {
   const Pair& pr = pairs_[k];
   const std::size_t s = 2 * (bond_slots_ + k);
   // Pairs whose bond blocks contact are not in the list (Rebuild), and bond states only move
@@ -377,7 +385,7 @@ void CpuSystem::ComputePair(std::size_t k) {
   slot_m_[s + 1] = l.moment_j;
 }
 
-void CpuSystem::ComputeWallPair(std::size_t k) {
+__attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k) {
   const WallPair& wp = wall_pairs_[k];
   const std::size_t s = 2 * (bond_slots_ + pairs_.size() + k);
   Vec3 normal;
@@ -405,39 +413,47 @@ void CpuSystem::ComputeWallPair(std::size_t k) {
   slot_m_[s] = l.moment_i;
 }
 
-void CpuSystem::ComputeLoads() {
+void CpuSystem::LoadsInRegion() {
   const std::int64_t nblocks = static_cast<std::int64_t>(bond_slots_ / 4);
   const std::int64_t np = static_cast<std::int64_t>(pairs_.size());
   const std::int64_t nw = static_cast<std::int64_t>(wall_pairs_.size());
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
-  bool changed = false;
-#pragma omp parallel num_threads(threads_)
-  {
-#pragma omp for schedule(static) reduction(| : changed) nowait
-    for (std::int64_t blk = 0; blk < nblocks; ++blk) changed |= ComputeBondBlock(blk);
 #pragma omp for schedule(static) nowait
-    for (std::int64_t k = 0; k < np; ++k) ComputePair(k);
+  for (std::int64_t blk = 0; blk < nblocks; ++blk) block_changed_[blk] = ComputeBondBlock(blk);
+#pragma omp for schedule(static) nowait
+  for (std::int64_t k = 0; k < np; ++k) ComputePair(k);
 #pragma omp for schedule(static)
-    for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k);
-      // Fixed-order reduction per particle (see the header's determinism note); the region's
-      // closing barrier ends it.
+  for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k);
+    // Fixed-order reduction per particle (see the header's determinism note); the enclosing
+    // region's closing barrier ends it.
 #pragma omp for schedule(static) nowait
-    for (std::int64_t i = 0; i < n; ++i) {
-      Vec3 f, m;
-      for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
-        f += slot_f_[inc_[e]];
-        m += slot_m_[inc_[e]];
-      }
-      f_[i] = f;
-      m_[i] = m;
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec3 f, m;
+    for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
+      f += slot_f_[inc_[e]];
+      m += slot_m_[inc_[e]];
     }
+    f_[i] = f;
+    m_[i] = m;
   }
-  bond_state_changed_ = changed;
+}
+
+void CpuSystem::FinishLoads() {
+  bool changed = false;
+  for (std::uint8_t c : block_changed_) changed = changed || c != 0;
+  // Only a state change can unblock a pair; with "always" no pair is ever blocked.
+  bond_state_changed_ = changed && bonded_contact_ != v1::BONDED_CONTACT_ALWAYS;
   for (Vec3& wf : wall_force_) wf = Vec3{};
   const std::size_t base = 2 * (bond_slots_ + pairs_.size());
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     wall_force_[wall_pairs_[k].wall] -= slot_f_[base + 2 * k];
   }
+}
+
+void CpuSystem::ComputeLoads() {
+#pragma omp parallel num_threads(threads_)
+  LoadsInRegion();
+  FinishLoads();
 }
 
 }  // namespace bpmcal

@@ -99,7 +99,11 @@ class CpuSystem {
   void Rebuild();  // neighbour lists, spring transfer, incidence CSR (serial)
   void BuildIncidence();
   bool NeedsRebuild(double max_disp2) const;
-  void ComputeLoads();  // parallel; fills f_, m_, wall_force_
+  void ComputeLoads();  // parallel region around LoadsInRegion, then FinishLoads
+  // The load loops as orphaned worksharing loops: every thread of the enclosing parallel
+  // region must call it. Fills the slots, f_ and m_ (complete at the region's end).
+  void LoadsInRegion();
+  void FinishLoads();  // serial: wall forces, bond-state-change flag
   // Bonds 4 block .. 4 block + 3 (SIMD). Returns true if a bond's state changed.
   bool ComputeBondBlock(std::size_t block);
   // True if bond b currently suppresses the contact of its pair (bonded_contact mode).
@@ -156,6 +160,7 @@ class CpuSystem {
   std::size_t n_materials_ = 0;
   int bonded_contact_ = 1;           // v1::BondedContact, UNSPECIFIED mapped to AFTER_YIELD
   bool bond_state_changed_ = false;  // a bond changed state: rebuild (it may unblock a pair)
+  std::vector<std::uint8_t> block_changed_;  // per 4-bond block: a state changed this step
   Vec3 gravity_;
   Vec3 domain_min_, domain_max_;
   double dt_ = 0.0, skin_ = 0.0, time_ = 0.0, r_max_ = 0.0;
