@@ -6,6 +6,8 @@
 // Each level gets a fresh coordinator and database, pre-filled with --jobs jobs before the
 // clock starts, so every AcquireJob finds work; the measured phase ends when the queue is
 // empty. Usage: bpmcal_bench_service [--coordinator PATH] [--jobs N] [--workers 1,8,32]
+// [--dir DIR] (DIR holds the databases; default /tmp, which must not be a tmpfs for the
+// numbers to include real fsyncs).
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -39,6 +41,7 @@ struct Options {
   std::string coordinator = BPMCAL_COORDINATOR_BIN;
   int jobs = 4000;
   std::vector<int> workers = {1, 8, 32};
+  std::string dir = "/tmp";  // where each level's database lives (must be a real disk: fsync)
 };
 
 struct LevelResult {
@@ -155,8 +158,12 @@ bool Fill(const std::string& address, int jobs) {
 LevelResult RunLevel(const Options& opt, int workers) {
   LevelResult r;
   r.workers = workers;
-  char tmpl[] = "/tmp/bpmcal-bench-XXXXXX";
-  const std::string dir = mkdtemp(tmpl);
+  std::string tmpl = opt.dir + "/bpmcal-bench-XXXXXX";
+  if (mkdtemp(tmpl.data()) == nullptr) {
+    std::fprintf(stderr, "cannot create a folder in %s\n", opt.dir.c_str());
+    return r;
+  }
+  const std::string dir = tmpl;
   {
     CoordinatorProcess coordinator(opt.coordinator, dir);
     const std::string address = coordinator.WaitAddress();
@@ -256,6 +263,8 @@ int main(int argc, char** argv) {
     const bool has_value = i + 1 < argc;
     if (a == "--coordinator" && has_value) {
       opt.coordinator = argv[++i];
+    } else if (a == "--dir" && has_value) {
+      opt.dir = argv[++i];
     } else if (a == "--jobs" && has_value && absl::SimpleAtoi(argv[i + 1], &opt.jobs) && opt.jobs > 0) {
       ++i;
     } else if (a == "--workers" && has_value) {
@@ -269,13 +278,13 @@ int main(int argc, char** argv) {
         opt.workers.push_back(n);
       }
     } else {
-      std::fprintf(stderr, "usage: %s [--coordinator PATH] [--jobs N] [--workers 1,8,32]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--coordinator PATH] [--jobs N] [--workers 1,8,32] [--dir DIR]\n", argv[0]);
       return 2;
     }
   }
   std::printf("bpmcal job service benchmark: %d pre-queued jobs per level, durable commits\n",
               opt.jobs);
-  std::printf("machine: %s\n\n", Machine().c_str());
+  std::printf("machine: %s; databases under %s\n\n", Machine().c_str(), opt.dir.c_str());
   std::printf("| workers | cycles | seconds | cycles/s | acquire p50 ms | acquire p99 ms | complete p50 ms | complete p99 ms |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   int rc = 0;

@@ -83,6 +83,7 @@ grpc::Status WorkerServiceImpl::AcquireJob(grpc::ServerContext* ctx,
     lease->set_lease_id(g.job.lease_id);
     lease->set_attempt(g.job.attempts);
     lease->set_expires_unix_ms(g.job.lease_expires_ms);
+    lease->set_job_name(g.job.name);
     if (!lease->mutable_spec()->ParseFromString(g.spec_blob)) {
       return ToGrpcStatus(
           absl::DataLossError(absl::StrCat("stored spec of ", g.job.id, " does not parse")));

@@ -63,7 +63,7 @@ TEST(CudaLawAgreement, BondLawSameBitsAsCpu) {
   std::vector<BondHistory> hist_cpu(n), hist_gpu(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double rb = 122.5e-6;
-    in[k].shape = {305e-6, M_PI * rb * rb, M_PI * rb * rb * rb * rb / 4.0, 6.7e-10};
+    in[k].shape = MakeBondShape(params, rb, 305e-6, 6.7e-10);
     const Vec3 dir = RandomVec(rng, 1.0);
     // Strains from -10 % to +6 % so that every branch of the normal law is visited.
     const double strain = -0.10 + 0.16 * static_cast<double>(k) / n;
@@ -84,7 +84,9 @@ TEST(CudaLawAgreement, BondLawSameBitsAsCpu) {
         BeamBond(params, b.shape, b.x_i, b.x_j, b.v_i, b.v_j, b.w_i, b.w_j, 5e-8, &hist_cpu[k]);
     ASSERT_TRUE(SameBits(cpu.force_i, loads_gpu[k].force_i)) << "bond " << k;
     ASSERT_TRUE(SameBits(cpu.moment_i, loads_gpu[k].moment_i)) << "bond " << k;
-    ASSERT_EQ(hist_cpu[k].law.state, hist_gpu[k].law.state) << "bond " << k;
+    ASSERT_TRUE(SameBits(cpu.moment_j, loads_gpu[k].moment_j)) << "bond " << k;
+    ASSERT_TRUE(SameBits(hist_cpu[k].shear, hist_gpu[k].shear)) << "bond " << k;
+    ASSERT_EQ(hist_cpu[k].state, hist_gpu[k].state) << "bond " << k;
     ASSERT_EQ(std::memcmp(&cpu.normal_stress, &loads_gpu[k].normal_stress, sizeof(double)), 0);
   }
 }

@@ -10,6 +10,7 @@
 // √(E_b/ρ) ≈ 200 m/s. Hence the force balance checked below.
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "gtest/gtest.h"
 #include "solver/scenario/run.h"
@@ -17,6 +18,8 @@
 
 namespace bpmcal {
 namespace {
+
+using physics_testing::kPi;
 
 constexpr double kPistonVelocity = 0.1;  // m/s
 // Stop force. A bond yields in compression at E_b A ε_y = 4 MPa × π (263 µm)² × 0.0352
@@ -160,6 +163,68 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
   physics_testing::ReportMeasure("mean bottom force / mean piston force, last 20 %",
                                  bottom / piston, 1.0);
   EXPECT_NEAR(bottom, piston, 0.05 * piston);
+}
+
+// Compaction protocol against Hertz: one sphere (r = 1 mm, E = 100 MPa, ν = 0.3, no bonds,
+// no gravity) squeezed between the bottom plate and the piston (both steel, created by the
+// scenario), piston at 1 mm/s from 1 µm above. Quasi-statically the sphere sits midway, each
+// contact carries the same overlap δ = d/2 (d = piston travel since first contact) and the
+// same force (Johnson, Contact Mechanics §4.2):
+//   F(d) = (4/3) E* √r (d/2)^(3/2) + 2√(5/6) |α| √(k_n m) (v_p/2),  k_n = 2 E* √(r d/2),
+// the second term being the Tsuji damping at the overlap rate v_p/2 (0.07 % of F here).
+// Inertia: the sphere's contact oscillation (period ~0.1 ms) is excited by v_p/2 = 0.5 mm/s
+// and damped by C_r = 0.3 within a few periods; its force amplitude ~ m (v_p/2) ω ≈ 1e-4 N
+// is < 0.1 % of F beyond d = 5 µm. Tolerance 0.5 % of F.
+TEST(CompactionTest, SingleSphereBetweenPlatesFollowsHertz) {
+  const double r = 1e-3, e = 1e8, nu = 0.3, rho = 1000.0, v_p = 1e-3, cr = 0.3;
+  v1::SimulationSpec spec;
+  v1::Scene* scene = spec.mutable_scene();
+  physics_testing::AddMaterial(scene, "soft", e, nu, rho);
+  physics_testing::AddMaterial(scene, "steel", 210e9, 0.3, 7800.0);
+  physics_testing::SetContactLaw(scene->mutable_particle_contact(), cr, 0.3, 0.0);
+  physics_testing::SetContactLaw(scene->mutable_wall_contact(), cr, 0.3, 0.0);
+  physics_testing::AddParticle(scene, {0, 0, 0}, {}, {}, r, 0);
+  v1::Scenario* sc = spec.mutable_scenario();
+  sc->set_name("hertz-sphere");
+  sc->set_time_step_s(1e-6);  // Rayleigh time 17 µs; contact period ~0.1 ms
+  sc->mutable_compaction()->set_piston_velocity_m_s(v_p);
+  sc->mutable_compaction()->set_piston_material(1);
+  sc->mutable_compaction()->set_initial_gap_m(1e-6);
+  sc->mutable_compaction()->set_sample_displacement_m(1e-7);
+  sc->mutable_stop()->set_max_displacement_m(20e-6);
+  auto result = RunSimulation(spec);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->facts().stop_reason(), v1::STOP_REASON_DISPLACEMENT);
+  // First contact when the piston has closed the 1 µm gap: t = gap / v_p = 1 ms, to one step.
+  EXPECT_NEAR(result->facts().first_contact_time_s(), 1e-6 / v_p, 1.5e-6);
+  ASSERT_GT(result->curve_size(), 150);
+
+  const double e_eff = physics_testing::EffectiveModulus(e, nu, 210e9, 0.3);
+  const double m = physics_testing::SphereMass(r, rho);
+  const double alpha = std::log(cr) / std::sqrt(kPi * kPi + std::log(cr) * std::log(cr));
+  auto hertz = [&](double d) {
+    const double delta = 0.5 * d;
+    const double k_n = 2.0 * e_eff * std::sqrt(r * delta);
+    return 4.0 / 3.0 * e_eff * std::sqrt(r) * std::pow(delta, 1.5) +
+           1.8257418583505538 * std::abs(alpha) * std::sqrt(k_n * m) * 0.5 * v_p;
+  };
+  for (double target : {5e-6, 10e-6, 15e-6, 20e-6}) {
+    // The curve point nearest to the target displacement (points every 0.1 µm).
+    const v1::CurvePoint* best = nullptr;
+    for (const v1::CurvePoint& p : result->curve()) {
+      if (best == nullptr ||
+          std::abs(p.displacement_m() - target) < std::abs(best->displacement_m() - target)) {
+        best = &p;
+      }
+    }
+    ASSERT_NE(best, nullptr);
+    ASSERT_NEAR(best->displacement_m(), target, 1e-7);
+    const double expected = hertz(best->displacement_m());
+    physics_testing::ReportMeasure("Hertz plates: piston force at d = " + std::to_string(target),
+                                   best->piston_force_n(), expected);
+    EXPECT_NEAR(best->piston_force_n(), expected, 0.005 * expected) << "d = " << target;
+    EXPECT_NEAR(best->bottom_force_n(), expected, 0.005 * expected) << "d = " << target;
+  }
 }
 
 }  // namespace

@@ -121,9 +121,10 @@ ImpactRun RunSphereWall(double r, double v0, double restitution, bool every_step
 // A sphere of radius r at the axis of a vertical steel cylinder wall (inside, radius
 // kCylinderRadius) moving at v0 along +x into the wall (no gravity). physics.md §2.1 treats a
 // wall contact with r* = r_i (the wall's curvature is ignored), so the theory is that of the
-// plane; exact Hertz for a concave wall would use 1/r* = 1/r − 1/R, i.e. a t_c longer by
-// (1 − r/R)^(−1/5) − 1 = 4.1 % for R = 5 r, far outside the 0.2 % tolerance: the test pins the
-// documented convention.
+// plane. Exact Hertz for the concave cylinder (curvature −1/R across the axis only) would give
+// an elliptical contact with the equivalent radius √(r · r/(1 − r/R)) ≈ 1.12 r for R = 5 r,
+// hence a t_c 2.2 % shorter (t_c ∝ r*^(−1/5)), far outside the 0.2 % tolerance: the test pins
+// the documented convention.
 constexpr double kCylinderRadius = 5e-3;
 
 ImpactRun RunSphereCylinder(double r, double v0) {

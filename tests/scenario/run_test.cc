@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "solver/scenario/run.h"
 #include "tests/scenario/scenario_testing.h"
@@ -117,6 +118,53 @@ TEST(Compaction, StopsAtTheModelTime) {
   EXPECT_EQ(r->facts().stop_reason(), v1::STOP_REASON_TIME);
   EXPECT_EQ(r->facts().steps(), 500u);
   EXPECT_EQ(r->curve_size(), 0);  // the piston never touched: 1e-4 s × 0.05 m/s = 5 µm < gap
+}
+
+TEST(Compaction, StrainStopAndBedStress) {
+  // H0 = particle top − bottom plate = 2 mm; stop at strain 0.02 -> displacement 40 µm.
+  // With die_diameter 10 mm, stress = F / (π (0.01)²/4) = F / 7.85398e-5 m² (1e-12 relative).
+  v1::SimulationSpec spec = SphereCompaction(0.05, 1e-5);
+  spec.mutable_scenario()->mutable_stop()->set_max_strain(0.02);
+  spec.mutable_scenario()->mutable_compaction()->set_die_diameter_m(0.01);
+  absl::StatusOr<v1::SimulationResult> r = RunSimulation(spec);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->facts().stop_reason(), v1::STOP_REASON_STRAIN);
+  const v1::CurvePoint& last = r->curve(r->curve_size() - 1);
+  EXPECT_GE(last.strain(), 0.02);
+  EXPECT_NEAR(last.strain(), last.displacement_m() / 2e-3, 1e-15);
+  EXPECT_LT(last.displacement_m(), 4e-5 + 0.05 * 2e-7 * 1.01);
+  EXPECT_NEAR(last.stress_pa(), last.piston_force_n() / (M_PI * 1e-4 / 4),
+              1e-12 * last.stress_pa());
+}
+
+TEST(Snapshots, EveryVtkIntervalWithParticlesAndBonds) {
+  // vtk_interval 10 Δt over 100 steps: snapshots at steps 0, 10, ..., 100 (11), each with the
+  // 2 particles and the 1 bond of the scene and positions matching the particle layout.
+  v1::SimulationSpec spec;
+  *spec.mutable_scene() = BaseScene();
+  AddParticle(spec.mutable_scene(), 0, 0, 0, 1e-3);
+  AddParticle(spec.mutable_scene(), 2e-3, 0, 0, 1e-3);
+  v1::Bond* b = spec.mutable_scene()->add_bonds();
+  b->set_i(0);
+  b->set_j(1);
+  b->set_radius_m(5e-4);
+  spec.mutable_scenario()->set_time_step_s(1e-7);
+  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(100 * 1e-7);
+  spec.mutable_scenario()->mutable_outputs()->set_vtk_interval_s(10 * 1e-7);
+  std::vector<std::uint64_t> steps;
+  RunOptions opt;
+  opt.on_snapshot = [&](const Snapshot& s) {
+    steps.push_back(s.step);
+    EXPECT_EQ(s.particle_count, 2u);
+    EXPECT_EQ(s.bond_count, 1u);
+    EXPECT_EQ(s.bond_ij[0], 0u);
+    EXPECT_EQ(s.bond_ij[1], 1u);
+    EXPECT_EQ(s.position_xyz[3], 2e-3);  // particle 1, x (bond at rest: nothing moves)
+    EXPECT_EQ(s.radius[1], 1e-3);
+  };
+  ASSERT_TRUE(RunSimulation(spec, opt).ok());
+  ASSERT_EQ(steps.size(), 11u);
+  for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_EQ(steps[k], 10 * k);
 }
 
 TEST(Divergence, ParticleLeavingTheDomainAbortsNamingStepAndCause) {

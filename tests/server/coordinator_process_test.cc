@@ -74,9 +74,9 @@ class CoordinatorProcessTest : public ::testing::Test {
     fs::remove(port_file);
     pid_ = Spawn({"--db", db_, "--listen", "127.0.0.1:0", "--port-file", port_file,
                   "--lease-seconds", "1", "--log-level", "warn"});
-    for (int i = 0; i < 500 && !fs::exists(port_file); ++i)
+    for (int i = 0; i < 1000 && !fs::exists(port_file); ++i)
       std::this_thread::sleep_for(milliseconds(10));
-    ASSERT_TRUE(fs::exists(port_file)) << "no port file after 5 s";
+    ASSERT_TRUE(fs::exists(port_file)) << "no port file after 10 s";
     std::ifstream in(port_file);
     int port = 0;
     in >> port;

@@ -211,6 +211,7 @@ TEST_F(ServiceTest, FullCycleRecordsOnceAndCancelReachesHeartbeat) {
   const v1::Lease& lease = leases.leases(0);
   EXPECT_EQ(lease.job_id(), sub.job().id());
   EXPECT_EQ(lease.attempt(), 1u);
+  EXPECT_EQ(lease.job_name(), "first");  // the worker logs it and matches fault flags on it
   EXPECT_EQ(lease.spec().SerializeAsString(), ValidSpec().SerializeAsString());
 
   v1::CompleteJobRequest done;
@@ -246,10 +247,28 @@ TEST_F(ServiceTest, FullCycleRecordsOnceAndCancelReachesHeartbeat) {
   v1::HeartbeatRequest hb;
   hb.set_worker_id(w);
   hb.set_lease_id(leases.leases(0).lease_id());
+  hb.mutable_progress()->set_fraction(0.5);
   v1::HeartbeatResponse hb_resp;
   ASSERT_TRUE(worker_->Heartbeat(Ctx(kWorkerToken).get(), hb, &hb_resp).ok());
   EXPECT_TRUE(hb_resp.lease_valid());
   EXPECT_TRUE(hb_resp.cancel());
+  v1::GetJobRequest get_job;
+  get_job.set_id(sub.job().id());
+  v1::GetJobResponse job_now;
+  ASSERT_TRUE(client_->GetJob(Ctx(kClientToken).get(), get_job, &job_now).ok());
+  EXPECT_EQ(job_now.job().progress().fraction(), 0.5);  // the heartbeat's value, stored
+  EXPECT_EQ(job_now.job().worker_id(), "host:cpu0");
+
+  // ListJobs: newest first; filtered by state.
+  v1::ListJobsRequest list;
+  v1::ListJobsResponse listed;
+  ASSERT_TRUE(client_->ListJobs(Ctx(kClientToken).get(), list, &listed).ok());
+  ASSERT_EQ(listed.jobs_size(), 2);
+  EXPECT_EQ(listed.jobs(0).name(), "second");
+  list.set_state(v1::JOB_STATE_SUCCEEDED);
+  ASSERT_TRUE(client_->ListJobs(Ctx(kClientToken).get(), list, &listed).ok());
+  ASSERT_EQ(listed.jobs_size(), 1);
+  EXPECT_EQ(listed.jobs(0).name(), "first");
 
   v1::ListWorkersResponse workers;
   ASSERT_TRUE(client_->ListWorkers(Ctx(kClientToken).get(), {}, &workers).ok());
