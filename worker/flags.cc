@@ -31,7 +31,8 @@ Usage: bpmcal-worker [flags]
                          tests). Never use in production.
   --help
 
-Exit codes: 0 clean shutdown, 2 usage error, 7 token refused by the coordinator, 1 other.
+Exit codes: 0 clean shutdown, 2 usage error (or registration refused as invalid, e.g. --id),
+7 token refused by the coordinator, 1 other.
 )";
 }
 

@@ -73,7 +73,8 @@ int Main(int argc, char** argv) {
     spdlog::error("event=exit worker={} error=\"{}\"", flags->config.worker_id, status.ToString());
     const bool auth = status.code() == absl::StatusCode::kUnauthenticated ||
                       status.code() == absl::StatusCode::kPermissionDenied;
-    return auth ? kExitAuth : kExitOther;
+    if (auth) return kExitAuth;
+    return status.code() == absl::StatusCode::kInvalidArgument ? kExitUsage : kExitOther;
   }
   return kExitOk;
 }

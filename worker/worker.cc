@@ -79,6 +79,9 @@ absl::Status Worker::Run() {
       const absl::Status status = Register();
       if (!status.ok()) {
         if (IsAuthError(static_cast<grpc::StatusCode>(status.code()))) return status;
+        // A refused registration (e.g. an --id with characters the coordinator does not
+        // accept) is a configuration error that retrying cannot fix.
+        if (absl::IsInvalidArgument(status)) return status;
         const milliseconds delay = backoff.Next();
         spdlog::warn("event=register_failed worker={} error=\"{}\" retry_in_ms={}",
                      config_.worker_id, status.ToString(), delay.count());

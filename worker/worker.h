@@ -12,8 +12,8 @@
 // - RequestShutdown: no new jobs; the running job may finish within the drain period, else it
 //   is stopped and handed back with FailJob(retryable=true, "worker shutting down"); leases of
 //   the batch not yet started are handed back the same way.
-// - UNAUTHENTICATED / PERMISSION_DENIED: Run returns that status (a wrong token is not
-//   something retrying fixes).
+// - UNAUTHENTICATED / PERMISSION_DENIED, or INVALID_ARGUMENT from RegisterWorker (a bad
+//   --id): Run returns that status (retrying cannot fix a configuration error).
 #pragma once
 
 #include <atomic>
@@ -62,7 +62,8 @@ class Worker {
          std::unique_ptr<JobRunner> runner);
 
   // Runs until RequestShutdown (returns OK once the current batch is finished or handed back)
-  // or until the coordinator refuses the token (returns UNAUTHENTICATED/PERMISSION_DENIED).
+  // or until the coordinator refuses the token (UNAUTHENTICATED/PERMISSION_DENIED) or the
+  // registration (INVALID_ARGUMENT).
   // Call once, from one thread.
   absl::Status Run();
 

@@ -13,6 +13,9 @@ namespace {
 constexpr int kBusyTimeoutMs = 10000;
 // Upper bound of batches in one group: bounds the latency of the first caller in a group.
 constexpr size_t kMaxGroup = 4096;
+// WAL size (pages of 4 KiB) that triggers a background checkpoint; SQLite's own default
+// auto-checkpoint threshold.
+constexpr int kCheckpointPages = 1000;
 
 constexpr char kJobColumns[] =
     "id, seq, state, name, campaign_id, idempotency_key, req_backend, req_min_memory, "
@@ -222,6 +225,45 @@ SqliteStore::SqliteStore(std::string path, SqliteDb writer_db, int schema_versio
     spdlog::critical("store {}: {}", path_, w.status().ToString());
   }
   thread_ = std::thread([this] { WriterLoop(); });
+  absl::StatusOr<SqliteDb> cp =
+      OpenDb(path_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, kBusyTimeoutMs);
+  if (writer_ && cp.ok()) {
+    // Replaces the writer's auto-checkpoint (which is itself a WAL hook).
+    sqlite3_wal_hook(writer_->db(), &SqliteStore::OnWalCommit, this);
+    checkpointer_ =
+        std::thread([this, db = std::move(*cp)]() mutable { CheckpointLoop(std::move(db)); });
+  } else if (!cp.ok()) {
+    spdlog::warn("store {}: no checkpointer ({}); SQLite auto-checkpoints", path_,
+                 cp.status().ToString());
+  }
+}
+
+int SqliteStore::OnWalCommit(void* self, sqlite3*, const char*, int pages) {
+  auto* store = static_cast<SqliteStore*>(self);
+  if (pages >= kCheckpointPages) {
+    std::lock_guard<std::mutex> lock(store->mu_);
+    store->checkpoint_wanted_ = true;
+    store->checkpoint_cv_.notify_one();
+  }
+  return SQLITE_OK;
+}
+
+void SqliteStore::CheckpointLoop(SqliteDb db) {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (true) {
+    checkpoint_cv_.wait(lock, [this] { return stopping_ || checkpoint_wanted_; });
+    if (stopping_) return;
+    checkpoint_wanted_ = false;
+    lock.unlock();
+    // PASSIVE: copies what no reader still needs, never blocks the writer.
+    const int rc =
+        sqlite3_wal_checkpoint_v2(db.get(), nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+    if (rc != SQLITE_OK && rc != SQLITE_BUSY) {
+      spdlog::warn("store {}: checkpoint: {}", path_, sqlite3_errmsg(db.get()));
+    }
+    lock.lock();
+    if (rc == SQLITE_OK) ++stats_.checkpoints;
+  }
 }
 
 SqliteStore::~SqliteStore() {
@@ -230,7 +272,9 @@ SqliteStore::~SqliteStore() {
     stopping_ = true;
   }
   cv_.notify_all();
+  checkpoint_cv_.notify_all();
   thread_.join();
+  if (checkpointer_.joinable()) checkpointer_.join();
   // Fold the WAL back into the main file so a clean shutdown leaves one self-contained file.
   if (writer_)
     sqlite3_wal_checkpoint_v2(writer_->db(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
@@ -284,14 +328,16 @@ void SqliteStore::WriterLoop() {
       s = Exec(db, "COMMIT");
       if (!s.ok() && !sqlite3_get_autocommit(db)) Exec(db, "ROLLBACK").IgnoreError();
     }
+    {  // before answering, so a caller that saw its commit also sees it counted
+      std::lock_guard<std::mutex> lock(mu_);
+      ++stats_.groups;
+      stats_.batches += group.size();
+    }
     for (size_t i = 0; i < group.size(); ++i) {
       absl::Status r = s.ok() ? results[i] : s;
       if (!r.ok()) spdlog::error("store {}: write failed: {}", path_, r.ToString());
       group[i].done.set_value(std::move(r));
     }
-    std::lock_guard<std::mutex> lock(mu_);
-    ++stats_.groups;
-    stats_.batches += group.size();
   }
 }
 

@@ -13,6 +13,10 @@
 //   workers share each fsync.
 // - Reads use a pool of read-only connections (WAL readers never block the writer) and see
 //   committed data only.
+// - WAL checkpoints run on a separate checkpointer thread and connection (PASSIVE, started
+//   when the WAL passes kCheckpointPages after a commit), not inside a commit: SQLite's
+//   auto-checkpoint would make the commit that crosses the threshold also copy and fsync the
+//   database file, a latency spike on a result's reply.
 // - All methods are thread-safe. The destructor drains queued batches, then closes.
 #pragma once
 
@@ -73,6 +77,7 @@ class SqliteStore final : public JobStore {
   struct WriteStats {
     uint64_t groups = 0;
     uint64_t batches = 0;
+    uint64_t checkpoints = 0;  // completed background checkpoints
   };
   WriteStats GetWriteStats();
   int schema_version() const { return schema_version_; }
@@ -86,6 +91,8 @@ class SqliteStore final : public JobStore {
 
   SqliteStore(std::string path, SqliteDb writer_db, int schema_version);
   void WriterLoop();
+  void CheckpointLoop(SqliteDb db);
+  static int OnWalCommit(void* self, sqlite3* db, const char* name, int pages);
   // Runs fn(sqlite3*) on an idle read-only connection (opening one if none is idle).
   template <typename T, typename Fn>
   absl::StatusOr<T> WithReader(Fn&& fn);
@@ -103,7 +110,12 @@ class SqliteStore final : public JobStore {
   std::mutex readers_mu_;
   std::vector<SqliteDb> idle_readers_;  // guarded by readers_mu_
 
-  std::thread thread_;  // last: started after everything above is initialised
+  std::condition_variable checkpoint_cv_;  // with mu_
+  bool checkpoint_wanted_ = false;         // guarded by mu_
+
+  // Last: started after everything above is initialised.
+  std::thread thread_;
+  std::thread checkpointer_;
 };
 
 }  // namespace bpmcal::server

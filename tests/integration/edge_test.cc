@@ -72,6 +72,10 @@ TEST_F(ServiceTest, BadRequestsAreRefusedNamingTheField) {
     EXPECT_EQ(cal.SubmitSimulation(&ctx, req, &resp).error_code(),
               grpc::StatusCode::RESOURCE_EXHAUSTED);
   }
+  // A worker whose --id the coordinator refuses exits 2 (configuration error) instead of
+  // retrying forever.
+  auto w = StartWorker(coordinator_->address(), dir_.path(), "bad/id");
+  EXPECT_EQ(w->Wait(seconds(15)), 2) << ReadFile(w->log_path());
   // Still serving.
   v1::ListJobsResponse resp;
   grpc::ClientContext ctx;
@@ -168,6 +172,41 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
   EXPECT_EQ(RunCli({"--server", addr, "jobs", "--bogus"}, dir_.path(), &out, &err), 2);
   EXPECT_EQ(RunCli({"--server", "127.0.0.1:1", "jobs"}, dir_.path(), &out, &err), 6);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs"), 1);
+}
+
+TEST_F(ServiceTest, CliCancelEndsAWaitingSimulateWithExitCodeFive) {
+  ASSERT_NO_FATAL_FAILURE(StartCoordinator());
+  auto w = StartWorker(coordinator_->address(), dir_.path(), "wa");
+  const std::string addr = coordinator_->address();
+  std::string json;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(TinySpec("long", BPMCAL_ITEST_LONG_STEPS),
+                                                          &json).ok());
+  std::ofstream(dir_.File("long.json")) << json;
+  Process simulate(BPMCAL_CLI_BIN,
+                   {"--server", addr, "simulate", dir_.File("long.json"), "--out", dir_.File("o")},
+                   dir_.File("simulate.log"));
+  // Wait until the job runs (progress reported), then cancel it with the CLI.
+  std::string id;
+  ASSERT_TRUE(Eventually(
+      [&] {
+        v1::ListJobsResponse resp;
+        grpc::ClientContext ctx;
+        Authorize(&ctx, "");
+        if (!clients_->calibration->ListJobs(&ctx, v1::ListJobsRequest(), &resp).ok() ||
+            resp.jobs_size() != 1) {
+          return false;
+        }
+        id = resp.jobs(0).id();
+        return resp.jobs(0).progress().steps() > 0;
+      },
+      seconds(20)));
+  std::string out, err;
+  ASSERT_EQ(RunCli({"--server", addr, "cancel", id}, dir_.path(), &out, &err), 0) << err;
+  EXPECT_NE(out.find(id), std::string::npos) << out;
+  EXPECT_EQ(simulate.Wait(std::chrono::milliseconds(20000)), 5) << ReadFile(dir_.File("simulate.log"));
+  EXPECT_NE(ReadFile(dir_.File("simulate.log")).find("CANCELLED"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("o")));  // nothing written for a cancelled job
+  EXPECT_TRUE(w->Running());
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -161,8 +162,10 @@ std::unique_ptr<Process> StartWorker(const std::string& address, const std::stri
   std::vector<std::string> args = {"--server", address, "--id", id, "--poll-ms", "300",
                                    "--threads", "1", "--report-retry-seconds", "30"};
   args.insert(args.end(), flags.begin(), flags.end());
+  std::string file_id = id;  // ids may hold characters a file name cannot (tests of bad ids)
+  std::replace(file_id.begin(), file_id.end(), '/', '_');
   return std::make_unique<Process>(BPMCAL_WORKER_BIN, args,
-                                   absl::StrCat(dir, "/worker-", id, ".log"));
+                                   absl::StrCat(dir, "/worker-", file_id, ".log"));
 }
 
 int RunCli(const std::vector<std::string>& args, const std::string& dir, std::string* out,

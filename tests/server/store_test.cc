@@ -152,6 +152,25 @@ TEST_F(StoreTest, GroupCommitAppliesQueuedBatchesTogether) {
   EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), kBatches);
 }
 
+TEST_F(StoreTest, CheckpointsRunInTheBackground) {
+  const std::string path = Path("checkpoint.db");
+  auto store = SqliteStore::Open(path);
+  ASSERT_TRUE(store.ok());
+  // 150 jobs x 32 KiB specs = 4.8 MB = ~1200 WAL pages of 4 KiB, past the 1000-page trigger.
+  const std::string spec(32 << 10, 's');
+  for (int i = 1; i <= 150; ++i) {
+    WriteBatch b;
+    b.mutations.push_back(InsertJob{NewJobRecord(i), spec});
+    ASSERT_TRUE((*store)->Submit(std::move(b)).get().ok());
+  }
+  for (int i = 0; i < 500 && (*store)->GetWriteStats().checkpoints == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GE((*store)->GetWriteStats().checkpoints, 1u);
+  store->reset();
+  EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), 150);
+}
+
 TEST_F(StoreTest, AFailingBatchDoesNotSpoilItsGroup) {
   const std::string path = Path("savepoint.db");
   auto store = SqliteStore::Open(path);
