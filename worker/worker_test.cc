@@ -10,6 +10,8 @@
 #include <set>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
+
 namespace bpmcal::worker {
 namespace {
 
@@ -27,6 +29,7 @@ class FakeCoordinator final : public v1::WorkerService::Service {
     std::lock_guard<std::mutex> lock(mu);
     ++registrations;
     if (refuse_token) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "no token");
+    if (refuse_id) return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "worker_id: bad");
     max_batch_seen = req->capabilities().max_batch();
     resp->set_worker_id(req->worker_id());
     resp->set_lease_seconds(2);
@@ -83,8 +86,8 @@ class FakeCoordinator final : public v1::WorkerService::Service {
     std::vector<v1::Lease> batch;
     for (auto& name : names) {
       v1::Lease lease;
-      lease.set_job_id("J" + std::to_string(next_id));
-      lease.set_lease_id("L" + std::to_string(next_id++));
+      lease.set_job_id(absl::StrCat("J", next_id));
+      lease.set_lease_id(absl::StrCat("L", next_id++));
       lease.set_attempt(1);
       lease.set_job_name(name);
       lease.mutable_spec()->mutable_scenario()->set_name(name);
@@ -100,6 +103,7 @@ class FakeCoordinator final : public v1::WorkerService::Service {
   std::set<std::string> cancel, invalid;
   int complete_unavailable = 0, acquire_unavailable = 0, registrations = 0;
   bool refuse_token = false;
+  bool refuse_id = false;
   uint32_t max_batch_seen = 0;
   std::map<std::string, int> heartbeats;
   std::map<std::string, v1::JobProgress> last_progress;
@@ -132,7 +136,7 @@ class FakeRunner final : public JobRunner {
       p.set_fraction(static_cast<double>(i) / steps);
       p.set_steps(i);
       control.on_progress(p);
-      if (control.cancelled()) return absl::CancelledError("cancelled at step " + std::to_string(i));
+      if (control.cancelled()) return absl::CancelledError(absl::StrCat("cancelled at step ", i));
     }
     v1::SimulationResult result;
     result.mutable_facts()->set_steps(steps);
@@ -304,6 +308,14 @@ TEST_F(WorkerTest, RefusedTokenEndsRunWithThatStatus) {
   Start();
   thread_.join();
   EXPECT_EQ(run_status_.code(), absl::StatusCode::kUnauthenticated);
+}
+
+TEST_F(WorkerTest, RefusedRegistrationEndsRunInsteadOfRetryingForever) {
+  fake_.refuse_id = true;
+  Start();
+  thread_.join();
+  EXPECT_EQ(run_status_.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(fake_.registrations, 1);  // no retry loop
 }
 
 }  // namespace

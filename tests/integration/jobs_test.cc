@@ -6,6 +6,8 @@
 #include <cmath>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
+
 #include "tests/integration/fixture.h"
 
 namespace bpmcal::itest {
@@ -25,8 +27,8 @@ TEST_F(ServiceTest, TwoWorkersRunTwentyJobsExactlyOnce) {
   auto b = StartWorker(coordinator_->address(), dir_.path(), "wb");
   std::vector<std::string> ids;
   for (int i = 0; i < 20; ++i) {
-    ids.push_back(Submit(*clients_->calibration, TinySpec("j" + std::to_string(i), kShortSteps),
-                         "j" + std::to_string(i)));
+    const std::string name = absl::StrCat("j", i);
+    ids.push_back(Submit(*clients_->calibration, TinySpec(name, kShortSteps), name));
   }
   auto jobs = WaitTerminal(*clients_->calibration, ids, seconds(90));
   for (const v1::Job& j : jobs) {
@@ -95,8 +97,8 @@ TEST_F(ServiceTest, KilledCoordinatorRestartsAndEveryJobCompletesOnce) {
   auto b = StartWorker(coordinator_->address(), dir_.path(), "wb");
   std::vector<std::string> ids;
   for (int i = 0; i < 8; ++i) {
-    ids.push_back(Submit(*clients_->calibration, TinySpec("m" + std::to_string(i), kLongSteps / 8),
-                         "m" + std::to_string(i)));
+    const std::string name = absl::StrCat("m", i);
+    ids.push_back(Submit(*clients_->calibration, TinySpec(name, kLongSteps / 8), name));
   }
   // Kill it while jobs are in flight: at least one leased.
   ASSERT_TRUE(Eventually(
