@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "solver/structure/bonds.h"
 #include "solver/structure/packing.h"
+#include "solver/structure/spatial_order.h"
 #include "solver/structure/stats.h"
 
 namespace bpmcal {
@@ -123,8 +124,15 @@ absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::Structur
   absl::StatusOr<Resolved> resolved = Resolve(scene.agglomerate());
   if (!resolved.ok()) return resolved.status();
 
-  const PackingResult packed = PackSpheresInSphere(resolved->packing);
+  PackingResult packed = PackSpheresInSphere(resolved->packing);
   const double r = resolved->packing.particle_radius_m;
+  // Store the particles in Z-order (cells of one diameter): see spatial_order.h for why.
+  {
+    const std::vector<std::uint32_t> order = MortonOrder(packed.positions_m, 2.0 * r);
+    std::vector<Vec3> sorted(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = packed.positions_m[order[k]];
+    packed.positions_m = std::move(sorted);
+  }
   const std::vector<double> radii(packed.positions_m.size(), r);
   const std::vector<GeneratedBond> bonds =
       BondsByGap(packed.positions_m, radii, resolved->gap_min_m, resolved->gap_max_m);
