@@ -345,6 +345,10 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
     FinishLocked(job, v1::JOB_STATE_CANCELLED, now, batch);
     batch.mutations.push_back(Event(now, "cancelled", job, "result dropped"));
   } else {
+    // A finished job is 100 % done, whatever its last heartbeat said.
+    job.progress.set_fraction(1.0);
+    job.progress.set_steps(result->facts().steps());
+    job.progress.set_model_time_s(result->facts().model_time_s());
     FinishLocked(job, v1::JOB_STATE_SUCCEEDED, now, batch);
     batch.mutations.push_back(
         InsertResult{job.id, lease_id, std::move(result), std::move(blob), now});

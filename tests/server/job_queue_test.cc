@@ -96,6 +96,8 @@ TEST_F(JobQueueTest, LeaseCompleteRecordsOnce) {
   EXPECT_EQ(g.job.lease_id.rfind(job.id + "/", 0), 0u);  // "<job id>/<hex>"
   EXPECT_TRUE(Complete("w1", g.job.lease_id));
   EXPECT_EQ(store_.Job(job.id).state, v1::JOB_STATE_SUCCEEDED);
+  // No heartbeat ever reported progress; a succeeded job is still 100 % done.
+  EXPECT_EQ(store_.Job(job.id).progress.fraction(), 1.0);
   // Duplicate completion (a worker retrying after a lost reply): OK, not recorded again.
   EXPECT_FALSE(Complete("w1", g.job.lease_id));
   EXPECT_EQ(store_.ResultCount(job.id), 1);
