@@ -28,6 +28,13 @@ AppendEvent Event(int64_t now, std::string kind, const JobRecord& job, std::stri
 
 bool IsLive(v1::JobState s) { return s == v1::JOB_STATE_QUEUED || s == v1::JOB_STATE_LEASED; }
 
+// True when `job` is leased to `worker_id` under `lease_id`: the only caller whose heartbeat,
+// completion or failure counts. Anything else is a late or duplicate call.
+bool HoldsLease(const JobRecord& job, const std::string& lease_id, const std::string& worker_id) {
+  return job.state == v1::JOB_STATE_LEASED && job.lease_id == lease_id &&
+         job.worker_id == worker_id;
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<JobQueue>> JobQueue::Create(JobStore* store, const Clock* clock,
@@ -290,8 +297,7 @@ absl::StatusOr<HeartbeatReply> JobQueue::Heartbeat(const std::string& worker_id,
   if (auto w = workers_.find(worker_id); w != workers_.end()) w->second.record.last_seen_ms = now;
   ExpireDueLocked(now);
   auto it = live_.find(JobIdOfLease(lease_id));
-  if (it == live_.end() || it->second.state != v1::JOB_STATE_LEASED ||
-      it->second.lease_id != lease_id || it->second.worker_id != worker_id) {
+  if (it == live_.end() || !HoldsLease(it->second, lease_id, worker_id)) {
     return HeartbeatReply{};
   }
   JobRecord& job = it->second;
@@ -325,8 +331,7 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
   const int64_t now = clock_->NowMs();
   ExpireDueLocked(now);
   auto it = live_.find(job_id);
-  if (it == live_.end() || it->second.state != v1::JOB_STATE_LEASED ||
-      it->second.lease_id != lease_id || it->second.worker_id != worker_id) {
+  if (it == live_.end() || !HoldsLease(it->second, lease_id, worker_id)) {
     std::optional<v1::JobState> live_state;
     if (it != live_.end()) live_state = it->second.state;
     lock.unlock();
@@ -375,8 +380,7 @@ absl::StatusOr<v1::JobState> JobQueue::Fail(const std::string& worker_id,
   const int64_t now = clock_->NowMs();
   ExpireDueLocked(now);
   auto it = live_.find(job_id);
-  if (it == live_.end() || it->second.state != v1::JOB_STATE_LEASED ||
-      it->second.lease_id != lease_id || it->second.worker_id != worker_id) {
+  if (it == live_.end() || !HoldsLease(it->second, lease_id, worker_id)) {
     std::optional<v1::JobState> live_state;
     if (it != live_.end()) live_state = it->second.state;
     lock.unlock();

@@ -3,23 +3,14 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "google/protobuf/util/json_util.h"
+#include "solver/io/text_file.h"
 
 namespace bpmcal {
 namespace {
-
-absl::Status WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot create file"));
-  out << text;
-  out.close();
-  if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
-  return absl::OkStatus();
-}
 
 std::string Json(double v) { return std::isfinite(v) ? FormatDouble(v) : "null"; }
 
@@ -71,7 +62,7 @@ absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string
                     FormatDouble(p.piston_force_n()), ",", FormatDouble(p.bottom_force_n()), ",",
                     FormatDouble(p.strain()), ",", FormatDouble(p.stress_pa()), "\n");
   }
-  return WriteFile(path, text);
+  return WriteTextFile(path, text);
 }
 
 absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::string& path) {
@@ -95,7 +86,7 @@ absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::st
     for (std::uint32_t c : s.stress_histogram()) absl::StrAppend(&text, ",", c);
     text += "\n";
   }
-  return WriteFile(path, text);
+  return WriteTextFile(path, text);
 }
 
 absl::Status WriteStatesCsv(const v1::SimulationResult& result, const std::string& path,
@@ -120,8 +111,8 @@ absl::Status WriteStatesCsv(const v1::SimulationResult& result, const std::strin
       absl::StrAppend(&walls, row, "\n");
     }
   }
-  if (absl::Status st = WriteFile(path, text); !st.ok()) return st;
-  return WriteFile(walls_path, walls);
+  if (absl::Status st = WriteTextFile(path, text); !st.ok()) return st;
+  return WriteTextFile(walls_path, walls);
 }
 
 absl::Status WriteSummaryJson(const v1::SimulationResult& result,
@@ -143,7 +134,7 @@ absl::Status WriteSummaryJson(const v1::SimulationResult& result,
   std::vector<std::string> quoted;
   for (const std::string& in : inputs) quoted.push_back(JsonString(in));
   absl::StrAppend(&text, "  \"inputs\": [", absl::StrJoin(quoted, ", "), "]\n}\n");
-  return WriteFile(path, text);
+  return WriteTextFile(path, text);
 }
 
 }  // namespace bpmcal

@@ -1,10 +1,10 @@
 #include "solver/io/vtk_writer.h"
 
 #include <cstdio>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "solver/io/result_writers.h"
+#include "solver/io/text_file.h"
 
 namespace bpmcal {
 namespace {
@@ -30,15 +30,6 @@ void AppendVectors(std::string& text, const char* name, const double* xyz, std::
                     FormatDouble(xyz[3 * k + 2]), "\n");
 }
 
-absl::Status Write(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot create file"));
-  out << text;
-  out.close();
-  if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
-  return absl::OkStatus();
-}
-
 }  // namespace
 
 absl::Status WriteVtkSnapshot(const Snapshot& s, const std::string& dir, int index) {
@@ -55,7 +46,8 @@ absl::Status WriteVtkSnapshot(const Snapshot& s, const std::string& dir, int ind
   for (std::size_t k = 0; k < n; ++k) absl::StrAppend(&p, s.agglomerate[k], "\n");
   char number[16];
   std::snprintf(number, sizeof number, "%06d", index);
-  if (absl::Status st = Write(absl::StrCat(dir, "/particles_", number, ".vtk"), p); !st.ok())
+  if (absl::Status st = WriteTextFile(absl::StrCat(dir, "/particles_", number, ".vtk"), p);
+      !st.ok())
     return st;
 
   const std::size_t m = s.bond_count;
@@ -69,7 +61,7 @@ absl::Status WriteVtkSnapshot(const Snapshot& s, const std::string& dir, int ind
   absl::StrAppend(&b, "SCALARS normal_stress_pa double 1\nLOOKUP_TABLE default\n");
   for (std::size_t k = 0; k < m; ++k)
     absl::StrAppend(&b, FormatDouble(s.bond_normal_stress_pa[k]), "\n");
-  return Write(absl::StrCat(dir, "/bonds_", number, ".vtk"), b);
+  return WriteTextFile(absl::StrCat(dir, "/bonds_", number, ".vtk"), b);
 }
 
 }  // namespace bpmcal
