@@ -10,8 +10,6 @@ foreach(t job_queue_test store_test service_test flags_test tls_test)
 endforeach()
 
 # Load generator for a running coordinator (not a test; see its header comment).
-add_executable(coordinator_cycle_load cycle_load.cc)
-target_link_libraries(coordinator_cycle_load PRIVATE bpmcal_grpc)
 
 add_executable(coordinator_process_test coordinator_process_test.cc)
 target_link_libraries(coordinator_process_test PRIVATE bpmcal_server_store GTest::gtest_main)
