@@ -9,8 +9,6 @@ foreach(t job_queue_test store_test service_test flags_test tls_test)
   gtest_discover_tests(${t} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
 endforeach()
 
-# Load generator for a running coordinator (not a test; see its header comment).
-
 add_executable(coordinator_process_test coordinator_process_test.cc)
 target_link_libraries(coordinator_process_test PRIVATE bpmcal_server_store GTest::gtest_main)
 target_compile_definitions(coordinator_process_test PRIVATE
