@@ -34,12 +34,7 @@ v1::Scene CoarseBead() {
   physics_testing::AddMaterial(&scene, "steel", 210e9, 0.3, 7800.0);  // plates
   physics_testing::SetContactLaw(scene.mutable_particle_contact(), 0.5, 0.4, 0.2);
   physics_testing::SetContactLaw(scene.mutable_wall_contact(), 0.5, 0.4, 0.2);
-  v1::BondLaw* bond = scene.mutable_bond_law();
-  bond->set_youngs_modulus_pa(4e6);
-  bond->set_poisson_ratio(0.2);
-  bond->set_yield_strain(0.0352);
-  bond->set_softening_ratio(-0.9);
-  bond->set_interlocking_ratio(30);
+  physics_testing::SetTable2BondLaw(scene.mutable_bond_law());
   v1::AgglomerateSpec* agg = scene.mutable_agglomerate();
   agg->set_diameter_m(3.28e-3);
   agg->set_particle_radius_m(328e-6);

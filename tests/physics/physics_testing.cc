@@ -67,6 +67,14 @@ void SetContactLaw(v1::ContactLaw* law, double restitution, double sliding_frict
   law->set_rolling_friction(rolling_friction);
 }
 
+void SetTable2BondLaw(v1::BondLaw* law) {
+  law->set_youngs_modulus_pa(4e6);
+  law->set_poisson_ratio(0.2);
+  law->set_yield_strain(0.0352);
+  law->set_softening_ratio(-0.9);
+  law->set_interlocking_ratio(30);
+}
+
 v1::SimulationSpec MakeDynamicSpec(const v1::Scene& scene, double dt_s, double end_time_s,
                                    const std::vector<double>& output_times_s,
                                    bool force_time_step) {

@@ -38,6 +38,9 @@ std::uint32_t AddBond(v1::Scene* scene, std::uint32_t i, std::uint32_t j, double
                       double initial_length_m);
 void SetContactLaw(v1::ContactLaw* law, double restitution, double sliding_friction,
                    double rolling_friction);
+// The bond law of the paper's Table 2 (physics.md §5): E_b 4 MPa, ν_b 0.2, ε_y 0.0352,
+// β −0.9, α_b 30; tension side at its defaults.
+void SetTable2BondLaw(v1::BondLaw* law);
 
 // A DynamicRun spec: integrate `scene` with time step dt_s to end_time_s and record all
 // particles at `output_times_s` (ascending). The step is forced through the stability check
