@@ -320,6 +320,16 @@ absl::StatusOr<HeartbeatReply> JobQueue::Heartbeat(const std::string& worker_id,
   return reply;
 }
 
+absl::StatusOr<v1::JobState> JobQueue::StateForNonHolder(
+    std::unique_lock<std::mutex>& lock,
+    std::unordered_map<std::string, JobRecord>::const_iterator it, const std::string& job_id) {
+  std::optional<v1::JobState> live_state;
+  if (it != live_.end()) live_state = it->second.state;
+  lock.unlock();
+  if (live_state) return *live_state;
+  return StoredState(job_id);
+}
+
 absl::StatusOr<CompleteReply> JobQueue::Complete(
     const std::string& worker_id, const std::string& lease_id,
     std::shared_ptr<const v1::SimulationResult> result) {
@@ -332,13 +342,9 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
   ExpireDueLocked(now);
   auto it = live_.find(job_id);
   if (it == live_.end() || !HoldsLease(it->second, lease_id, worker_id)) {
-    std::optional<v1::JobState> live_state;
-    if (it != live_.end()) live_state = it->second.state;
-    lock.unlock();
     spdlog::info("job={} lease={} worker={} late or duplicate completion ignored", job_id, lease_id,
                  worker_id);
-    if (live_state) return CompleteReply{false, *live_state};
-    absl::StatusOr<v1::JobState> state = StoredState(job_id);
+    absl::StatusOr<v1::JobState> state = StateForNonHolder(lock, it, job_id);
     if (!state.ok()) return state.status();
     return CompleteReply{false, *state};
   }
@@ -381,11 +387,7 @@ absl::StatusOr<v1::JobState> JobQueue::Fail(const std::string& worker_id,
   ExpireDueLocked(now);
   auto it = live_.find(job_id);
   if (it == live_.end() || !HoldsLease(it->second, lease_id, worker_id)) {
-    std::optional<v1::JobState> live_state;
-    if (it != live_.end()) live_state = it->second.state;
-    lock.unlock();
-    if (live_state) return *live_state;
-    return StoredState(job_id);
+    return StateForNonHolder(lock, it, job_id);
   }
   JobRecord& job = it->second;
   job.error = error;

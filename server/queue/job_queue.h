@@ -167,6 +167,12 @@ class JobQueue {
                              const std::vector<std::string>& job_ids);
   // The state of a job that is not (or no longer) live: the store's copy.
   absl::StatusOr<v1::JobState> StoredState(const std::string& job_id);
+  // The state to report to a late or duplicate caller that does not hold the job's lease (`it`
+  // is live_.find(job_id)): the live state if the job is still in memory, else the stored one.
+  // Releases `lock` (held on mu_) before reading the store.
+  absl::StatusOr<v1::JobState> StateForNonHolder(
+      std::unique_lock<std::mutex>& lock,
+      std::unordered_map<std::string, JobRecord>::const_iterator it, const std::string& job_id);
   bool CanRun(const JobRecord& job, const v1::Capabilities& caps) const;
 
   JobStore* const store_;
