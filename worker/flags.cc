@@ -29,6 +29,10 @@ Usage: bpmcal-worker [flags]
   --fault-crash-on-job-name NAME
                          TEST ONLY: abort() when starting a job with this name (poison-job
                          tests). Never use in production.
+  --fault-stall-on-job-name NAME
+                         TEST ONLY: for a job with this name, hold the run at its first
+                         progress report until it is cancelled, drained or its lease is lost,
+                         so tests can act "mid-job" whatever the machine's speed.
   --help
 
 Exit codes: 0 clean shutdown, 2 usage error (or registration refused as invalid, e.g. --id),
@@ -129,6 +133,8 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(const std::vector<std::string>& arg
       f.log_level = value;
     } else if (flag == "--fault-crash-on-job-name") {
       f.config.fault_crash_on_job_name = value;
+    } else if (flag == "--fault-stall-on-job-name") {
+      f.config.fault_stall_on_job_name = value;
     } else {
       return absl::InvalidArgumentError(absl::StrCat(flag, ": unknown flag (see --help)"));
     }

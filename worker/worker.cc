@@ -211,6 +211,15 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
   control.cancelled = [this, &state] {
     return state.cancel.load() || state.invalid.load() || PastDrainDeadline();
   };
+  if (!config_.fault_stall_on_job_name.empty() && name == config_.fault_stall_on_job_name) {
+    spdlog::warn("event=fault_injection_stall worker={} job={} name={}", worker_id_,
+                 lease.job_id(), name);
+    control.on_progress = [report = control.on_progress, stop = control.cancelled](
+                              const v1::JobProgress& p) {
+      report(p);
+      while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    };
+  }
   const auto start = std::chrono::steady_clock::now();
   absl::StatusOr<v1::SimulationResult> result = runner_->Run(lease.spec(), control);
   const double wall_s =

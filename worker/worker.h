@@ -45,6 +45,10 @@ struct WorkerConfig {
   // TEST-ONLY fault injection: abort() when starting a job whose name (Lease.job_name, or
   // the spec's scenario.name) equals this. Empty = off.
   std::string fault_crash_on_job_name;
+  // TEST-ONLY fault injection: a job with this name stops at its first progress report and
+  // waits there (polling RunControl::cancelled every 20 ms) until it is cancelled, drained or
+  // its lease is lost. Makes "kill / drain / cancel mid-job" tests independent of speed.
+  std::string fault_stall_on_job_name;
 };
 
 struct WorkerCounters {

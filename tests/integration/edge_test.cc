@@ -176,7 +176,9 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
 
 TEST_F(ServiceTest, CliCancelEndsAWaitingSimulateWithExitCodeFive) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator());
-  auto w = StartWorker(coordinator_->address(), dir_.path(), "wa");
+  // The worker holds the job mid-run until the cancel arrives, whatever the machine's speed.
+  auto w = StartWorker(coordinator_->address(), dir_.path(), "wa",
+                       {"--fault-stall-on-job-name", "long"});
   const std::string addr = coordinator_->address();
   std::string json;
   ASSERT_TRUE(google::protobuf::util::MessageToJsonString(TinySpec("long", BPMCAL_ITEST_LONG_STEPS),

@@ -18,8 +18,12 @@ using std::chrono::seconds;
 
 // A short job: 2000 steps of 1 us (the collision of TinySpec is over after ~0.7 ms).
 constexpr int kShortSteps = 2000;
-// A long job for kill/drain/cancel tests: must still run after several seconds on one thread.
+// A long job: several seconds on one loaded core, a fraction of a second on a fast one. Tests
+// that must act while a job runs do not rely on its length: the worker that should be "mid-job"
+// runs with --fault-stall-on-job-name, which holds the job at its first progress report until
+// it is cancelled, drained or its lease is lost.
 constexpr int kLongSteps = BPMCAL_ITEST_LONG_STEPS;
+const std::vector<std::string> kStallLong = {"--fault-stall-on-job-name", "long"};
 
 TEST_F(ServiceTest, TwoWorkersRunTwentyJobsExactlyOnce) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator());
@@ -71,7 +75,7 @@ TEST_F(ServiceTest, TwoWorkersRunTwentyJobsExactlyOnce) {
 
 TEST_F(ServiceTest, KilledWorkersJobIsRerunElsewhereAndRecordedOnce) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator());
-  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa");
+  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", kStallLong);
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
   // Wait until worker A runs it and has reported progress (so it is really mid-job).
   ASSERT_TRUE(Eventually(
@@ -95,10 +99,12 @@ TEST_F(ServiceTest, KilledCoordinatorRestartsAndEveryJobCompletesOnce) {
   const int port = coordinator_->port();
   auto a = StartWorker(coordinator_->address(), dir_.path(), "wa");
   auto b = StartWorker(coordinator_->address(), dir_.path(), "wb");
+  // 8 jobs of kLongSteps / 2 on two workers keep a lease live for at least ~0.7 s even on a
+  // fast machine (0.36 s per kLongSteps measured), far longer than the 20 ms poll below.
   std::vector<std::string> ids;
   for (int i = 0; i < 8; ++i) {
     const std::string name = absl::StrCat("m", i);
-    ids.push_back(Submit(*clients_->calibration, TinySpec(name, kLongSteps / 8), name));
+    ids.push_back(Submit(*clients_->calibration, TinySpec(name, kLongSteps / 2), name));
   }
   // Kill it while jobs are in flight: at least one leased.
   ASSERT_TRUE(Eventually(
@@ -195,7 +201,9 @@ TEST_F(ServiceTest, PoisonJobEndsFailedAfterMaxAttemptsAndOthersStillRun) {
 
 TEST_F(ServiceTest, SigtermHandsBackTheRunningJobAndExitsZero) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator());
-  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", {"--drain-seconds", "0.3"});
+  std::vector<std::string> flags = kStallLong;
+  flags.insert(flags.end(), {"--drain-seconds", "0.3"});
+  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", flags);
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
   ASSERT_TRUE(Eventually(
       [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(20)));
@@ -209,7 +217,7 @@ TEST_F(ServiceTest, SigtermHandsBackTheRunningJobAndExitsZero) {
 
 TEST_F(ServiceTest, CancelReachesTheWorkerThroughItsHeartbeat) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator());
-  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa");
+  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", kStallLong);
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
   ASSERT_TRUE(Eventually(
       [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(20)));
