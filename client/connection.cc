@@ -24,7 +24,10 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ConnectionOptio
   }
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
-  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
+  // GRPC_ARG_MIN_RECONNECT_BACKOFF_MS is also gRPC's minimum *connect timeout* (the time a
+  // server has to answer the HTTP/2 handshake). It stays at gRPC's default (20 s): at 100 ms a
+  // coordinator on a loaded host failed the handshake ("connection attempt timed out before
+  // receiving SETTINGS frame"). A refused connection still fails at once.
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, options.max_reconnect_backoff_ms);
   // Results (curves, bond statistics) can be large; match the coordinator's 64 MiB cap.
   args.SetMaxReceiveMessageSize(64 << 20);
