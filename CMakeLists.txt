@@ -68,6 +68,7 @@ endif()
 set(BPMCAL_CODE_VERSION "${PROJECT_VERSION}+${BPMCAL_GIT_VERSION}")
 
 add_subdirectory(proto)
+add_subdirectory(common)
 add_subdirectory(solver)
 if(BPMCAL_SERVICE)
   foreach(dir server worker client)

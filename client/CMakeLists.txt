@@ -1,18 +1,13 @@
-# bpmcal: the CLI. bpmcal_connection (channel, token, deadlines) is shared with the worker and
-# the service benchmark.
-add_library(bpmcal_connection STATIC connection.cc)
-target_include_directories(bpmcal_connection PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(bpmcal_connection PUBLIC bpmcal_grpc absl::status absl::statusor
-                      absl::strings)
+# bpmcal: the CLI. Links proto and common/ only (docs/architecture.md): no solver, no OpenMP.
 
 add_library(bpmcal_cli_lib STATIC cli_args.cc format.cc)
 target_include_directories(bpmcal_cli_lib PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(bpmcal_cli_lib PUBLIC bpmcal_grpc absl::status absl::statusor
                       absl::strings absl::str_format)
 
-# spec_io.cc adapts solver/io (spec loading, result writers) for the CLI.
+# spec_io.cc adapts common/formats (spec loading, validation, result writers) for the CLI.
 add_executable(bpmcal main.cc commands.cc spec_io.cc)
-target_link_libraries(bpmcal PRIVATE bpmcal_cli_lib bpmcal_connection bpmcal_solver)
+target_link_libraries(bpmcal PRIVATE bpmcal_cli_lib bpmcal_net bpmcal_formats)
 
 if(BPMCAL_TESTS)
   include(GoogleTest)

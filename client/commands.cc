@@ -9,7 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "bpmcal/v1/service.grpc.pb.h"
-#include "client/connection.h"
+#include "common/net/connection.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
 #include "client/spec_io.h"
@@ -19,6 +19,10 @@ namespace {
 
 using std::chrono::milliseconds;
 using Stub = v1::CalibrationService::Stub;
+using net::ConnectionOptions;
+using net::MakeChannel;
+using net::PrepareContext;
+using net::ToAbsl;
 
 constexpr milliseconds kRpcTimeout(10000);
 // How long `simulate` keeps polling through an unreachable coordinator (it may be

@@ -1,8 +1,8 @@
 #include "client/spec_io.h"
 
-#include "solver/io/result_writers.h"
-#include "solver/io/spec_file.h"
-#include "solver/io/staged_dir.h"
+#include "common/formats/result_writers.h"
+#include "common/formats/spec_file.h"
+#include "common/formats/staged_dir.h"
 
 namespace bpmcal::client {
 

@@ -2,8 +2,9 @@
 #   model/      BPMCAL_HD laws (header-only; also compiled by nvcc)
 #   structure/  packing, bond generation, structure statistics
 #   backend/cpu neighbour search, integration, walls (OpenMP, deterministic)
-#   scenario/   validation, compaction and dynamic protocols, stop rules, outputs
-#   io/         spec files (protobuf JSON), CSV, summary JSON, VTK
+#   scenario/   compaction and dynamic protocols, stop rules, outputs
+#               (spec validation and the stability limit live in common/formats)
+#   io/         VTK snapshots, progress lines (spec files and CSV/JSON writers: common/formats)
 #   cli/        bpmcal-sim
 # Sources are globbed per folder so that each folder's owner adds files without editing here.
 file(GLOB BPMCAL_SOLVER_SRCS CONFIGURE_DEPENDS
@@ -14,13 +15,12 @@ file(GLOB BPMCAL_SOLVER_SRCS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cc)
 list(FILTER BPMCAL_SOLVER_SRCS EXCLUDE REGEX "_test\\.cc$")
 
-add_library(bpmcal_model INTERFACE)
-target_include_directories(bpmcal_model INTERFACE ${CMAKE_SOURCE_DIR})
+add_subdirectory(model)  # bpmcal_model (header-only laws; also used by common/formats)
 
 add_library(bpmcal_solver STATIC ${BPMCAL_SOLVER_SRCS})
 target_include_directories(bpmcal_solver PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto absl::status absl::statusor
-                      absl::strings OpenMP::OpenMP_CXX)
+target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto bpmcal_formats absl::status
+                      absl::statusor absl::strings OpenMP::OpenMP_CXX)
 target_compile_definitions(bpmcal_solver PRIVATE BPMCAL_CODE_VERSION="${BPMCAL_CODE_VERSION}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc)

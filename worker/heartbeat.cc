@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "client/connection.h"
+#include "common/net/connection.h"
 #include "spdlog/spdlog.h"
 
 namespace bpmcal::worker {
@@ -57,7 +57,7 @@ void Heartbeater::Beat(LeaseState& lease) {
   }
   v1::HeartbeatResponse response;
   grpc::ClientContext context;
-  client::PrepareContext(&context, token_, std::max(interval_, std::chrono::milliseconds(1000)));
+  net::PrepareContext(&context, token_, std::max(interval_, std::chrono::milliseconds(1000)));
   const grpc::Status status = stub_->Heartbeat(&context, request, &response);
   if (status.ok()) {
     if (response.cancel() && !lease.cancel.exchange(true)) {

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <thread>
 
-#include "client/connection.h"
+#include "common/net/connection.h"
 #include "spdlog/sinks/stdout_color_sinks.h"
 #include "spdlog/spdlog.h"
 #include "worker/flags.h"
@@ -48,11 +48,11 @@ int Main(int argc, char** argv) {
                   "this worker yet\"", flags->backend);
     return kExitUsage;
   }
-  bpmcal::client::ConnectionOptions connection;
+  bpmcal::net::ConnectionOptions connection;
   connection.server = flags->server;
   connection.token = flags->config.token;
   connection.tls_ca_file = flags->tls_ca_file;
-  auto channel = bpmcal::client::MakeChannel(connection);
+  auto channel = bpmcal::net::MakeChannel(connection);
   if (!channel.ok()) {
     spdlog::error("event=bad_connection error=\"{}\"", channel.status().ToString());
     return kExitUsage;

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
-#include "client/connection.h"
+#include "common/net/connection.h"
 #include "spdlog/spdlog.h"
 
 namespace bpmcal::worker {
@@ -120,9 +120,9 @@ absl::Status Worker::Register() {
   request.mutable_capabilities()->set_max_batch(config_.max_batch);
   v1::RegisterWorkerResponse response;
   grpc::ClientContext context;
-  client::PrepareContext(&context, config_.token, milliseconds(5000));
+  net::PrepareContext(&context, config_.token, milliseconds(5000));
   const grpc::Status status = stub_->RegisterWorker(&context, request, &response);
-  if (!status.ok()) return client::ToAbsl(status);
+  if (!status.ok()) return net::ToAbsl(status);
   if (!response.worker_id().empty()) worker_id_ = response.worker_id();
   if (response.heartbeat_interval_ms() > 0) {
     heartbeat_interval_ = milliseconds(response.heartbeat_interval_ms());
@@ -148,7 +148,7 @@ absl::StatusOr<v1::AcquireJobResponse> Worker::Acquire() {
   v1::AcquireJobResponse response;
   grpc::ClientContext context;
   // The long poll may take wait_ms; allow 5 s more for the reply before calling it lost.
-  client::PrepareContext(&context, config_.token, milliseconds(config_.poll_wait_ms + 5000));
+  net::PrepareContext(&context, config_.token, milliseconds(config_.poll_wait_ms + 5000));
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (shutdown_.load()) return absl::CancelledError("shutting down");
@@ -159,7 +159,7 @@ absl::StatusOr<v1::AcquireJobResponse> Worker::Acquire() {
     std::lock_guard<std::mutex> lock(mu_);
     acquire_context_ = nullptr;
   }
-  if (!status.ok()) return client::ToAbsl(status);
+  if (!status.ok()) return net::ToAbsl(status);
   return response;
 }
 
@@ -281,7 +281,7 @@ void Worker::Complete(const v1::Lease& lease, const v1::SimulationResult& result
   v1::CompleteJobResponse response;
   const grpc::Status status = ReportWithRetry("complete", lease.lease_id(), [&] {
     grpc::ClientContext context;
-    client::PrepareContext(&context, config_.token, milliseconds(10000));
+    net::PrepareContext(&context, config_.token, milliseconds(10000));
     return stub_->CompleteJob(&context, request, &response);
   });
   if (status.ok()) {
@@ -303,7 +303,7 @@ void Worker::Fail(const v1::Lease& lease, const std::string& error, bool retryab
   v1::FailJobResponse response;
   const grpc::Status status = ReportWithRetry("fail", lease.lease_id(), [&] {
     grpc::ClientContext context;
-    client::PrepareContext(&context, config_.token, milliseconds(10000));
+    net::PrepareContext(&context, config_.token, milliseconds(10000));
     return stub_->FailJob(&context, request, &response);
   });
   counters_.failed++;

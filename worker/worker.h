@@ -61,7 +61,7 @@ struct WorkerCounters {
 class Worker {
  public:
   // `stub` and `runner` are owned. The stub's channel should have a short reconnect backoff
-  // (client::MakeChannel does).
+  // (net::MakeChannel does).
   Worker(WorkerConfig config, std::unique_ptr<v1::WorkerService::StubInterface> stub,
          std::unique_ptr<JobRunner> runner);
 

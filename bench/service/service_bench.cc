@@ -28,7 +28,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "bpmcal/v1/service.grpc.pb.h"
-#include "client/connection.h"
+#include "common/net/connection.h"
 
 extern char** environ;
 
@@ -78,9 +78,9 @@ bpmcal::v1::SimulationSpec TrivialSpec() {
 }
 
 std::shared_ptr<grpc::Channel> Channel(const std::string& address) {
-  bpmcal::client::ConnectionOptions o;
+  bpmcal::net::ConnectionOptions o;
   o.server = address;
-  return *bpmcal::client::MakeChannel(o);
+  return *bpmcal::net::MakeChannel(o);
 }
 
 class CoordinatorProcess {
@@ -142,7 +142,7 @@ bool Fill(const std::string& address, int jobs) {
         req.set_name(absl::StrCat("bench-", i));
         bpmcal::v1::SubmitSimulationResponse resp;
         grpc::ClientContext ctx;
-        bpmcal::client::PrepareContext(&ctx, "", milliseconds(30000));
+        bpmcal::net::PrepareContext(&ctx, "", milliseconds(30000));
         const grpc::Status s = stub->SubmitSimulation(&ctx, req, &resp);
         if (!s.ok()) {
           std::fprintf(stderr, "submit: %s\n", s.error_message().c_str());
@@ -186,7 +186,7 @@ LevelResult RunLevel(const Options& opt, int workers) {
         reg.mutable_capabilities()->set_max_batch(1);
         bpmcal::v1::RegisterWorkerResponse reg_resp;
         grpc::ClientContext reg_ctx;
-        bpmcal::client::PrepareContext(&reg_ctx, "", milliseconds(10000));
+        bpmcal::net::PrepareContext(&reg_ctx, "", milliseconds(10000));
         stub->RegisterWorker(&reg_ctx, reg, &reg_resp);
         ++ready;
         while (!go) std::this_thread::yield();
@@ -197,7 +197,7 @@ LevelResult RunLevel(const Options& opt, int workers) {
           areq.set_wait_ms(0);  // the queue is pre-filled; empty means done
           bpmcal::v1::AcquireJobResponse aresp;
           grpc::ClientContext actx;
-          bpmcal::client::PrepareContext(&actx, "", milliseconds(10000));
+          bpmcal::net::PrepareContext(&actx, "", milliseconds(10000));
           const auto t0 = Clock::now();
           const grpc::Status as = stub->AcquireJob(&actx, areq, &aresp);
           const auto t1 = Clock::now();
@@ -209,7 +209,7 @@ LevelResult RunLevel(const Options& opt, int workers) {
           creq.mutable_result()->mutable_facts()->set_steps(10);
           bpmcal::v1::CompleteJobResponse cresp;
           grpc::ClientContext cctx;
-          bpmcal::client::PrepareContext(&cctx, "", milliseconds(10000));
+          bpmcal::net::PrepareContext(&cctx, "", milliseconds(10000));
           const grpc::Status cs = stub->CompleteJob(&cctx, creq, &cresp);
           const auto t2 = Clock::now();
           if (!cs.ok()) {

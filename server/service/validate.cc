@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "solver/scenario/run.h"
+#include "common/formats/validate.h"
 
 namespace bpmcal::server {
 namespace {

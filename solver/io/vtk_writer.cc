@@ -3,8 +3,8 @@
 #include <cstdio>
 
 #include "absl/strings/str_cat.h"
-#include "solver/io/result_writers.h"
-#include "solver/io/text_file.h"
+#include "common/formats/result_writers.h"
+#include "common/formats/text_file.h"
 
 namespace bpmcal {
 namespace {

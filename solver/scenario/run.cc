@@ -12,7 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "solver/backend/cpu/system.h"
-#include "solver/scenario/internal.h"
+#include "common/formats/validate.h"
 #include "solver/scenario/outputs.h"
 #include "solver/structure/agglomerate.h"
 #include "solver/version.h"

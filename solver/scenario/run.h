@@ -22,6 +22,7 @@
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
+#include "common/formats/validate.h"  // ValidateSpec, RecommendedTimeStep
 
 namespace bpmcal {
 
@@ -59,16 +60,9 @@ struct RunOptions {
   std::function<void(const Snapshot&)> on_snapshot;      // every outputs.vtk_interval_s
 };
 
-// Checks a spec without running it. OK or INVALID_ARGUMENT naming the field.
-absl::Status ValidateSpec(const v1::SimulationSpec& spec);
-
 // Expands scene.agglomerate (if set) into particles and bonds; returns the scene to simulate
 // and fills `stats` (may be null). Deterministic by the agglomerate seed.
 absl::StatusOr<v1::Scene> PrepareScene(const v1::Scene& scene, v1::StructureStats* stats);
-
-// Recommended Δt in s for a prepared scene (physics.md §2.3): safety × min(Rayleigh time,
-// 2 sqrt(m_min / k_max)). Also used for the stability check.
-double RecommendedTimeStep(const v1::Scene& prepared_scene);
 
 absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spec,
                                                     const RunOptions& options = {});

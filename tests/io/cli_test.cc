@@ -18,7 +18,7 @@
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 #include "tests/io/test_files.h"
 
 extern char** environ;

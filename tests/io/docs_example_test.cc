@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 #include "tests/io/test_files.h"
 
 namespace bpmcal {

@@ -1,4 +1,4 @@
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"

@@ -1,9 +1,9 @@
-#include "solver/io/staged_dir.h"
+#include "common/formats/staged_dir.h"
 
 #include <filesystem>
 
 #include "gtest/gtest.h"
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 #include "tests/io/test_files.h"
 
 namespace bpmcal {

@@ -5,7 +5,7 @@
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
-#include "solver/io/result_writers.h"
+#include "common/formats/result_writers.h"
 #include "solver/io/vtk_writer.h"
 #include "tests/io/test_files.h"
 

@@ -1,4 +1,4 @@
-#include "client/connection.h"
+#include "common/net/connection.h"
 
 #include <cstdlib>
 #include <fstream>
@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 
-namespace bpmcal::client {
+namespace bpmcal::net {
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ConnectionOptions& options) {
   if (options.server.empty()) return absl::InvalidArgumentError("--server: must not be empty");
@@ -51,4 +51,4 @@ std::string EnvOr(const char* name, const std::string& fallback) {
   return (value != nullptr && value[0] != '\0') ? std::string(value) : fallback;
 }
 
-}  // namespace bpmcal::client
+}  // namespace bpmcal::net

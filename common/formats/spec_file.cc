@@ -1,4 +1,4 @@
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 
 #include <fcntl.h>
 #include <stdlib.h>
@@ -15,7 +15,7 @@
 #include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
 #include "google/protobuf/util/json_util.h"
-#include "solver/scenario/run.h"
+#include "common/formats/validate.h"
 
 namespace bpmcal {
 namespace {

@@ -1,4 +1,4 @@
-#include "solver/io/result_writers.h"
+#include "common/formats/result_writers.h"
 
 #include <algorithm>
 #include <charconv>
@@ -7,7 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "google/protobuf/util/json_util.h"
-#include "solver/io/text_file.h"
+#include "common/formats/text_file.h"
 
 namespace bpmcal {
 namespace {

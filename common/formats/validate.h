@@ -1,8 +1,21 @@
-// Helpers shared by the scenario files (not part of the public API in run.h).
+// THE spec rules: whether a SimulationSpec may run, and the time-step stability limit
+// (physics.md §2.3). One copy, used by bpmcal-sim, the bpmcal CLI, the coordinator and the
+// worker (through RunSimulation), so they cannot disagree. Proto-only (no solver code).
 #pragma once
 
 #include "absl/status/status.h"
 #include "bpmcal/v1/scenario.pb.h"
+
+namespace bpmcal {
+
+// Checks a spec without running it. OK or INVALID_ARGUMENT naming the field.
+absl::Status ValidateSpec(const v1::SimulationSpec& spec);
+
+// Recommended Δt in s for a prepared scene (physics.md §2.3): safety × min(Rayleigh time,
+// 2 sqrt(m_min / k_max)). Also used for the stability check.
+double RecommendedTimeStep(const v1::Scene& prepared_scene);
+
+}  // namespace bpmcal
 
 namespace bpmcal::internal {
 

@@ -12,8 +12,7 @@
 #include <cmath>
 #include <limits>
 
-#include "solver/scenario/internal.h"
-#include "solver/scenario/run.h"
+#include "common/formats/validate.h"
 
 namespace bpmcal {
 namespace internal {

@@ -1,4 +1,4 @@
-#include "solver/io/staged_dir.h"
+#include "common/formats/staged_dir.h"
 
 #include <stdlib.h>
 

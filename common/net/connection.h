@@ -11,7 +11,7 @@
 #include "absl/status/statusor.h"
 #include <grpcpp/grpcpp.h>
 
-namespace bpmcal::client {
+namespace bpmcal::net {
 
 struct ConnectionOptions {
   std::string server = "127.0.0.1:7400";  // host:port
@@ -37,4 +37,4 @@ absl::Status ToAbsl(const grpc::Status& status);
 // Reads the environment variable `name`; `fallback` when unset or empty.
 std::string EnvOr(const char* name, const std::string& fallback);
 
-}  // namespace bpmcal::client
+}  // namespace bpmcal::net

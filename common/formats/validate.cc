@@ -4,8 +4,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
-#include "solver/scenario/internal.h"
-#include "solver/scenario/run.h"
+#include "common/formats/validate.h"
 
 namespace bpmcal {
 namespace {

@@ -1,4 +1,4 @@
-#include "solver/io/text_file.h"
+#include "common/formats/text_file.h"
 
 #include <fstream>
 

@@ -1,0 +1,3 @@
+# Edge code several binaries share (docs/architecture.md): one folder per library.
+add_subdirectory(formats)
+add_subdirectory(net)
