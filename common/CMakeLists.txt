@@ -1,2 +1,4 @@
-# Code shared by the client, the coordinator and the workers that is not the solver.
+# Edge code several binaries share (docs/architecture.md): one folder per library.
 add_subdirectory(experiment)
+add_subdirectory(formats)
+add_subdirectory(net)
