@@ -12,11 +12,14 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "solver/io/musen_import.h"
 #include "solver/io/progress.h"
 #include "solver/io/result_writers.h"
 #include "solver/io/spec_file.h"
 #include "solver/io/staged_dir.h"
 #include "solver/io/vtk_writer.h"
+#include "solver/scenario/rate_check.h"
 #include "solver/scenario/run.h"
 #include "solver/structure/agglomerate.h"
 #include "solver/version.h"
@@ -54,6 +57,16 @@ usage:
       --quiet          no progress output
   bpmcal-sim validate SPEC.json [--scenario SCENARIO.json]
       Check the files (parse + validation) and print the recommended time step.
+  bpmcal-sim import musen SCENE.txt [--script SCRIPT.txt] --out SPEC.json [--allow-unmapped]
+      Convert a MUSEN text scene export (and a CMusen simulator script) into a spec file
+      (docs/musen.md). MUSEN settings without an equivalent are listed; the import then fails
+      with exit code 3 unless --allow-unmapped (the spec holds the documented fallback).
+  bpmcal-sim rate-check SPEC.json [--scenario SCENARIO.json] [--factors 1,10,100]
+                 [--prefix-fraction F] [--max-r2-loss L] [--threads N]
+      Run a compaction at the experimental piston speed times each factor and compare the
+      force curves with R^2 against the slowest (docs/validation.md). --prefix-fraction F runs
+      every speed only over the first fraction F of the stop displacement (stated in the
+      output). Reports the largest factor whose R^2 loss stays <= L (default 1e-3).
   bpmcal-sim --help | --version
 
 Progress goes to stderr: a bar on a terminal, a plain line every 5 s otherwise.
@@ -87,6 +100,9 @@ struct Args {
   std::string command;
   std::vector<std::string> positional;
   std::string out, scenario;
+  std::string script, factors;  // import musen --script; rate-check --factors
+  bool allow_unmapped = false;
+  double prefix_fraction = 1.0, max_r2_loss = 1e-3;
   int threads = 0;
   bool vtk = false, overwrite = false, quiet = false;
   double vtk_interval_s = 0.0;
@@ -113,6 +129,19 @@ std::string Parse(int argc, char** argv, Args& a) {
       if (!value(v) || !absl::SimpleAtod(v, &a.vtk_interval_s) || !(a.vtk_interval_s > 0))
         return "--vtk-interval needs a time in s > 0";
       a.vtk = true;
+    } else if (arg == "--script") {
+      if (!value(a.script)) return "--script needs a value";
+    } else if (arg == "--allow-unmapped") {
+      a.allow_unmapped = true;
+    } else if (arg == "--factors") {
+      if (!value(a.factors)) return "--factors needs a list like 1,10,100";
+    } else if (arg == "--prefix-fraction") {
+      if (!value(v) || !absl::SimpleAtod(v, &a.prefix_fraction) ||
+          !(a.prefix_fraction > 0 && a.prefix_fraction <= 1))
+        return "--prefix-fraction needs a number in (0, 1]";
+    } else if (arg == "--max-r2-loss") {
+      if (!value(v) || !absl::SimpleAtod(v, &a.max_r2_loss) || !(a.max_r2_loss >= 0))
+        return "--max-r2-loss needs a number >= 0";
     } else if (arg == "--vtk") {
       a.vtk = true;
     } else if (arg == "--overwrite") {
@@ -257,6 +286,63 @@ int Run(const Args& a) {
   return kOk;
 }
 
+int Import(const Args& a) {
+  if (a.positional.size() != 2 || a.positional[0] != "musen")
+    return Usage("import needs: musen SCENE.txt");
+  if (a.out.empty()) return Usage("import needs --out SPEC.json");
+  absl::StatusOr<MusenImport> imported = ImportMusenFiles(a.positional[1], a.script);
+  if (!imported.ok()) return Fail(imported.status(), kBadInput);
+  for (const std::string& n : imported->notes) std::printf("note: %s\n", n.c_str());
+  for (const std::string& u : imported->unmapped) std::printf("UNMAPPED: %s\n", u.c_str());
+  if (!imported->unmapped.empty() && !a.allow_unmapped) {
+    return Fail(absl::InvalidArgumentError(absl::StrCat(
+                    a.positional[1], ": ", imported->unmapped.size(),
+                    " MUSEN setting(s) without an equivalent (listed above); nothing written. "
+                    "--allow-unmapped writes the spec with the fallbacks of docs/musen.md")),
+                kBadInput);
+  }
+  if (absl::Status st = ValidateSpec(imported->spec); !st.ok())
+    return Fail(absl::InvalidArgumentError(absl::StrCat(a.positional[1], ": imported spec: ",
+                                                        st.message())),
+                kBadInput);
+  if (absl::Status st = WriteFileAtomically(a.out, ToJson(imported->spec)); !st.ok())
+    return Fail(st, kOutputError);
+  const v1::Scene& s = imported->spec.scene();
+  std::printf("particles %d  bonds %d  walls %d  materials %d  %s\nwrote %s\n",
+              s.particles_size(), s.bonds_size(), s.walls_size(), s.materials_size(),
+              imported->spec.scenario().has_compaction() ? "compaction" : "dynamic run",
+              a.out.c_str());
+  return kOk;
+}
+
+int RateCheck(const Args& a) {
+  if (a.positional.size() != 1) return Usage("rate-check needs exactly one spec (or scene) file");
+  absl::StatusOr<v1::SimulationSpec> spec = LoadInputs(a);
+  if (!spec.ok()) return Fail(spec.status(), kBadInput);
+  RateCheckOptions opt;
+  opt.prefix_fraction = a.prefix_fraction;
+  opt.max_r2_loss = a.max_r2_loss;
+  opt.threads = a.threads;
+  for (absl::string_view f : absl::StrSplit(a.factors.empty() ? "1,10,100" : a.factors, ',')) {
+    double x;
+    if (!absl::SimpleAtod(f, &x) || !(x > 0)) return Usage("--factors: each factor must be > 0");
+    opt.factors.push_back(x);
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  opt.cancelled = [] { return g_interrupted != 0; };
+  absl::StatusOr<RateCheckReport> report = RunRateCheck(*spec, opt);
+  if (!report.ok()) {
+    const absl::StatusCode code = report.status().code();
+    if (code == absl::StatusCode::kCancelled) return Fail(report.status(), kCancelled);
+    const bool bad = code == absl::StatusCode::kInvalidArgument ||
+                     code == absl::StatusCode::kFailedPrecondition;
+    return Fail(report.status(), bad ? kBadInput : kRunFailed);
+  }
+  std::fputs(FormatRateCheck(*report).c_str(), stdout);
+  return kOk;
+}
+
 int Main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--help") || !std::strcmp(argv[k], "-h") ||
@@ -274,7 +360,9 @@ int Main(int argc, char** argv) {
   if (args.command == "generate") return Generate(args);
   if (args.command == "run") return Run(args);
   if (args.command == "validate") return Validate(args);
-  if (args.command.empty()) return Usage("missing command (generate, run, validate)");
+  if (args.command == "import") return Import(args);
+  if (args.command == "rate-check") return RateCheck(args);
+  if (args.command.empty()) return Usage("missing command (generate, run, validate, import, rate-check)");
   return Usage("unknown command " + args.command);
 }
 

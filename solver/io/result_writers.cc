@@ -122,6 +122,9 @@ absl::Status WriteSummaryJson(const v1::SimulationResult& result,
                   JsonString(v1::StopReason_Name(result.facts().stop_reason())), ",\n");
   absl::StrAppend(&text, "  \"facts\": ", MessageJson(result.facts()), ",\n");
   absl::StrAppend(&text, "  \"structure\": ", MessageJson(result.structure()), ",\n");
+  if (result.has_quasi_static()) {  // compaction runs (docs/validation.md)
+    absl::StrAppend(&text, "  \"quasi_static\": ", MessageJson(result.quasi_static()), ",\n");
+  }
   absl::StrAppend(&text, "  \"curve_points\": ", result.curve_size(), ",\n");
   double peak = 0.0;
   for (const v1::CurvePoint& p : result.curve()) peak = std::max(peak, p.piston_force_n());

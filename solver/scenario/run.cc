@@ -8,12 +8,14 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "solver/backend/cpu/system.h"
 #include "solver/scenario/internal.h"
 #include "solver/scenario/outputs.h"
+#include "solver/scenario/quasistatic.h"
 #include "solver/structure/agglomerate.h"
 #include "solver/version.h"
 
@@ -81,6 +83,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   const auto wall_start = std::chrono::steady_clock::now();
   if (auto st = ValidateSpec(spec); !st.ok()) return st;
   const v1::Scenario& sc = spec.scenario();
+  if (sc.has_speed_up()) return internal::RunWithSpeedUp(spec, options);  // quasistatic.cc
   v1::SimulationResult result;
   absl::StatusOr<v1::Scene> prepared = PrepareScene(spec.scene(), result.mutable_structure());
   if (!prepared.ok()) return prepared.status();
@@ -220,6 +223,19 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     if (die_area > 0.0) p.set_stress_pa(p.piston_force_n() / die_area);
     return p;
   };
+  std::optional<internal::QuasiStaticMonitor> quasi;
+  if (sc.has_compaction() && height > 0.0)
+    quasi.emplace(scene, sc.compaction(), height, sc.speed_up());
+  int quasi_seen = 0;  // curve points already sampled by `quasi`
+  auto offer = [&](bool force) {
+    curve.Offer(curve_point(), force, &result);
+    if (quasi && result.curve_size() > 0 &&
+        (result.curve_size() != quasi_seen || force)) {
+      quasi->Sample(sys, result.curve(result.curve_size() - 1),
+                    sys.WallPoint(piston).z - sys.WallPoint(bottom).z);
+    }
+    quasi_seen = result.curve_size();
+  };
   std::vector<std::uint32_t> snap_ij;
   std::vector<std::uint8_t> snap_state;
   std::vector<double> snap_stress;
@@ -258,7 +274,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     const double t = sys.time() + t_slack;
     if (sc.has_compaction()) {
       if (first_contact < 0.0 && piston_force() > trigger) first_contact = sys.time();
-      if (first_contact >= 0.0) curve.Offer(curve_point(), false, &result);
+      if (first_contact >= 0.0) offer(false);
     }
     if (t >= next_bond) {
       internal::AddBondSample(sys, edges, displacement(), &result);
@@ -342,7 +358,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   if (sc.has_compaction() && first_contact >= 0.0) {
     const auto& c = result.curve();
     if (c.empty() || c[c.size() - 1].time_s() != sys.time())
-      curve.Offer(curve_point(), true, &result);
+      offer(true);
   }
   const auto& bs = result.bond_stats();
   if (bs.empty() || bs[bs.size() - 1].time_s() != sys.time()) {
@@ -366,6 +382,12 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   f->set_recommended_time_step_s(recommended);
   f->set_neighbor_rebuilds(sys.rebuilds());
   f->set_threads(sys.threads());
+  if (sc.has_compaction()) {
+    f->mutable_speed_up()->set_factor(1.0);  // RunWithSpeedUp overwrites this
+    f->mutable_speed_up()->set_experimental_velocity_m_s(v_p);
+    f->mutable_speed_up()->set_piston_velocity_m_s(v_p);
+    if (quasi) *result.mutable_quasi_static() = quasi->Report();
+  }
   return result;
 }
 

@@ -44,6 +44,14 @@ struct CpuWall {
   std::uint32_t material = 0;
 };
 
+// Mechanical energies of the current state [J] (CpuSystem::Energies, backend/cpu/energy.cc).
+struct SystemEnergies {
+  double kinetic = 0.0;  // sum of m v^2 / 2 + I w^2 / 2 (v, w as the integrator holds them)
+  double contact = 0.0;  // Hertz normal (8/15) E* sqrt(r*) xi^2.5 + Mindlin k_t |xi_t|^2 / 2
+  double bond = 0.0;     // recoverable bond strain energy (normal, shear, twist, bending)
+  double elastic() const { return contact + bond; }
+};
+
 struct CpuSystemOptions {
   double time_step_s = 0.0;     // Δt > 0
   double skin_m = 0.0;          // Verlet skin s > 0 [m]
@@ -93,6 +101,8 @@ class CpuSystem {
   Vec3 wall_force(std::size_t w) const { return wall_force_[w]; }
   // Index of the wall with this name, or -1.
   int FindWall(const std::string& name) const;
+  // Energies of the current state (O(particles + pairs + bonds), serial; docs/validation.md).
+  SystemEnergies Energies() const;
 
  private:
   CpuSystem() = default;
