@@ -323,6 +323,7 @@ int RateCheck(const Args& a) {
   opt.prefix_fraction = a.prefix_fraction;
   opt.max_r2_loss = a.max_r2_loss;
   opt.threads = a.threads;
+  opt.factors.clear();
   for (absl::string_view f : absl::StrSplit(a.factors.empty() ? "1,10,100" : a.factors, ',')) {
     double x;
     if (!absl::SimpleAtod(f, &x) || !(x > 0)) return Usage("--factors: each factor must be > 0");

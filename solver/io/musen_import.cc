@@ -33,23 +33,46 @@ constexpr int kDensity = 0, kYoungs = 7, kPoisson = 10;
 constexpr int kRestitution = 200, kSliding = 201, kRolling = 202;
 double PropertyDefault(int id) {
   switch (id) {
-    case kDensity: return 1000.0;
-    case kYoungs: return 1e9;
-    case kPoisson: return 0.2;
-    case kRestitution: return 0.6;
-    case kSliding: return 0.45;
-    case kRolling: return 0.05;
-    default: return 0.0;
+    case kDensity:
+      return 1000.0;
+    case kYoungs:
+      return 1e9;
+    case kPoisson:
+      return 0.2;
+    case kRestitution:
+      return 0.6;
+    case kSliding:
+      return 0.45;
+    case kRolling:
+      return 0.05;
+    default:
+      return 0.0;
   }
 }
 // Values that follow a time-dependent object key (ExportAsText.cpp); 10, 11, 17 are legacy.
 int TdCount(int key) {
   switch (key) {
-    case 16: case 12: case 20: case 42: case 15: case 45: case 10: case 11: case 17: return 3;
-    case 18: case 37: case 43: return 1;
-    case 31: return 4;
-    case 36: case 44: return 9;
-    default: return -1;
+    case 16:
+    case 12:
+    case 20:
+    case 42:
+    case 15:
+    case 45:
+    case 10:
+    case 11:
+    case 17:
+      return 3;
+    case 18:
+    case 37:
+    case 43:
+      return 1;
+    case 31:
+      return 4;
+    case 36:
+    case 44:
+      return 9;
+    default:
+      return -1;
   }
 }
 
@@ -103,8 +126,8 @@ class Cursor {
   int line_;
 };
 
-#define BPMCAL_ASSIGN(lhs, expr)          \
-  auto lhs##_or = (expr);                 \
+#define BPMCAL_ASSIGN(lhs, expr)                \
+  auto lhs##_or = (expr);                       \
   if (!lhs##_or.ok()) return lhs##_or.status(); \
   auto lhs = *std::move(lhs##_or)
 
@@ -175,10 +198,18 @@ absl::Status ParseObject(Cursor& c, Scene& s) {
   o.type = static_cast<int>(type);
   int geom_values;
   switch (o.type) {
-    case kSphere: geom_values = 2; break;
-    case kSolidBond: case kLiquidBond: geom_values = 4; break;
-    case kWall: geom_values = 0; break;
-    default: return c.Error(absl::StrCat("object ", id, ": unknown object type ", o.type));
+    case kSphere:
+      geom_values = 2;
+      break;
+    case kSolidBond:
+    case kLiquidBond:
+      geom_values = 4;
+      break;
+    case kWall:
+      geom_values = 0;
+      break;
+    default:
+      return c.Error(absl::StrCat("object ", id, ": unknown object type ", o.type));
   }
   BPMCAL_ASSIGN(k5, c.Str("key 5 (geometry)"));
   if (k5 != "5") return c.Error(absl::StrCat("object ", id, ": expected key 5, got ", k5));
@@ -256,8 +287,8 @@ absl::Status ParseSceneText(const std::string& text, const std::string& path, Sc
     const std::size_t values = tok.size() - 1;
     auto need = [&](std::size_t n) -> absl::Status {
       if (values < n) {
-        return c.Error(absl::StrCat("truncated: record ", key, " needs ", n, " values, has ",
-                                    values));
+        return c.Error(
+            absl::StrCat("truncated: record ", key, " needs ", n, " values, has ", values));
       }
       return absl::OkStatus();
     };
@@ -335,7 +366,11 @@ absl::Status ParseSceneText(const std::string& text, const std::string& path, Sc
         }
         break;
       }
-      case 34: case 38: case 39: case 40: case 41:
+      case 34:
+      case 38:
+      case 39:
+      case 40:
+      case 41:
         ++s.ignored_records[key];
         continue;
       default:
@@ -405,8 +440,8 @@ absl::Status ParseScript(const std::string& text, const std::string& path, Scrip
     return absl::OkStatus();
   }
   if (sim_jobs > 1) {
-    r.unmapped.push_back(absl::StrCat(path, ": ", sim_jobs,
-                                      " SIMULATOR jobs; only the last one is imported"));
+    r.unmapped.push_back(
+        absl::StrCat(path, ": ", sim_jobs, " SIMULATOR jobs; only the last one is imported"));
   }
   out.present = true;
   for (const auto& [n, tok] : *sim) {
@@ -421,10 +456,14 @@ absl::Status ParseScript(const std::string& text, const std::string& path, Scrip
       return std::string("other");
     };
     auto set_model = [&](const std::string& kind, const std::string& name) {
-      if (kind == "PP") out.pp_model = name;
-      else if (kind == "PW") out.pw_model = name;
-      else if (kind == "SB") out.sb_model = name;
-      else out.other_models.push_back(name);
+      if (kind == "PP")
+        out.pp_model = name;
+      else if (kind == "PW")
+        out.pw_model = name;
+      else if (kind == "SB")
+        out.sb_model = name;
+      else
+        out.other_models.push_back(name);
     };
     auto read_params = [&]() -> absl::Status {
       while (c.left() >= 2) {
@@ -489,23 +528,23 @@ absl::Status ParseScript(const std::string& text, const std::string& path, Scrip
       out.interaction_props.emplace_back(absl::AsciiStrToUpper(name), a, b, v);
     } else if (key == "RESET_INITIAL_BOND_LENGTH") {
       out.reset_bond_length = !c.done() && Truthy(*c.Str(""));
-    } else if (key == "VARIABLE_TIME_STEP" || key == "ANISOTROPY" ||
-               key == "DIFF_CONTACT_RADIUS") {
+    } else if (key == "VARIABLE_TIME_STEP" || key == "ANISOTROPY" || key == "DIFF_CONTACT_RADIUS") {
       if (!c.done() && Truthy(*c.Str(""))) {
         r.unmapped.push_back(absl::StrCat(path, ":", n, ": ", key, " YES (no equivalent)"));
       }
     } else if (key == "PBC_FLAGS") {
       bool any = false;
       while (!c.done()) any = Truthy(*c.Str("")) || any;
-      if (any) r.unmapped.push_back(absl::StrCat(path, ":", n, ": periodic boundaries (PBC_FLAGS)"));
+      if (any)
+        r.unmapped.push_back(absl::StrCat(path, ":", n, ": periodic boundaries (PBC_FLAGS)"));
     } else if (key == "SIMULATOR_TYPE" || key == "VERLET_AUTO" || key == "VERLET_COEF" ||
                key == "VERLET_MAX_CELLS" || key == "MAX_PART_MOVE" || key == "STEP_INC_FACTOR" ||
                key == "MONITOR" || key == "SAVE_COLLISIONS" || key == "PBC_DOMAIN" ||
                absl::StartsWith(key, "SELECTIVE_SAVING") || absl::StartsWith(key, "TEXT_EXPORT") ||
                key == "TIME_INTERVAL" || absl::StartsWith(key, "PACK_GEN") ||
                absl::StartsWith(key, "BOND_GEN") || key == "MIXTURE_PROPERTY") {
-      r.notes.push_back(absl::StrCat(path, ":", n, ": ", key,
-                                     " ignored (no effect on bpmcal's physics; see docs/musen.md)"));
+      r.notes.push_back(absl::StrCat(
+          path, ":", n, ": ", key, " ignored (no effect on bpmcal's physics; see docs/musen.md)"));
       continue;
     } else {
       // GEOMETRY_MOTION_FORCE, *_FACTOR, STOP_CRITERION, LIMIT_PARTICLE_VELOCITY,
@@ -578,8 +617,9 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
   auto material = [&](const Object& o) -> absl::StatusOr<std::uint32_t> {
     auto it = compound.find(o.compound);
     if (it == compound.end()) {
-      return LineError(P, o.line, absl::StrCat("object ", o.id, ": compound \"", o.compound,
-                                               "\" is not defined by a record 32"));
+      return LineError(P, o.line,
+                       absl::StrCat("object ", o.id, ": compound \"", o.compound,
+                                    "\" is not defined by a record 32"));
     }
     auto [m, fresh] = material_index.emplace(o.compound, scene.materials_size());
     if (fresh) {
@@ -593,9 +633,10 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
   };
   auto activity = [&](const Object& o) {
     if (o.t0 > 0.0 || o.t1 < 1e300) {
-      unmapped(absl::StrFormat("%s:%d: object %d active only in [%g, %g] s (bpmcal objects exist "
-                               "for the whole run)",
-                               P, o.line, o.id, o.t0, o.t1));
+      unmapped(
+          absl::StrFormat("%s:%d: object %d active only in [%g, %g] s (bpmcal objects exist "
+                          "for the whole run)",
+                          P, o.line, o.id, o.t0, o.t1));
     }
   };
 
@@ -632,11 +673,13 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
     return absl::InvalidArgumentError(absl::StrCat(P, ": no particle (object type 1)"));
   }
   if (rc_differs) {
-    unmapped(absl::StrCat(P, ": contact radius differs from the radius for some particles (MUSEN "
+    unmapped(absl::StrCat(P,
+                          ": contact radius differs from the radius for some particles (MUSEN "
                           "searches contacts with rc; bpmcal has one radius)"));
   }
   if (any_quaternion) {
-    note(absl::StrCat(P, ": particle orientations (key 31) dropped: spheres without anisotropy, "
+    note(absl::StrCat(P,
+                      ": particle orientations (key 31) dropped: spheres without anisotropy, "
                       "MUSEN's CPU simulator does not use them either"));
   }
   if (any_temperature) note(absl::StrCat(P, ": particle temperatures dropped (no thermal model)"));
@@ -652,7 +695,8 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
       const auto id = static_cast<std::uint64_t>(o.geom[end]);
       auto it = particle_index.find(id);
       if (it == particle_index.end()) {
-        return LineError(P, o.line, absl::StrCat("bond ", o.id, ": end ", id, " is not a particle"));
+        return LineError(P, o.line,
+                         absl::StrCat("bond ", o.id, ": end ", id, " is not a particle"));
       }
       (end == 0 ? b->set_i(it->second) : b->set_j(it->second));
     }
@@ -675,7 +719,8 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
   }
   if (liquid) unmapped(absl::StrCat(P, ": liquid bonds (object type 13)"));
   if (bond_history) {
-    unmapped(absl::StrCat(P, ": bonds with an initial tangential overlap or torque (keys 45, 43); "
+    unmapped(absl::StrCat(P,
+                          ": bonds with an initial tangential overlap or torque (keys 45, 43); "
                           "bpmcal bonds start without shear or moment history"));
   }
   if (sc.reset_bond_length) note("RESET_INITIAL_BOND_LENGTH: L0 = centre distance at t = 0");
@@ -707,7 +752,7 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
     const std::string lower = absl::AsciiStrToLower(model);
     // ModelSBAerogel parameters and their defaults (ModelSBAerogel.cpp).
     const std::map<std::string, double> defaults = {
-        {"PLASTIC_STRAIN_COMPR", 0.1}, {"PLASTIC_STRAIN_TENS", 0.05},
+        {"PLASTIC_STRAIN_COMPR", 0.1},  {"PLASTIC_STRAIN_TENS", 0.05},
         {"SOFTNESS_RATIO_COMPR", -2.0}, {"SOFTNESS_RATIO_TENS", 0.0},
         {"BREAK_STRAIN_TENS", 0.5},     {"HARDNESS_RATIO_COMPR", 0.1},
         {"HARDNESS_RATIO_TENS", 0.1}};
@@ -725,8 +770,10 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
       law->set_tension_interlocking_ratio(get("HARDNESS_RATIO_TENS"));
       law->set_break_strain(std::fabs(get("BREAK_STRAIN_TENS")));
       for (const auto& [k, v] : sc.sb_params) {
-        if (!defaults.count(k)) note(absl::StrCat("MODEL_SB_PARAMS ", k, " is not a parameter of "
-                                                  "ModelSBAerogel (MUSEN ignores it too)"));
+        if (!defaults.count(k))
+          note(absl::StrCat("MODEL_SB_PARAMS ", k,
+                            " is not a parameter of "
+                            "ModelSBAerogel (MUSEN ignores it too)"));
       }
     } else if (lower == "modelsbelastic") {
       law->set_elastic_only(true);
@@ -747,8 +794,8 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
                                   " (bpmcal has ModelPPHertzMindlin)"));
     }
     if (!sc.pw_model.empty() && absl::AsciiStrToLower(sc.pw_model) != "modelpwhertzmindlin") {
-      unmapped(absl::StrCat("particle-wall model ", sc.pw_model,
-                            " (bpmcal has ModelPWHertzMindlin)"));
+      unmapped(
+          absl::StrCat("particle-wall model ", sc.pw_model, " (bpmcal has ModelPWHertzMindlin)"));
     }
     for (const std::string& m : sc.other_models) unmapped(absl::StrCat("model ", m));
   }
@@ -768,7 +815,8 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
   auto law_of = [&](const std::string& a, const std::string& b) {
     v1::ContactLaw law;
     std::map<int, double> props;
-    if (auto it = s.interactions.find(PairKey(a, b)); it != s.interactions.end()) props = it->second;
+    if (auto it = s.interactions.find(PairKey(a, b)); it != s.interactions.end())
+      props = it->second;
     auto get = [&](int id) { return props.count(id) ? props[id] : PropertyDefault(id); };
     law.set_restitution(get(kRestitution));
     law.set_sliding_friction(get(kSliding));
@@ -864,8 +912,9 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
     for (std::uint64_t id : g.walls) {
       auto it = by_id.find(id);
       if (it == by_id.end() || it->second->type != kWall) {
-        return LineError(P, g.line, absl::StrCat("geometry ", g.name, ": object ", id,
-                                                 " is not a triangular wall"));
+        return LineError(
+            P, g.line,
+            absl::StrCat("geometry ", g.name, ": object ", id, " is not a triangular wall"));
       }
       const Object& o = *it->second;
       if (!first) first = &o;
@@ -900,9 +949,10 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
       for (const Vec3& p : t) worst = std::max(worst, std::fabs(Dot(p - tri[0][0], n)));
     }
     if (worst > tol) {
-      unmapped(absl::StrFormat("%s: not flat (a vertex is %.3g m off the plane, tolerance %.3g m); "
-                               "only flat plates map to planes; skipped",
-                               where, worst, tol));
+      unmapped(
+          absl::StrFormat("%s: not flat (a vertex is %.3g m off the plane, tolerance %.3g m); "
+                          "only flat plates map to planes; skipped",
+                          where, worst, tol));
       continue;
     }
     // Side of the particles and lateral coverage (a finite plate becomes an infinite plane).
@@ -941,14 +991,19 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
       ok = false;
     } else if (g.motion_type == 1 && !g.motion.empty()) {
       const Interval& in = g.motion[0];
-      bool whole = g.motion.size() == 1 && in.t_begin <= 0.0 &&
-                   (end_time > 0.0 ? in.t_end >= end_time : in.t_end >= 1e30);
+      bool whole =
+          g.motion.size() == 1 && in.t_begin <= 0.0 && (end_time <= 0.0 || in.t_end >= end_time);
+      if (whole && end_time <= 0.0 && in.t_end < 1e30) {
+        note(absl::StrCat(where, ": moves only until t = ", in.t_end,
+                          " s; no END_TIME, so keep the run shorter"));
+      }
       if (Norm(in.omega) > 0.0) {
         unmapped(absl::StrCat(where, ": rotation (omega ", in.omega.x, " ", in.omega.y, " ",
                               in.omega.z, " rad/s); bpmcal walls only translate"));
         ok = false;
       } else if (!whole) {
-        unmapped(absl::StrCat(where, ": motion in ", g.motion.size(), " interval(s) not covering "
+        unmapped(absl::StrCat(where, ": motion in ", g.motion.size(),
+                              " interval(s) not covering "
                               "[0, END_TIME]; bpmcal walls move at one constant velocity"));
         ok = false;
       }
@@ -1014,7 +1069,9 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
   if (s.anisotropy) unmapped(P + ": particle anisotropy (29)");
   for (const auto& [key, count] : s.ignored_records) {
     note(absl::StrCat(P, ": ", count, " record(s) ", key,
-                      key == 34 ? " (mixture)" : key == 38 ? " (analysis volume)" : " (generator)",
+                      key == 34   ? " (mixture)"
+                      : key == 38 ? " (analysis volume)"
+                                  : " (generator)",
                       " ignored: not used by MUSEN's simulator"));
   }
 
@@ -1024,7 +1081,7 @@ absl::StatusOr<MusenImport> ImportMusen(const std::string& scene_text,
     scenario.set_time_step_s(*sc.dt);
   } else {
     scenario.set_time_step_s(RecommendedTimeStep(scene));
-    note(absl::StrFormat("SIMULATION_STEP not given: bpmcal's recommended %.3g s", 
+    note(absl::StrFormat("SIMULATION_STEP not given: bpmcal's recommended %.3g s",
                          scenario.time_step_s()));
   }
   if (compaction) {

@@ -75,8 +75,8 @@ void QuasiStaticMonitor::Sample(const CpuSystem& sys, const v1::CurvePoint& p, d
   const SystemEnergies e = sys.Energies();
   Point pt;
   pt.force = f;
-  pt.inertial = InertialNumber(rate, base_.mean_diameter_m(), base_.density_kg_m3(),
-                               f / base_.area_m2());
+  pt.inertial =
+      InertialNumber(rate, base_.mean_diameter_m(), base_.density_kg_m3(), f / base_.area_m2());
   pt.ratio = e.elastic() > 0.0 ? e.kinetic / e.elastic() : inf;
   const double scale = std::max(std::fabs(f), std::fabs(fb));
   pt.imbalance = scale > 0.0 ? std::fabs(f - fb) / scale : 0.0;
@@ -169,8 +169,8 @@ absl::StatusOr<v1::SimulationResult> RunWithSpeedUp(const v1::SimulationSpec& sp
       if (rep) Judge(su, rep);
       facts.add_probed_factors(c);
       facts.add_probed_inertial_number(rep && rep->samples() ? rep->inertial_number_max() : inf);
-      facts.add_probed_kinetic_elastic_ratio(rep && rep->samples() ? rep->kinetic_elastic_ratio_max()
-                                                                   : inf);
+      facts.add_probed_kinetic_elastic_ratio(
+          rep && rep->samples() ? rep->kinetic_elastic_ratio_max() : inf);
       if (rep && rep->quasi_static()) {
         factor = c;
         break;

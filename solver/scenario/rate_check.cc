@@ -110,20 +110,19 @@ std::string FormatRateCheck(const RateCheckReport& report) {
                             "the curve)",
                             report.prefix_fraction)
           : std::string("every run covers the whole stop rules"));
-  absl::StrAppendFormat(&out, "%10s %12s %10s %12s %12s %10s %10s %10s  %s\n", "factor",
-                        "v_piston", "steps", "displacement", "R2", "1-R2", "I_max", "Ekin/Eel",
-                        "verdict");
+  absl::StrAppendFormat(&out, "%10s %12s %10s %12s %12s %10s %10s %10s  %s\n", "factor", "v_piston",
+                        "steps", "displacement", "R2", "1-R2", "I_max", "Ekin/Eel", "verdict");
   for (const RateCheckRun& run : report.runs) {
     const v1::SimulationResult& r = run.result;
     const double disp = r.curve_size() ? r.curve(r.curve_size() - 1).displacement_m() : 0.0;
-    absl::StrAppendFormat(
-        &out, "%10g %12.6g %10d %12.6g %12.8f %10.3g %10.3g %10.3g  %s\n", run.factor,
-        run.factor * report.experimental_velocity_m_s, r.facts().steps(), disp, run.r2,
-        1.0 - run.r2, r.quasi_static().inertial_number_max(),
-        r.quasi_static().kinetic_elastic_ratio_max(),
-        run.factor == report.runs.front().factor ? "reference"
-        : run.within                             ? "within"
-                                                 : "OUTSIDE");
+    absl::StrAppendFormat(&out, "%10g %12.6g %10d %12.6g %12.8f %10.3g %10.3g %10.3g  %s\n",
+                          run.factor, run.factor * report.experimental_velocity_m_s,
+                          r.facts().steps(), disp, run.r2, 1.0 - run.r2,
+                          r.quasi_static().inertial_number_max(),
+                          r.quasi_static().kinetic_elastic_ratio_max(),
+                          run.factor == report.runs.front().factor ? "reference"
+                          : run.within                             ? "within"
+                                                                   : "OUTSIDE");
   }
   absl::StrAppendFormat(&out,
                         "largest factor within an R2 loss of %.3g of the slowest run: %g "

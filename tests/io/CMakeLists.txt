@@ -14,3 +14,13 @@ if(TARGET bpmcal-sim)
   add_dependencies(cli_test bpmcal-sim)
   gtest_discover_tests(cli_test PROPERTIES LABELS unit)
 endif()
+
+# MUSEN import against MUSEN's own fixture (tests/fixtures/musen) and through bpmcal-sim.
+if(TARGET bpmcal-sim)
+  add_executable(musen_import_test musen_import_test.cc)
+  target_link_libraries(musen_import_test PRIVATE bpmcal_solver GTest::gmock GTest::gtest_main)
+  target_compile_definitions(musen_import_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                       BPMCAL_SIM="$<TARGET_FILE:bpmcal-sim>")
+  add_dependencies(musen_import_test bpmcal-sim)
+  gtest_discover_tests(musen_import_test PROPERTIES LABELS unit)
+endif()
