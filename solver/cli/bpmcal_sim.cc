@@ -302,14 +302,14 @@ int Import(const Args& a) {
                 kBadInput);
   }
   if (absl::Status st = ValidateSpec(imported->spec); !st.ok())
-    return Fail(absl::InvalidArgumentError(absl::StrCat(a.positional[1], ": imported spec: ",
-                                                        st.message())),
+    return Fail(absl::InvalidArgumentError(
+                    absl::StrCat(a.positional[1], ": imported spec: ", st.message())),
                 kBadInput);
   if (absl::Status st = WriteFileAtomically(a.out, ToJson(imported->spec)); !st.ok())
     return Fail(st, kOutputError);
   const v1::Scene& s = imported->spec.scene();
-  std::printf("particles %d  bonds %d  walls %d  materials %d  %s\nwrote %s\n",
-              s.particles_size(), s.bonds_size(), s.walls_size(), s.materials_size(),
+  std::printf("particles %d  bonds %d  walls %d  materials %d  %s\nwrote %s\n", s.particles_size(),
+              s.bonds_size(), s.walls_size(), s.materials_size(),
               imported->spec.scenario().has_compaction() ? "compaction" : "dynamic run",
               a.out.c_str());
   return kOk;
@@ -336,8 +336,8 @@ int RateCheck(const Args& a) {
   if (!report.ok()) {
     const absl::StatusCode code = report.status().code();
     if (code == absl::StatusCode::kCancelled) return Fail(report.status(), kCancelled);
-    const bool bad = code == absl::StatusCode::kInvalidArgument ||
-                     code == absl::StatusCode::kFailedPrecondition;
+    const bool bad =
+        code == absl::StatusCode::kInvalidArgument || code == absl::StatusCode::kFailedPrecondition;
     return Fail(report.status(), bad ? kBadInput : kRunFailed);
   }
   std::fputs(FormatRateCheck(*report).c_str(), stdout);
@@ -363,7 +363,8 @@ int Main(int argc, char** argv) {
   if (args.command == "validate") return Validate(args);
   if (args.command == "import") return Import(args);
   if (args.command == "rate-check") return RateCheck(args);
-  if (args.command.empty()) return Usage("missing command (generate, run, validate, import, rate-check)");
+  if (args.command.empty())
+    return Usage("missing command (generate, run, validate, import, rate-check)");
   return Usage("unknown command " + args.command);
 }
 

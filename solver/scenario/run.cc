@@ -229,8 +229,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   int quasi_seen = 0;  // curve points already sampled by `quasi`
   auto offer = [&](bool force) {
     curve.Offer(curve_point(), force, &result);
-    if (quasi && result.curve_size() > 0 &&
-        (result.curve_size() != quasi_seen || force)) {
+    if (quasi && result.curve_size() > 0 && (result.curve_size() != quasi_seen || force)) {
       quasi->Sample(sys, result.curve(result.curve_size() - 1),
                     sys.WallPoint(piston).z - sys.WallPoint(bottom).z);
     }
@@ -357,8 +356,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   // Final samples at the stop.
   if (sc.has_compaction() && first_contact >= 0.0) {
     const auto& c = result.curve();
-    if (c.empty() || c[c.size() - 1].time_s() != sys.time())
-      offer(true);
+    if (c.empty() || c[c.size() - 1].time_s() != sys.time()) offer(true);
   }
   const auto& bs = result.bond_stats();
   if (bs.empty() || bs[bs.size() - 1].time_s() != sys.time()) {

@@ -8,3 +8,10 @@ foreach(name validate run)
                        TIMEOUT 120 ENVIRONMENT "OMP_WAIT_POLICY=passive"
                        DISCOVERY_MODE PRE_TEST)
 endforeach()
+
+# Quasi-static report, speed_up and rate-check (solver/scenario/quasistatic.h, rate_check.h).
+add_executable(scenario_quasistatic_test quasistatic_test.cc)
+target_link_libraries(scenario_quasistatic_test PRIVATE bpmcal_solver GTest::gtest_main)
+target_compile_definitions(scenario_quasistatic_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(scenario_quasistatic_test TEST_PREFIX "scenario." PROPERTIES LABELS unit
+                     TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_MODE PRE_TEST)
