@@ -366,6 +366,12 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   const double loop_secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   v1::RunFacts* f = result.mutable_facts();
+  if (sc.has_compaction()) {
+    f->mutable_speed_up()->set_factor(1.0);  // RunWithSpeedUp overwrites this
+    f->mutable_speed_up()->set_experimental_velocity_m_s(v_p);
+    f->mutable_speed_up()->set_piston_velocity_m_s(v_p);
+    if (quasi) *result.mutable_quasi_static() = quasi->Report();
+  }
   f->set_steps(sys.steps());
   f->set_time_step_s(dt);
   f->set_model_time_s(sys.time());
@@ -380,12 +386,6 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   f->set_recommended_time_step_s(recommended);
   f->set_neighbor_rebuilds(sys.rebuilds());
   f->set_threads(sys.threads());
-  if (sc.has_compaction()) {
-    f->mutable_speed_up()->set_factor(1.0);  // RunWithSpeedUp overwrites this
-    f->mutable_speed_up()->set_experimental_velocity_m_s(v_p);
-    f->mutable_speed_up()->set_piston_velocity_m_s(v_p);
-    if (quasi) *result.mutable_quasi_static() = quasi->Report();
-  }
   return result;
 }
 

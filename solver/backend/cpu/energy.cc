@@ -28,7 +28,7 @@ SystemEnergies CpuSystem::Energies() const {
     return normal + 0.5 * k_t * Norm2(spring);
   };
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    if (!pair_active_[k]) continue;
+    if ((pair_active_[k] & 1) == 0) continue;  // bit 0: touched at the last load evaluation
     const Pair& pr = pairs_[k];
     const double rs = radius_[pr.i] + radius_[pr.j];
     const double xi = rs - Norm(x_[pr.i] - x_[pr.j]);

@@ -44,19 +44,19 @@ struct CpuWall {
   std::uint32_t material = 0;
 };
 
+struct CpuSystemOptions {
+  double time_step_s = 0.0;     // Δt > 0
+  double skin_m = 0.0;          // Verlet skin s > 0 [m]
+  int threads = 0;              // 0 = omp_get_max_threads()
+  Vec3 domain_min, domain_max;  // a particle centre outside this box is a divergence
+};
+
 // Mechanical energies of the current state [J] (CpuSystem::Energies, backend/cpu/energy.cc).
 struct SystemEnergies {
   double kinetic = 0.0;  // sum of m v^2 / 2 + I w^2 / 2 (v, w as the integrator holds them)
   double contact = 0.0;  // Hertz normal (8/15) E* sqrt(r*) xi^2.5 + Mindlin k_t |xi_t|^2 / 2
   double bond = 0.0;     // recoverable bond strain energy (normal, shear, twist, bending)
   double elastic() const { return contact + bond; }
-};
-
-struct CpuSystemOptions {
-  double time_step_s = 0.0;     // Δt > 0
-  double skin_m = 0.0;          // Verlet skin s > 0 [m]
-  int threads = 0;              // 0 = omp_get_max_threads()
-  Vec3 domain_min, domain_max;  // a particle centre outside this box is a divergence
 };
 
 class CpuSystem {
@@ -71,6 +71,8 @@ class CpuSystem {
   // of the lowest-numbered particle whose state became non-finite or whose centre left the
   // domain, or -1 when all is well. `cause` (may be null) gets a short reason.
   std::int64_t Step(std::string* cause);
+  // Energies of the current state (O(particles + pairs + bonds), serial; docs/validation.md).
+  SystemEnergies Energies() const;
 
   std::uint64_t steps() const { return steps_; }
   double time() const { return time_; }
@@ -101,8 +103,6 @@ class CpuSystem {
   Vec3 wall_force(std::size_t w) const { return wall_force_[w]; }
   // Index of the wall with this name, or -1.
   int FindWall(const std::string& name) const;
-  // Energies of the current state (O(particles + pairs + bonds), serial; docs/validation.md).
-  SystemEnergies Energies() const;
 
  private:
   CpuSystem() = default;
