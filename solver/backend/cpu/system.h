@@ -51,6 +51,14 @@ struct CpuSystemOptions {
   Vec3 domain_min, domain_max;  // a particle centre outside this box is a divergence
 };
 
+// Mechanical energies of the current state [J] (CpuSystem::Energies, backend/cpu/energy.cc).
+struct SystemEnergies {
+  double kinetic = 0.0;  // sum of m v^2 / 2 + I w^2 / 2 (v, w as the integrator holds them)
+  double contact = 0.0;  // Hertz normal (8/15) E* sqrt(r*) xi^2.5 + Mindlin k_t |xi_t|^2 / 2
+  double bond = 0.0;     // recoverable bond strain energy (normal, shear, twist, bending)
+  double elastic() const { return contact + bond; }
+};
+
 class CpuSystem {
  public:
   // Builds the state of a prepared scene (explicit particles and bonds; bond radius and L0
@@ -63,6 +71,8 @@ class CpuSystem {
   // of the lowest-numbered particle whose state became non-finite or whose centre left the
   // domain, or -1 when all is well. `cause` (may be null) gets a short reason.
   std::int64_t Step(std::string* cause);
+  // Energies of the current state (O(particles + pairs + bonds), serial; docs/validation.md).
+  SystemEnergies Energies() const;
 
   std::uint64_t steps() const { return steps_; }
   double time() const { return time_; }
