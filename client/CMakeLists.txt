@@ -11,8 +11,9 @@ target_link_libraries(bpmcal_cli_lib PUBLIC bpmcal_grpc absl::status absl::statu
                       absl::strings absl::str_format)
 
 # spec_io.cc adapts solver/io (spec loading, result writers) for the CLI.
-add_executable(bpmcal main.cc commands.cc spec_io.cc)
-target_link_libraries(bpmcal PRIVATE bpmcal_cli_lib bpmcal_connection bpmcal_solver)
+add_executable(bpmcal main.cc commands.cc spec_io.cc experiment_commands.cc)
+target_link_libraries(bpmcal PRIVATE bpmcal_cli_lib bpmcal_connection bpmcal_solver
+                      bpmcal_experiment)
 
 if(BPMCAL_TESTS)
   include(GoogleTest)

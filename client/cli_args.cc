@@ -22,6 +22,8 @@ Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   job ID [--json]
   workers [--json]
   cancel ID [--json]
+  experiment import FILES... --id ID --out FILE [...]
+      Import instrument CSVs as an experiment file (local; bpmcal experiment --help).
 
 Global flags:
   --server ADDR   coordinator host:port (env BPMCAL_SERVER; default 127.0.0.1:7400)

@@ -2,3 +2,12 @@
 add_executable(experiment_test csv_test.cc start_detection_test.cc grid_test.cc import_test.cc)
 target_link_libraries(experiment_test PRIVATE bpmcal_experiment GTest::gmock GTest::gtest_main)
 gtest_discover_tests(experiment_test PROPERTIES LABELS unit)
+
+if(TARGET bpmcal)
+  add_executable(experiment_cli_test cli_test.cc)
+  target_link_libraries(experiment_cli_test PRIVATE bpmcal_experiment GTest::gmock
+                        GTest::gtest_main)
+  target_compile_definitions(experiment_cli_test PRIVATE BPMCAL_CLI="$<TARGET_FILE:bpmcal>")
+  add_dependencies(experiment_cli_test bpmcal)
+  gtest_discover_tests(experiment_cli_test PROPERTIES LABELS unit)
+endif()
