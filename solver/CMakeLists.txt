@@ -24,8 +24,12 @@ target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto absl::statu
 target_compile_definitions(bpmcal_solver PRIVATE BPMCAL_CODE_VERSION="${BPMCAL_CODE_VERSION}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc)
-  add_executable(bpmcal-sim ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc)
+  add_executable(bpmcal-sim ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_command.cc)
   target_link_libraries(bpmcal-sim PRIVATE bpmcal_solver)
+  # `bpmcal-sim plot` falls back to the source tree's tools/bpmcal-plot (plot_command.h).
+  target_compile_definitions(bpmcal-sim PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/bpmcal-plot TYPE BIN)
 endif()
 
 # The model laws must compile unchanged under nvcc (the CUDA backend's contract).

@@ -12,6 +12,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "solver/cli/plot_command.h"
 #include "solver/io/progress.h"
 #include "solver/io/result_writers.h"
 #include "solver/io/spec_file.h"
@@ -54,6 +55,10 @@ usage:
       --quiet          no progress output
   bpmcal-sim validate SPEC.json [--scenario SCENARIO.json]
       Check the files (parse + validation) and print the recommended time step.
+  bpmcal-sim plot DIR [--out PLOTDIR]
+      Draw DIR's curves as PNG and SVG into PLOTDIR (default DIR/plots): force-displacement,
+      stress-strain (beds), bond states and the bond-stress heat map. Runs bpmcal-plot
+      (python3 + matplotlib: scripts/install-deps.sh); its exit code, or 1 if it is missing.
   bpmcal-sim --help | --version
 
 Progress goes to stderr: a bar on a terminal, a plain line every 5 s otherwise.
@@ -257,6 +262,14 @@ int Run(const Args& a) {
   return kOk;
 }
 
+int Plot(const Args& a) {
+  if (a.positional.size() != 1) return Usage("plot needs exactly one output folder");
+  std::string error;
+  const int code = RunPlotTool(a.positional[0], a.out, &error);
+  if (code < 0) return Fail(absl::FailedPreconditionError(error), kInternal);
+  return code;
+}
+
 int Main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--help") || !std::strcmp(argv[k], "-h") ||
@@ -274,7 +287,8 @@ int Main(int argc, char** argv) {
   if (args.command == "generate") return Generate(args);
   if (args.command == "run") return Run(args);
   if (args.command == "validate") return Validate(args);
-  if (args.command.empty()) return Usage("missing command (generate, run, validate)");
+  if (args.command == "plot") return Plot(args);
+  if (args.command.empty()) return Usage("missing command (generate, run, validate, plot)");
   return Usage("unknown command " + args.command);
 }
 
