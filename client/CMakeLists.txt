@@ -6,8 +6,8 @@ target_link_libraries(bpmcal_cli_lib PUBLIC bpmcal_grpc absl::status absl::statu
                       absl::strings absl::str_format)
 
 # spec_io.cc adapts common/formats (spec loading, validation, result writers) for the CLI.
-add_executable(bpmcal main.cc commands.cc spec_io.cc)
-target_link_libraries(bpmcal PRIVATE bpmcal_cli_lib bpmcal_net bpmcal_formats)
+add_executable(bpmcal main.cc commands.cc spec_io.cc experiment_commands.cc)
+target_link_libraries(bpmcal PRIVATE bpmcal_cli_lib bpmcal_net bpmcal_formats bpmcal_experiment)
 
 if(BPMCAL_TESTS)
   include(GoogleTest)

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "solver/io/musen_import.h"
+#include "solver/cli/plot_command.h"
 #include "solver/io/progress.h"
 #include "common/formats/result_writers.h"
 #include "common/formats/spec_file.h"
@@ -67,6 +68,10 @@ usage:
       force curves with R^2 against the slowest (docs/validation.md). --prefix-fraction F runs
       every speed only over the first fraction F of the stop displacement (stated in the
       output). Reports the largest factor whose R^2 loss stays <= L (default 1e-3).
+  bpmcal-sim plot DIR [--out PLOTDIR]
+      Draw DIR's curves as PNG and SVG into PLOTDIR (default DIR/plots): force-displacement,
+      stress-strain (beds), bond states and the bond-stress heat map. Runs bpmcal-plot
+      (python3 + matplotlib: scripts/install-deps.sh); its exit code, or 1 if it is missing.
   bpmcal-sim --help | --version
 
 Progress goes to stderr: a bar on a terminal, a plain line every 5 s otherwise.
@@ -344,6 +349,14 @@ int RateCheck(const Args& a) {
   return kOk;
 }
 
+int Plot(const Args& a) {
+  if (a.positional.size() != 1) return Usage("plot needs exactly one output folder");
+  std::string error;
+  const int code = RunPlotTool(a.positional[0], a.out, &error);
+  if (code < 0) return Fail(absl::FailedPreconditionError(error), kInternal);
+  return code;
+}
+
 int Main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--help") || !std::strcmp(argv[k], "-h") ||
@@ -363,8 +376,9 @@ int Main(int argc, char** argv) {
   if (args.command == "validate") return Validate(args);
   if (args.command == "import") return Import(args);
   if (args.command == "rate-check") return RateCheck(args);
+  if (args.command == "plot") return Plot(args);
   if (args.command.empty())
-    return Usage("missing command (generate, run, validate, import, rate-check)");
+    return Usage("missing command (generate, run, validate, import, rate-check, plot)");
   return Usage("unknown command " + args.command);
 }
 
