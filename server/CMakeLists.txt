@@ -20,9 +20,16 @@ file(GLOB QUEUE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/queue/*.cc)
 add_library(bpmcal_server_queue STATIC ${QUEUE_SRCS})
 target_link_libraries(bpmcal_server_queue PUBLIC bpmcal_server_store)
 
+# Campaign engine: parameter space, objective, NLopt driver, optimizer threads.
+find_package(NLopt REQUIRED)
+file(GLOB CAMPAIGN_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/campaign/*.cc)
+add_library(bpmcal_server_campaign STATIC ${CAMPAIGN_SRCS})
+target_link_libraries(bpmcal_server_campaign PUBLIC bpmcal_server_queue NLopt::nlopt
+                      OpenSSL::Crypto)
+
 file(GLOB SERVICE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cc)
 add_library(bpmcal_server_service STATIC ${SERVICE_SRCS} ${CMAKE_CURRENT_SOURCE_DIR}/flags.cc)
-target_link_libraries(bpmcal_server_service PUBLIC bpmcal_server_queue bpmcal_solver
+target_link_libraries(bpmcal_server_service PUBLIC bpmcal_server_campaign bpmcal_solver
                       OpenSSL::Crypto PkgConfig::GRPCPP)
 # Server reflection has no pkg-config file in Debian 12; the library sits beside grpc++.
 find_library(GRPCPP_REFLECTION_LIB grpc++_reflection REQUIRED)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "server/campaign/engine.h"
 #include "server/queue/job_queue.h"
 #include "server/service/auth.h"
 #include "server/service/inflight.h"
@@ -17,8 +18,14 @@ inline constexpr size_t kMaxArtifactBytes = 512u << 20;
 class CalibrationServiceImpl final : public v1::CalibrationService::Service {
  public:
   CalibrationServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth,
-                         const Clock* clock, InflightRpcs* inflight)
-      : queue_(queue), store_(store), auth_(auth), clock_(clock), inflight_(inflight) {}
+                         const Clock* clock, InflightRpcs* inflight,
+                         campaign::CampaignEngine* campaigns = nullptr)
+      : queue_(queue),
+        store_(store),
+        auth_(auth),
+        clock_(clock),
+        inflight_(inflight),
+        campaigns_(campaigns) {}
 
   grpc::Status SubmitSimulation(grpc::ServerContext* ctx, const v1::SubmitSimulationRequest* req,
                                 v1::SubmitSimulationResponse* resp) override;
@@ -36,6 +43,26 @@ class CalibrationServiceImpl final : public v1::CalibrationService::Service {
                            grpc::ServerReader<v1::PutArtifactChunk>* reader,
                            v1::PutArtifactResponse* resp) override;
 
+  // Campaigns: server/service/campaign_service.cc (UNAVAILABLE without an engine).
+  grpc::Status CreateCampaign(grpc::ServerContext* ctx, const v1::CreateCampaignRequest* req,
+                              v1::CreateCampaignResponse* resp) override;
+  grpc::Status GetCampaign(grpc::ServerContext* ctx, const v1::GetCampaignRequest* req,
+                           v1::GetCampaignResponse* resp) override;
+  grpc::Status ListCampaigns(grpc::ServerContext* ctx, const v1::ListCampaignsRequest* req,
+                             v1::ListCampaignsResponse* resp) override;
+  grpc::Status WatchCampaign(grpc::ServerContext* ctx, const v1::WatchCampaignRequest* req,
+                             grpc::ServerWriter<v1::CampaignEvent>* writer) override;
+  grpc::Status PauseCampaign(grpc::ServerContext* ctx, const v1::PauseCampaignRequest* req,
+                             v1::PauseCampaignResponse* resp) override;
+  grpc::Status ResumeCampaign(grpc::ServerContext* ctx, const v1::ResumeCampaignRequest* req,
+                              v1::ResumeCampaignResponse* resp) override;
+  grpc::Status CancelCampaign(grpc::ServerContext* ctx, const v1::CancelCampaignRequest* req,
+                              v1::CancelCampaignResponse* resp) override;
+  grpc::Status ListTrials(grpc::ServerContext* ctx, const v1::ListTrialsRequest* req,
+                          v1::ListTrialsResponse* resp) override;
+  grpc::Status GetTrial(grpc::ServerContext* ctx, const v1::GetTrialRequest* req,
+                        v1::GetTrialResponse* resp) override;
+
  private:
   absl::StatusOr<JobRecord> LoadJob(const std::string& id);
 
@@ -44,6 +71,7 @@ class CalibrationServiceImpl final : public v1::CalibrationService::Service {
   const TokenAuth* const auth_;
   const Clock* const clock_;
   InflightRpcs* const inflight_;
+  campaign::CampaignEngine* const campaigns_;
 };
 
 }  // namespace bpmcal::server

@@ -27,8 +27,11 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   if (!queue.ok()) return queue.status();
   s->queue_ = std::move(*queue);
   s->auth_ = std::make_unique<TokenAuth>(options.client_token, options.worker_token);
-  s->calibration_ = std::make_unique<CalibrationServiceImpl>(
-      s->queue_.get(), s->store_.get(), s->auth_.get(), s->clock_, &s->inflight_);
+  s->campaigns_ =
+      std::make_unique<campaign::CampaignEngine>(s->queue_.get(), s->store_.get(), s->clock_);
+  s->calibration_ = std::make_unique<CalibrationServiceImpl>(s->queue_.get(), s->store_.get(),
+                                                             s->auth_.get(), s->clock_,
+                                                             &s->inflight_, s->campaigns_.get());
   s->worker_ = std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get(),
                                                    &s->inflight_);
 
@@ -53,6 +56,8 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
     return absl::UnavailableError(
         absl::StrCat("cannot listen on ", options.listen, " (address in use or invalid?)"));
   }
+  // Unfinished campaigns continue by replay (server/campaign/engine.h).
+  if (absl::Status resumed = s->campaigns_->ResumeAll(); !resumed.ok()) return resumed;
   // Expire leases promptly: within ~5% of a lease period, at most every 100 ms.
   s->tick_ms_ = std::clamp<int64_t>(options.queue.lease_ms / 20, 5, 100);
   s->ticker_ = std::thread([p = s.get()] { p->TickerLoop(); });
@@ -87,6 +92,9 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
     inflight_.Close();
     queue_->Shutdown();  // long polls answer now (empty), so they do not hold the shutdown
+    // Optimizer threads stop (campaigns stay as stored, a restart replays them) and
+    // WatchCampaign streams end, so neither holds the drain.
+    campaigns_->Shutdown();
     if (!inflight_.WaitDrained(grace)) spdlog::warn("in-flight RPCs still running after grace");
     // Handlers are done (or out of time): stop at once, so idle client connections cannot
     // hold the shutdown (gRPC would wait for them up to the deadline).
@@ -99,6 +107,7 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
   }
   cv_.notify_all();
   if (ticker_.joinable()) ticker_.join();
+  if (campaigns_) campaigns_->Shutdown();  // (when the server never started)
   server_.reset();
   queue_.reset();
   store_.reset();  // drains queued writes, checkpoints, closes

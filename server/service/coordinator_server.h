@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "grpcpp/server.h"
+#include "server/campaign/engine.h"
 #include "server/queue/job_queue.h"
 #include "server/service/auth.h"
 #include "server/service/inflight.h"
@@ -40,6 +41,7 @@ class CoordinatorServer {
 
   int port() const { return port_; }
   JobQueue* queue() { return queue_.get(); }
+  campaign::CampaignEngine* campaigns() { return campaigns_.get(); }
   SqliteStore* store() { return store_.get(); }
 
   // Graceful: health NOT_SERVING, refuse new RPCs (UNAVAILABLE), wake long polls, let the
@@ -56,6 +58,7 @@ class CoordinatorServer {
   std::unique_ptr<Clock> owned_clock_;
   std::unique_ptr<SqliteStore> store_;
   std::unique_ptr<JobQueue> queue_;
+  std::unique_ptr<campaign::CampaignEngine> campaigns_;
   std::unique_ptr<TokenAuth> auth_;
   InflightRpcs inflight_;
   std::unique_ptr<grpc::Service> calibration_;

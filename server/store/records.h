@@ -2,13 +2,17 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/service.pb.h"
+
+struct sqlite3;
 
 namespace bpmcal::server {
 
@@ -76,8 +80,14 @@ struct InsertArtifact {
   int64_t created_ms = 0;
 };
 
-using Mutation =
-    std::variant<InsertJob, UpdateJob, InsertResult, UpsertWorker, AppendEvent, InsertArtifact>;
+// Statements of another store module (server/store/campaign_store.cc) run on the writer
+// connection inside the batch's transaction, so the single-writer rule holds for them too.
+struct SqlMutation {
+  std::function<absl::Status(sqlite3*)> apply;
+};
+
+using Mutation = std::variant<InsertJob, UpdateJob, InsertResult, UpsertWorker, AppendEvent,
+                              InsertArtifact, SqlMutation>;
 
 enum class Durability {
   // Committed (atomic, survives a process crash) but not fsynced: WAL with synchronous=NORMAL.

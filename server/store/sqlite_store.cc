@@ -189,6 +189,8 @@ class SqliteStore::Writer {
     return insert_artifact_.Run();
   }
 
+  absl::Status Do(const SqlMutation& m) { return m.apply(db_.get()); }
+
   SqliteDb db_;
   std::optional<Durability> current_;
   Statement insert_job_, update_job_, insert_result_, insert_curve_, upsert_worker_, insert_event_,
@@ -339,6 +341,15 @@ void SqliteStore::WriterLoop() {
       group[i].done.set_value(std::move(r));
     }
   }
+}
+
+absl::Status SqliteStore::Read(const std::function<absl::Status(sqlite3*)>& fn) {
+  return WithReader<bool>([&](sqlite3* db) -> absl::StatusOr<bool> {
+           absl::Status s = fn(db);
+           if (!s.ok()) return s;
+           return true;
+         })
+      .status();
 }
 
 SqliteStore::WriteStats SqliteStore::GetWriteStats() {

@@ -22,6 +22,7 @@
 
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <future>
 #include <memory>
 #include <mutex>
@@ -73,6 +74,9 @@ class SqliteStore final : public JobStore {
   // NOT_FOUND if the job has no recorded result.
   absl::StatusOr<StoredResult> GetResult(const std::string& job_id);
   absl::StatusOr<std::optional<Artifact>> GetArtifact(const std::string& sha256);
+  // Runs `fn` on a read-only connection (committed data only), for other store modules
+  // (server/store/campaign_store.cc). `fn` must not keep the connection.
+  absl::Status Read(const std::function<absl::Status(sqlite3*)>& fn);
   // Number of write groups committed and batches applied (for logs and tests of grouping).
   struct WriteStats {
     uint64_t groups = 0;

@@ -129,6 +129,9 @@ class MemoryStore final : public JobStore {
     return absl::OkStatus();
   }
   static absl::Status Apply(State&, const InsertArtifact&) { return absl::OkStatus(); }
+  static absl::Status Apply(State&, const SqlMutation&) {
+    return absl::UnimplementedError("MemoryStore runs no SQL");
+  }
 
   std::mutex mu_;
   State state_;

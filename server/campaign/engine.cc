@@ -1,0 +1,524 @@
+#include "server/campaign/engine.h"
+
+#include <openssl/sha.h>
+
+#include <cmath>
+#include <cstring>
+#include <optional>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "server/campaign/objective.h"
+#include "server/campaign/optimizer.h"
+#include "server/campaign/parameter_space.h"
+#include "server/campaign/spec_check.h"
+#include "spdlog/spdlog.h"
+
+namespace bpmcal::server::campaign {
+
+std::string PointHash(const std::vector<double>& u) {
+  std::string bytes;
+  bytes.reserve(u.size() * 8);
+  for (double v : u) {
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    for (int b = 0; b < 8; ++b) bytes.push_back(static_cast<char>((bits >> (8 * b)) & 0xff));
+  }
+  unsigned char digest[SHA256_DIGEST_LENGTH];
+  SHA256(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), digest);
+  std::string hex;
+  for (unsigned char c : digest) absl::StrAppendFormat(&hex, "%02x", c);
+  return hex;
+}
+
+struct CampaignEngine::Run {
+  CampaignRecord rec;
+  std::optional<ParameterSpace> space;
+  std::vector<std::string> names;
+  uint32_t max_trials = 0;
+  // Optimizer thread only.
+  std::map<std::string, TrialRecord> finished;  // by hash
+  std::map<std::string, TrialRecord> running;   // by hash: running when the coordinator died
+  uint32_t last_seq = 0;
+  uint32_t done = 0;
+  double running_s = 0;
+  std::string stop_reason;
+  absl::Status error;
+  // Guarded by the engine's mu_.
+  bool paused = false;
+  bool cancelled = false;
+  std::thread thread;
+};
+
+namespace {
+
+bool Terminal(v1::JobState s) {
+  return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED ||
+         s == v1::JOB_STATE_CANCELLED;
+}
+
+}  // namespace
+
+CampaignEngine::CampaignEngine(JobQueue* queue, SqliteStore* store, const Clock* clock,
+                               EngineOptions options)
+    : queue_(queue), store_(store), campaigns_(store), clock_(clock), options_(options) {}
+
+CampaignEngine::~CampaignEngine() { Shutdown(); }
+
+void CampaignEngine::Shutdown() {
+  std::map<std::string, std::unique_ptr<Run>> runs;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    shutdown_ = true;
+  }
+  cv_.notify_all();
+  // Threads may still read runs_ entries (their own) and take mu_; join outside the lock.
+  std::vector<std::thread*> threads;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [id, run] : runs_) threads.push_back(&run->thread);
+  }
+  for (std::thread* t : threads) {
+    if (t->joinable()) t->join();
+  }
+}
+
+bool CampaignEngine::IsShutdown() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return shutdown_;
+}
+
+void CampaignEngine::Bump(const std::string& id) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++versions_[id];
+  }
+  cv_.notify_all();
+}
+
+uint64_t CampaignEngine::WaitChange(const std::string& id, uint64_t seen,
+                                    std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mu_);
+  uint64_t& v = versions_[id];
+  if (v == 0) v = 1;
+  cv_.wait_for(lock, timeout, [&] { return shutdown_ || versions_[id] > seen; });
+  return versions_[id];
+}
+
+absl::Status CampaignEngine::ResumeAll() {
+  absl::StatusOr<std::vector<std::string>> ids = campaigns_.UnfinishedCampaignIds();
+  if (!ids.ok()) return ids.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  if (resumed_ || shutdown_) return absl::OkStatus();
+  resumed_ = true;
+  for (const std::string& id : *ids) {
+    absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(id);
+    if (!rec.ok()) return rec.status();
+    if (!rec->has_value()) continue;
+    spdlog::info("campaign {}: resuming by replay ({})", id,
+                 (*rec)->state == v1::CAMPAIGN_STATE_PAUSED ? "paused" : "running");
+    StartLocked(std::move(**rec));
+  }
+  return absl::OkStatus();
+}
+
+void CampaignEngine::StartLocked(CampaignRecord record) {
+  auto run = std::make_unique<Run>();
+  run->paused = record.state == v1::CAMPAIGN_STATE_PAUSED;
+  run->rec = std::move(record);
+  Run* p = run.get();
+  const std::string id = p->rec.id;
+  runs_[id] = std::move(run);
+  if (versions_[id] == 0) versions_[id] = 1;
+  p->thread = std::thread([this, p] { RunLoop(p); });
+}
+
+absl::StatusOr<std::string> CampaignEngine::Create(const v1::CampaignSpec& spec,
+                                                   const v1::JobRequirements& requirements) {
+  absl::StatusOr<ParameterSpace> space = ParameterSpace::Create(spec);
+  if (!space.ok()) return space.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  if (shutdown_) return absl::UnavailableError("shutting down");
+  if (next_number_ == 0) {
+    absl::StatusOr<int64_t> max = campaigns_.MaxCampaignNumber();
+    if (!max.ok()) return max.status();
+    next_number_ = *max + 1;
+  }
+  CampaignRecord rec;
+  rec.id = absl::StrCat("campaign-", next_number_);
+  rec.name = spec.name();
+  rec.state = v1::CAMPAIGN_STATE_RUNNING;
+  rec.spec = spec;
+  rec.requirements = requirements;
+  rec.created_ms = rec.updated_ms = clock_->NowMs();
+  if (absl::Status s = campaigns_.CreateCampaign(rec, space->names()); !s.ok()) return s;
+  ++next_number_;
+  spdlog::info("campaign {} created: {} parameters, {} experiments", rec.id,
+               spec.parameters_size(), spec.experiments_size());
+  const std::string id = rec.id;
+  StartLocked(std::move(rec));
+  return id;
+}
+
+void CampaignEngine::RunLoop(Run* run) {
+  const std::string id = run->rec.id;
+  absl::StatusOr<ParameterSpace> space = ParameterSpace::Create(run->rec.spec);
+  absl::StatusOr<std::string> reason = space.status();
+  if (space.ok()) {
+    run->space = std::move(*space);
+    run->names = run->space->names();
+    run->max_trials = MaxTrials(run->rec.spec, run->space->free_count());
+    run->running_s = run->rec.running_s;
+    absl::StatusOr<std::vector<TrialRecord>> trials = campaigns_.ListTrials(id);
+    reason = trials.status();
+    if (trials.ok()) {
+      for (TrialRecord& t : *trials) {
+        run->last_seq = std::max(run->last_seq, t.trial.seq());
+        if (t.trial.state() == v1::TRIAL_STATE_RUNNING) {
+          run->running[t.hash] = std::move(t);
+        } else {
+          run->finished[t.hash] = std::move(t);
+          ++run->done;
+        }
+      }
+      const Box box{run->space->start(), run->space->lower(), run->space->upper()};
+      reason = RunOptimizer(run->rec.spec.optimizer(), box,
+                            [this, run](const std::vector<double>& u) { return Evaluate(run, u); });
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (shutdown_ || run->cancelled) return;  // stored state stays; a restart replays
+  }
+  v1::CampaignState state = v1::CAMPAIGN_STATE_SUCCEEDED;
+  std::string error;
+  std::string stop = run->stop_reason;
+  if (!run->error.ok()) {
+    state = v1::CAMPAIGN_STATE_FAILED;
+    error = std::string(run->error.message());
+  } else if (!reason.ok()) {
+    state = v1::CAMPAIGN_STATE_FAILED;
+    error = std::string(reason.status().message());
+  } else if (stop.empty()) {
+    stop = *reason;
+  }
+  absl::Status s = campaigns_.UpdateState(id, state, stop, error, clock_->NowMs());
+  if (!s.ok()) spdlog::error("campaign {}: cannot record its end: {}", id, std::string(s.message()));
+  spdlog::info("campaign {} ended: {} {} {}", id, v1::CampaignState_Name(state), stop, error);
+  Bump(id);
+}
+
+std::optional<double> CampaignEngine::Evaluate(Run* run, const std::vector<double>& u) {
+  const std::string hash = PointHash(u);
+  if (auto it = run->finished.find(hash); it != run->finished.end()) {
+    return it->second.trial.objective();
+  }
+  const v1::CampaignSpec& spec = run->rec.spec;
+  const std::vector<double> values = run->space->Values(u);
+  TrialRecord t;
+  if (auto it = run->running.find(hash); it != run->running.end()) {
+    t = std::move(it->second);
+    run->running.erase(it);
+  } else {
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      if (shutdown_ || run->cancelled) return std::nullopt;
+      if (run->done >= run->max_trials) {
+        run->stop_reason = "max_evaluations";
+        return std::nullopt;
+      }
+      const double wall = spec.stop().max_wall_time_s();
+      if (wall > 0 && run->running_s >= wall) {
+        run->stop_reason = "max_wall_time";
+        return std::nullopt;
+      }
+      cv_.wait(lock, [&] { return shutdown_ || run->cancelled || !run->paused; });
+      if (shutdown_ || run->cancelled) return std::nullopt;
+    }
+    const uint32_t seq = ++run->last_seq;
+    t.hash = hash;
+    t.trial.set_id(absl::StrCat(run->rec.id, "/t", seq));
+    t.trial.set_campaign_id(run->rec.id);
+    t.trial.set_seq(seq);
+    t.trial.set_state(v1::TRIAL_STATE_RUNNING);
+    for (size_t i = 0; i < values.size(); ++i) {
+      v1::ParameterValue* p = t.trial.add_params();
+      p->set_name(run->names[i]);
+      p->set_value(values[i]);
+    }
+    const int64_t now = clock_->NowMs();
+    t.trial.set_created_unix_ms(now);
+    t.trial.set_updated_unix_ms(now);
+    if (absl::Status s = campaigns_.InsertTrial(t, run->names, now); !s.ok()) {
+      run->error = s;
+      return std::nullopt;
+    }
+    Bump(run->rec.id);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // Jobs: submitted with idempotency keys, so a re-attached trial finds the ones it had.
+  struct JobRef {
+    int experiment;
+    std::string id;
+    v1::JobState state = v1::JOB_STATE_QUEUED;
+  };
+  std::vector<JobRef> jobs;
+  std::vector<CampaignStore::JobLink> links;
+  for (int e = 0; e < spec.experiments_size(); ++e) {
+    const v1::CampaignExperiment& ce = spec.experiments(e);
+    for (int r = 0; r < ReplicateCount(ce); ++r) {
+      absl::StatusOr<v1::SimulationSpec> sim = BuildScenario(ce, *run->space, values, r);
+      if (!sim.ok()) {
+        run->error = sim.status();
+        return std::nullopt;
+      }
+      NewJob job;
+      job.name = absl::StrCat(t.trial.id(), "/", ce.experiment().id(), "/", r);
+      job.campaign_id = run->rec.id;
+      job.requirements = run->rec.requirements;
+      job.max_attempts = spec.max_attempts();
+      job.idempotency_key = job.name;
+      job.spec_blob = sim->SerializeAsString();
+      absl::StatusOr<JobRecord> rec = queue_->Submit(std::move(job));
+      if (!rec.ok()) {
+        run->error = rec.status();
+        return std::nullopt;
+      }
+      jobs.push_back(JobRef{e, rec->id, rec->state});
+      links.push_back({ce.experiment().id(), static_cast<uint32_t>(r), rec->id});
+    }
+  }
+  if (absl::Status s = campaigns_.LinkJobs(t.trial.id(), links); !s.ok()) {
+    run->error = s;
+    return std::nullopt;
+  }
+
+  // Wait for every job's final state (committed rows).
+  while (true) {
+    bool all = true;
+    for (JobRef& j : jobs) {
+      if (Terminal(j.state)) continue;
+      absl::StatusOr<std::optional<JobRecord>> rec = store_->FindJob(j.id);
+      if (rec.ok() && rec->has_value()) j.state = (*rec)->state;
+      all = all && Terminal(j.state);
+    }
+    if (all) break;
+    bool cancel = false;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      if (shutdown_) return std::nullopt;
+      cancel = run->cancelled;
+      if (!cancel) {
+        cv_.wait_for(lock, std::chrono::milliseconds(options_.poll_ms),
+                     [&] { return shutdown_ || run->cancelled; });
+      }
+    }
+    if (cancel) {
+      for (const JobRef& j : jobs) {
+        if (!Terminal(j.state)) (void)queue_->Cancel(j.id);
+      }
+      return std::nullopt;
+    }
+  }
+
+  // Score: replicate curves averaged on the experiment's grid, then R² (physics.md §4).
+  std::vector<Term> terms;
+  std::vector<double> weights;
+  bool penalised = false;
+  t.trial.clear_scores();
+  t.trial.clear_job_ids();
+  for (int e = 0; e < spec.experiments_size(); ++e) {
+    const v1::Experiment& x = spec.experiments(e).experiment();
+    std::vector<Curve> curves;
+    bool ok = true;
+    for (const JobRef& j : jobs) {
+      if (j.experiment != e) continue;
+      t.trial.add_job_ids(j.id);
+      if (j.state != v1::JOB_STATE_SUCCEEDED) {
+        ok = false;
+        continue;
+      }
+      absl::StatusOr<StoredResult> stored = store_->GetResult(j.id);
+      v1::SimulationResult result;
+      if (!stored.ok() || !result.ParseFromString(stored->result_blob)) {
+        ok = false;
+        continue;
+      }
+      Curve c = SimulatedCurve(result, x.kind());
+      if (c.x.empty()) ok = false;
+      curves.push_back(std::move(c));
+    }
+    std::optional<v1::SimulatedCurve> mean;
+    if (ok && !curves.empty()) {
+      mean = AverageOnGrid(curves, std::vector<double>(x.curve().x().begin(), x.curve().x().end()));
+    }
+    Term term = ExperimentTerm(spec.objective(), x.curve(), mean ? &*mean : nullptr);
+    penalised = penalised || term.penalised;
+    v1::ExperimentScore* sc = t.trial.add_scores();
+    sc->set_experiment_id(x.id());
+    sc->set_r2(term.r2);
+    sc->set_term(term.value);
+    sc->set_penalised(term.penalised);
+    terms.push_back(term);
+    weights.push_back(x.weight());
+  }
+  const double objective = WeightedSum(terms, weights);
+  t.trial.set_objective(objective);
+  t.trial.set_state(penalised ? v1::TRIAL_STATE_PENALISED : v1::TRIAL_STATE_SUCCEEDED);
+  const int64_t now = clock_->NowMs();
+  t.trial.set_updated_unix_ms(now);
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (absl::Status s = campaigns_.RecordTrial(t, run->names, elapsed, now); !s.ok()) {
+    run->error = s;
+    return std::nullopt;
+  }
+  run->running_s += elapsed;
+  ++run->done;
+  spdlog::info("campaign {} trial {}: objective {:.6g}{}", run->rec.id, t.trial.seq(), objective,
+               penalised ? " (penalised)" : "");
+  run->finished[hash] = std::move(t);
+  Bump(run->rec.id);
+  return objective;
+}
+
+absl::StatusOr<v1::Campaign> CampaignEngine::ToProto(const CampaignRecord& rec, bool with_spec) {
+  v1::Campaign c;
+  c.set_id(rec.id);
+  c.set_name(rec.name);
+  c.set_state(rec.state);
+  if (with_spec) *c.mutable_spec() = rec.spec;
+  c.set_stop_reason(rec.stop_reason);
+  c.set_error(rec.error);
+  c.set_created_unix_ms(rec.created_ms);
+  c.set_updated_unix_ms(rec.updated_ms);
+  absl::StatusOr<ParameterSpace> space = ParameterSpace::Create(rec.spec);
+  if (space.ok()) c.set_max_trials(MaxTrials(rec.spec, space->free_count()));
+  absl::StatusOr<CampaignSummary> sum = campaigns_.Summarize(rec.id);
+  if (!sum.ok()) return sum.status();
+  c.set_trials(sum->trials);
+  c.set_failed_trials(sum->penalised);
+  c.set_mean_job_wall_s(sum->mean_job_wall_s);
+  if (sum->best) {
+    c.set_best_trial_id(sum->best->trial.id());
+    c.set_best_objective(sum->best->trial.objective());
+    *c.mutable_best() = sum->best->trial.params();
+  }
+  return c;
+}
+
+absl::StatusOr<v1::Campaign> CampaignEngine::Get(const std::string& id, bool with_spec) {
+  absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(id);
+  if (!rec.ok()) return rec.status();
+  if (!rec->has_value()) return absl::NotFoundError(absl::StrCat("id: campaign '", id, "' not found"));
+  return ToProto(**rec, with_spec);
+}
+
+absl::StatusOr<std::vector<v1::Campaign>> CampaignEngine::List() {
+  absl::StatusOr<std::vector<CampaignRecord>> recs = campaigns_.ListCampaigns();
+  if (!recs.ok()) return recs.status();
+  std::vector<v1::Campaign> out;
+  for (const CampaignRecord& r : *recs) {
+    absl::StatusOr<v1::Campaign> c = ToProto(r, false);
+    if (!c.ok()) return c.status();
+    out.push_back(std::move(*c));
+  }
+  return out;
+}
+
+absl::StatusOr<v1::Campaign> CampaignEngine::SetState(const std::string& id,
+                                                      v1::CampaignState from_a,
+                                                      v1::CampaignState from_b,
+                                                      v1::CampaignState to) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(id);
+    if (!rec.ok()) return rec.status();
+    if (!rec->has_value()) return absl::NotFoundError(absl::StrCat("id: campaign '", id, "' not found"));
+    const v1::CampaignState cur = (*rec)->state;
+    const bool final = cur == v1::CAMPAIGN_STATE_SUCCEEDED || cur == v1::CAMPAIGN_STATE_FAILED ||
+                       cur == v1::CAMPAIGN_STATE_CANCELLED;
+    if (final) {
+      if (to != v1::CAMPAIGN_STATE_CANCELLED) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            "id: campaign '", id, "' has ended (", v1::CampaignState_Name(cur), ")"));
+      }
+    } else if (cur == from_a || cur == from_b) {
+      absl::Status s = campaigns_.UpdateState(id, to, to == v1::CAMPAIGN_STATE_CANCELLED ? "cancelled" : "",
+                                              "", clock_->NowMs());
+      if (!s.ok()) return s;
+      if (auto it = runs_.find(id); it != runs_.end()) {
+        it->second->paused = to == v1::CAMPAIGN_STATE_PAUSED;
+        it->second->cancelled = to == v1::CAMPAIGN_STATE_CANCELLED;
+      }
+      ++versions_[id];
+    }
+  }
+  cv_.notify_all();
+  return Get(id, false);
+}
+
+absl::StatusOr<v1::Campaign> CampaignEngine::Pause(const std::string& id) {
+  return SetState(id, v1::CAMPAIGN_STATE_RUNNING, v1::CAMPAIGN_STATE_RUNNING,
+                  v1::CAMPAIGN_STATE_PAUSED);
+}
+absl::StatusOr<v1::Campaign> CampaignEngine::Resume(const std::string& id) {
+  return SetState(id, v1::CAMPAIGN_STATE_PAUSED, v1::CAMPAIGN_STATE_PAUSED,
+                  v1::CAMPAIGN_STATE_RUNNING);
+}
+absl::StatusOr<v1::Campaign> CampaignEngine::Cancel(const std::string& id) {
+  return SetState(id, v1::CAMPAIGN_STATE_RUNNING, v1::CAMPAIGN_STATE_PAUSED,
+                  v1::CAMPAIGN_STATE_CANCELLED);
+}
+
+absl::StatusOr<std::vector<v1::Trial>> CampaignEngine::ListTrials(const std::string& campaign_id,
+                                                                  uint32_t after_seq) {
+  absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(campaign_id);
+  if (!rec.ok()) return rec.status();
+  if (!rec->has_value()) {
+    return absl::NotFoundError(absl::StrCat("campaign_id: campaign '", campaign_id, "' not found"));
+  }
+  absl::StatusOr<std::vector<TrialRecord>> trials = campaigns_.ListTrials(campaign_id, after_seq);
+  if (!trials.ok()) return trials.status();
+  std::vector<v1::Trial> out;
+  for (TrialRecord& t : *trials) out.push_back(std::move(t.trial));
+  return out;
+}
+
+absl::StatusOr<v1::Trial> CampaignEngine::GetTrial(const std::string& trial_id) {
+  absl::StatusOr<std::optional<TrialRecord>> t = campaigns_.GetTrial(trial_id);
+  if (!t.ok()) return t.status();
+  if (!t->has_value()) return absl::NotFoundError(absl::StrCat("id: trial '", trial_id, "' not found"));
+  v1::Trial trial = (*t)->trial;
+  absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(trial.campaign_id());
+  if (!rec.ok()) return rec.status();
+  if (!rec->has_value()) return absl::NotFoundError("campaign of the trial not found");
+  absl::StatusOr<std::vector<CampaignStore::JobLink>> links = campaigns_.TrialJobs(trial_id);
+  if (!links.ok()) return links.status();
+  for (const v1::CampaignExperiment& ce : (*rec)->spec.experiments()) {
+    const v1::Experiment& x = ce.experiment();
+    std::vector<Curve> curves;
+    bool ok = true;
+    for (const CampaignStore::JobLink& l : *links) {
+      if (l.experiment_id != x.id()) continue;
+      absl::StatusOr<StoredResult> stored = store_->GetResult(l.job_id);
+      v1::SimulationResult result;
+      if (!stored.ok() || !result.ParseFromString(stored->result_blob)) {
+        ok = false;
+        break;
+      }
+      curves.push_back(SimulatedCurve(result, x.kind()));
+      if (curves.back().x.empty()) ok = false;
+    }
+    if (!ok || curves.empty()) continue;
+    v1::SimulatedCurve c =
+        AverageOnGrid(curves, std::vector<double>(x.curve().x().begin(), x.curve().x().end()));
+    c.set_experiment_id(x.id());
+    *trial.add_curves() = std::move(c);
+  }
+  return trial;
+}
+
+}  // namespace bpmcal::server::campaign

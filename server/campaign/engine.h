@@ -1,0 +1,113 @@
+// CampaignEngine: runs calibration campaigns in the coordinator (docs/campaigns.md).
+//
+// Each campaign in state running or paused has one optimizer thread (optimizer.h). Every
+// objective call at a point not seen before is a trial: its jobs (experiments x replicates) go
+// into the job queue with the campaign id and an idempotency key "<trial id>/<experiment>/<r>",
+// the thread waits for them, averages replicate curves, scores R² (objective.h) and records
+// the trial in one transaction. A point already recorded is answered from memory (memoization
+// by the hash of the point's bits).
+//
+// Resume by replay (architecture.md principle 5): on start-up every unfinished campaign's
+// optimizer runs again from the start; calls at recorded points are answered from the store
+// without dispatch, a trial that was running when the coordinator died is re-attached to its
+// jobs (the idempotency keys find them), and the first unknown point continues the campaign.
+// The trial sequence is the one an undisturbed run makes because the optimizers are
+// deterministic and see the same objective values.
+//
+// Pause: no new trial starts (the running one finishes); resume lifts it. Cancel: the running
+// trial's jobs are cancelled, the campaign ends CANCELLED. Both are durable before returning.
+//
+// Thread safety: all public methods are thread-safe. `queue`, `store`, `clock` outlive it.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "bpmcal/v1/campaign.pb.h"
+#include "server/queue/clock.h"
+#include "server/queue/job_queue.h"
+#include "server/store/campaign_store.h"
+
+namespace bpmcal::server::campaign {
+
+struct EngineOptions {
+  // How often a trial's jobs are checked for a final state (reads of committed rows).
+  int64_t poll_ms = 20;
+};
+
+// sha256 (hex) of the optimizer point's IEEE-754 bit patterns (little-endian, in order): the
+// canonical memoization key. Two points hash equal iff their doubles are bit-identical.
+std::string PointHash(const std::vector<double>& u);
+
+class CampaignEngine {
+ public:
+  CampaignEngine(JobQueue* queue, SqliteStore* store, const Clock* clock,
+                 EngineOptions options = {});
+  ~CampaignEngine();  // Shutdown()
+
+  // Starts the optimizer threads of every running or paused campaign (replay). Once.
+  absl::Status ResumeAll();
+
+  // Stores a campaign whose spec has been validated (spec_check.h and the scenarios' physics)
+  // and starts it. Returns its id.
+  absl::StatusOr<std::string> Create(const v1::CampaignSpec& spec,
+                                     const v1::JobRequirements& requirements);
+
+  // NOT_FOUND for an unknown id. with_spec=false leaves Campaign.spec empty.
+  absl::StatusOr<v1::Campaign> Get(const std::string& id, bool with_spec);
+  absl::StatusOr<std::vector<v1::Campaign>> List();
+  // running -> paused; paused stays paused. FAILED_PRECONDITION for a finished campaign.
+  absl::StatusOr<v1::Campaign> Pause(const std::string& id);
+  // paused -> running; running stays running. FAILED_PRECONDITION for a finished campaign.
+  absl::StatusOr<v1::Campaign> Resume(const std::string& id);
+  // running/paused -> cancelled; a finished campaign is returned unchanged.
+  absl::StatusOr<v1::Campaign> Cancel(const std::string& id);
+
+  absl::StatusOr<std::vector<v1::Trial>> ListTrials(const std::string& campaign_id,
+                                                    uint32_t after_seq);
+  // With the averaged simulated curve of each experiment whose jobs succeeded.
+  absl::StatusOr<v1::Trial> GetTrial(const std::string& trial_id);
+
+  // Blocks until the campaign changed (a trial recorded, a state change) after version `seen`,
+  // or `timeout` passed, or shutdown; returns the current version (starts at 1).
+  uint64_t WaitChange(const std::string& id, uint64_t seen, std::chrono::milliseconds timeout);
+
+  bool IsShutdown();
+
+  // Stops every optimizer thread, leaving campaigns in their stored state (a restart replays
+  // them). Idempotent.
+  void Shutdown();
+
+ private:
+  struct Run;
+  void StartLocked(CampaignRecord record);
+  void RunLoop(Run* run);
+  std::optional<double> Evaluate(Run* run, const std::vector<double>& u);
+  void Bump(const std::string& id);
+  absl::StatusOr<v1::Campaign> ToProto(const CampaignRecord& rec, bool with_spec);
+  absl::StatusOr<v1::Campaign> SetState(const std::string& id, v1::CampaignState from_a,
+                                        v1::CampaignState from_b, v1::CampaignState to);
+
+  JobQueue* const queue_;
+  SqliteStore* const store_;
+  CampaignStore campaigns_;
+  const Clock* const clock_;
+  const EngineOptions options_;
+
+  std::mutex mu_;
+  std::condition_variable cv_;  // control flags, versions, shutdown
+  bool shutdown_ = false;
+  bool resumed_ = false;
+  int64_t next_number_ = 0;                     // guarded by mu_; 0 = not loaded
+  std::map<std::string, std::unique_ptr<Run>> runs_;
+  std::map<std::string, uint64_t> versions_;
+};
+
+}  // namespace bpmcal::server::campaign
