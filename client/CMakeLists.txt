@@ -11,8 +11,13 @@ target_link_libraries(bpmcal_cli_lib PUBLIC bpmcal_grpc absl::status absl::statu
                       absl::strings absl::str_format)
 
 # spec_io.cc adapts solver/io (spec loading, result writers) for the CLI.
-add_executable(bpmcal main.cc commands.cc spec_io.cc)
+add_executable(bpmcal main.cc commands.cc campaign_commands.cc spec_io.cc)
 target_link_libraries(bpmcal PRIVATE bpmcal_cli_lib bpmcal_connection bpmcal_solver)
+# `campaign submit` imports experiments given by CSV source when the import library exists.
+if(EXISTS ${CMAKE_SOURCE_DIR}/common/experiment/import.h)
+  target_link_libraries(bpmcal PRIVATE bpmcal_experiment)
+  target_compile_definitions(bpmcal PRIVATE BPMCAL_HAVE_EXPERIMENT_IMPORT)
+endif()
 
 if(BPMCAL_TESTS)
   include(GoogleTest)

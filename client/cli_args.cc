@@ -22,6 +22,12 @@ Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   job ID [--json]
   workers [--json]
   cancel ID [--json]
+  campaign submit FILE [--wait]     create a calibration campaign (docs/campaigns.md)
+  campaign list | show ID | best ID | trials ID [--json|--csv]
+  campaign watch ID                 live table of trials, best so far, ETA (re-attachable)
+  campaign pause|resume|cancel ID
+  campaign export ID --out DIR      trials.csv, experiment_<id>.csv, best_<id>.csv
+  campaign plot ID --out DIR        export, then tools/bpmcal-plot campaign DIR (or $BPMCAL_PLOT)
 
 Global flags:
   --server ADDR   coordinator host:port (env BPMCAL_SERVER; default 127.0.0.1:7400)
@@ -55,6 +61,8 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
       out.no_wait = true;
     } else if (a == "--overwrite") {
       out.overwrite = true;
+    } else if (a == "--wait" || a == "--csv") {
+      out.values[a] = "1";
     } else if (a.rfind("--", 0) == 0) {
       std::string value;
       const size_t eq = a.find('=');

@@ -9,6 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "client/campaign_commands.h"
 #include "client/connection.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
@@ -59,6 +60,7 @@ class Cli {
     if (c == "job") return ShowJob();
     if (c == "workers") return Workers();
     if (c == "cancel") return Cancel();
+    if (c == "campaign") return RunCampaignCommand(args_, *channel, out_, err_);
     err_ << "bpmcal: unknown command \"" << c << "\" (see bpmcal --help)\n";
     return kExitUsage;
   }

@@ -163,29 +163,29 @@ absl::StatusOr<std::string> CampaignEngine::Create(const v1::CampaignSpec& spec,
 
 void CampaignEngine::RunLoop(Run* run) {
   const std::string id = run->rec.id;
+  absl::StatusOr<std::string> reason = absl::InternalError("not started");
   absl::StatusOr<ParameterSpace> space = ParameterSpace::Create(run->rec.spec);
-  absl::StatusOr<std::string> reason = space.status();
-  if (space.ok()) {
+  absl::StatusOr<std::vector<TrialRecord>> trials =
+      space.ok() ? campaigns_.ListTrials(id) : space.status();
+  if (!trials.ok()) {
+    reason = trials.status();
+  } else {
     run->space = std::move(*space);
     run->names = run->space->names();
     run->max_trials = MaxTrials(run->rec.spec, run->space->free_count());
     run->running_s = run->rec.running_s;
-    absl::StatusOr<std::vector<TrialRecord>> trials = campaigns_.ListTrials(id);
-    reason = trials.status();
-    if (trials.ok()) {
-      for (TrialRecord& t : *trials) {
-        run->last_seq = std::max(run->last_seq, t.trial.seq());
-        if (t.trial.state() == v1::TRIAL_STATE_RUNNING) {
-          run->running[t.hash] = std::move(t);
-        } else {
-          run->finished[t.hash] = std::move(t);
-          ++run->done;
-        }
+    for (TrialRecord& t : *trials) {
+      run->last_seq = std::max(run->last_seq, t.trial.seq());
+      if (t.trial.state() == v1::TRIAL_STATE_RUNNING) {
+        run->running[t.hash] = std::move(t);
+      } else {
+        run->finished[t.hash] = std::move(t);
+        ++run->done;
       }
-      const Box box{run->space->start(), run->space->lower(), run->space->upper()};
-      reason = RunOptimizer(run->rec.spec.optimizer(), box,
-                            [this, run](const std::vector<double>& u) { return Evaluate(run, u); });
     }
+    const Box box{run->space->start(), run->space->lower(), run->space->upper()};
+    reason = RunOptimizer(run->rec.spec.optimizer(), box,
+                          [this, run](const std::vector<double>& u) { return Evaluate(run, u); });
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
