@@ -8,7 +8,7 @@ file(GLOB children LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURC
 foreach(child ${children})
   if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt)
     get_filename_component(name ${child} NAME)
-    if(NOT BPMCAL_SERVICE AND (name STREQUAL "server" OR name STREQUAL "integration"))
+    if(NOT BPMCAL_SERVICE AND (name STREQUAL "server" OR name STREQUAL "integration" OR name STREQUAL "campaign"))
       continue()
     endif()
     add_subdirectory(${child})
