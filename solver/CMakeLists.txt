@@ -9,6 +9,7 @@
 file(GLOB BPMCAL_SOLVER_SRCS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/version.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/structure/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/backend/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/backend/cpu/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cc)

@@ -83,13 +83,17 @@ BPMCAL_HD BPMCAL_INLINE T AerogelLaw(const AerogelParams& p, T eps, T* state, T*
   f_i = Select(to_qb, zero, f_i);
   const auto to_removed = And(Not(to_qb), f_i > p.break_strain);
   f_i = Select(to_removed, zero, f_i);
-  const T s_i = Select(to_qbc, T(1.0), Select(to_qbt, T(2.0), Select(to_removed, T(3.0), zero)));
+  const T s_i = Select(to_qbc, T(double(kBondQuasiBrokenCompression)),
+                       Select(to_qbt, T(double(kBondQuasiBrokenTension)),
+                              Select(to_removed, T(double(kBondRemoved)), T(double(kBondIntact)))));
   // Quasi-broken branches: ratchet of ε_p, then interlocking.
   const T ep_qc = Select(eps < ep, eps, ep);
   const T ep_qt = Select(eps > ep, eps, ep);
   const T f_qc = p.interlocking_ratio * (eps - ep_qc);
   const T f_qt = p.tension_interlocking_ratio * (eps - ep_qt);
-  const auto intact = s == 0.0, qbc = s == 1.0, qbt = s == 2.0;
+  const auto intact = s == double(kBondIntact);
+  const auto qbc = s == double(kBondQuasiBrokenCompression);
+  const auto qbt = s == double(kBondQuasiBrokenTension);
   *plastic = Select(intact, ep_i, Select(qbc, ep_qc, Select(qbt, ep_qt, ep)));
   *state = Select(intact, s_i, s);
   return Select(intact, f_i, Select(qbc, f_qc, Select(qbt, f_qt, zero)));

@@ -61,7 +61,7 @@ struct BondHistoryT {
   T twist = T(0.0);    // M_tw = twist · n [N m] (kept as a scalar: M_tw stays along n exactly)
   V3<T> bend{};        // M_be [N m], ⊥ n
   V3<T> axis{};        // n_prev, unit; set to (x_i − x_j)/|x_i − x_j| at creation
-  T state = T(0.0);    // aerogel-law state s (kBondIntact ... kBondRemoved as a number)
+  T state = T(0.0);    // aerogel-law state s: a kBond* enum value held as a number
   T plastic = T(0.0);  // ε_p [-]
 };
 using BondHistory = BondHistoryT<double>;
@@ -80,29 +80,40 @@ using BondLoads = BondLoadsT<double>;
 // without trigonometry: with k = a × b (|k| = sin θ) and c = a·b = cos θ, Rodrigues' formula is
 //   v' = c v + k × v + (k·v) k / (1 + c).
 // Exact (orthogonal up to rounding) for any θ < π; for c ≤ −1 + 1e-12 (a flip, impossible
-// within one time step) v is returned unchanged.
+// within one time step) v is returned unchanged. T = double or a SIMD pack (BeamBondT runs
+// this very function).
+template <class T>
+BPMCAL_HD BPMCAL_INLINE V3<T> RotateOntoT(V3<T> a, V3<T> b, V3<T> v) {
+  const V3<T> k = Cross(a, b);
+  const T c = Dot(a, b);
+  const auto turn = c > -1.0 + 1e-12;
+  const T q = 1.0 / (1.0 + c);  // unused (Select) where c ≤ −1 + 1e-12
+  return Select(turn, c * v + Cross(k, v) + (Dot(k, v) * q) * k, v);
+}
 BPMCAL_HD BPMCAL_INLINE Vec3 RotateOnto(Vec3 a, Vec3 b, Vec3 v) {
-  const Vec3 k = Cross(a, b);
-  const double c = Dot(a, b);
-  if (c <= -1.0 + 1e-12) return v;
-  return c * v + Cross(k, v) + (Dot(k, v) / (1.0 + c)) * k;
+  return RotateOntoT<double>(a, b, v);
 }
 
 // Rotates v about unit axis n by the angle 2 atan(φ/2) = φ − φ³/12 + …, using the Cayley
 // (rational) parametrisation t = tan(θ/2) = φ/2: cos θ = (1 − t²)/(1 + t²),
 // sin θ = 2t/(1 + t²). The map is exactly orthogonal (so magnitudes are preserved, which is
 // what objectivity needs) and avoids sin/cos; the angle error φ³/12 is ~1e-19 rad per step for
-// the spins of a compaction (φ ~ 1e-6).
-BPMCAL_HD BPMCAL_INLINE Vec3 RotateAbout(Vec3 n, double phi, Vec3 v) {
-  const double t = 0.5 * phi;
-  const double inv = 1.0 / (1.0 + t * t);
-  const double c = (1.0 - t * t) * inv;
-  const double s = 2.0 * t * inv;
+// the spins of a compaction (φ ~ 1e-6). T = double or a SIMD pack.
+template <class T>
+BPMCAL_HD BPMCAL_INLINE V3<T> RotateAboutT(V3<T> n, T phi, V3<T> v) {
+  const T t = 0.5 * phi;
+  const T inv = 1.0 / (1.0 + t * t);
+  const T c = (1.0 - t * t) * inv;
+  const T s = 2.0 * t * inv;
   return c * v + s * Cross(n, v) + ((1.0 - c) * Dot(n, v)) * n;
+}
+BPMCAL_HD BPMCAL_INLINE Vec3 RotateAbout(Vec3 n, double phi, Vec3 v) {
+  return RotateAboutT<double>(n, phi, v);
 }
 
 // One bond step between particles i and j: positions x [m], velocities v [m/s], spins w
-// [rad/s]; dt = Δt [s]. Advances *h (never null). A removed bond returns zero loads.
+// [rad/s]; dt = Δt [s] ≥ 0 (dt = 0 evaluates the loads without a history increment, as at
+// t = 0). Advances *h (never null). A removed bond returns zero loads.
 //
 //   d = x_i − x_j, L = |d|, n = d/L, ε = (L − L0)/L0
 //   history rotation: R = R_twist(n, ω̄·n Δt) ∘ R_swing(n_prev → n), ω̄ = (ω_i + ω_j)/2,
@@ -117,6 +128,14 @@ BPMCAL_HD BPMCAL_INLINE Vec3 RotateAbout(Vec3 n, double phi, Vec3 v) {
 //   on i: F = F_nb + F_t,  M_i = M_tw + M_be + (−d/2) × F_t
 //   on j: −F,              M_j = −(M_tw + M_be) + (d/2) × (−F_t)
 // Σ forces = 0 and Σ moments about any point = d × F_nb = 0 (F_nb ∥ d) by construction.
+//
+// Rigid rotation (physics.md §2.2). The history rotation itself is exact (RotateOntoT) up to the
+// Cayley twist angle (error φ³/12). The shear increment mixes the chord of the step,
+// (v_i − v_j) Δt, whose tangential part is |d| sin φ for a rotation by φ per step, with the arc
+// ω̄ × d Δt of length |d| φ: in rigid rotation ξ_b gains |d| (φ − sin φ) ≈ |d| φ³/6 per step,
+// a bounded error (the spins adjust by δω/ω ≈ φ²/6 and the shear spring stops growing); with
+// φ ~ 1e-6 in a compaction it is ~1e-22 m per step. docs/validation.md states the bound and
+// tests/physics/rigid_rotation_test.cc measures it over many turns.
 template <class T>
 BPMCAL_HD BPMCAL_INLINE BondLoadsT<T> BeamBondT(const BondParams& p, const BondShapeT<T>& s,
                                                 V3<T> x_i, V3<T> x_j, V3<T> v_i, V3<T> v_j,
@@ -129,22 +148,11 @@ BPMCAL_HD BPMCAL_INLINE BondLoadsT<T> BeamBondT(const BondParams& p, const BondS
   const V3<T> n = inv_len * d;
   const V3<T> w_mean = 0.5 * (w_i + w_j);
 
-  // Objective rotation of the history with the bond: swing n_prev -> n (RotateOnto, shared
-  // k and 1/(1 + c) for both vectors; skipped for a flip c ≤ −1 + 1e-12), then the twist about
-  // n (RotateAbout's Cayley form; its (n·v) n term is dropped because the projection below
-  // removes it anyway).
-  const V3<T> k = Cross(h->axis, n);
-  const T c = Dot(h->axis, n);
-  const auto swing = c > -1.0 + 1e-12;
-  const T q = 1.0 / (1.0 + c);
-  V3<T> shear =
-      Select(swing, c * h->shear + Cross(k, h->shear) + (Dot(k, h->shear) * q) * k, h->shear);
-  V3<T> bend = Select(swing, c * h->bend + Cross(k, h->bend) + (Dot(k, h->bend) * q) * k, h->bend);
-  const T t = 0.5 * Dot(w_mean, n) * dt;
-  const T inv = 1.0 / (1.0 + t * t);
-  const T ct = (1.0 - t * t) * inv, st = 2.0 * t * inv;
-  shear = ct * shear + st * Cross(n, shear);
-  bend = ct * bend + st * Cross(n, bend);
+  // Objective rotation of the history with the bond: swing n_prev -> n, then the twist about
+  // n by the mean spin, then the projection onto the plane ⊥ n (removes rounding drift).
+  const T twist_angle = Dot(w_mean, n) * dt;
+  V3<T> shear = RotateAboutT<T>(n, twist_angle, RotateOntoT<T>(h->axis, n, h->shear));
+  V3<T> bend = RotateAboutT<T>(n, twist_angle, RotateOntoT<T>(h->axis, n, h->bend));
   shear -= Dot(shear, n) * n;
   bend -= Dot(bend, n) * n;
   h->axis = n;
@@ -169,7 +177,7 @@ BPMCAL_HD BPMCAL_INLINE BondLoadsT<T> BeamBondT(const BondParams& p, const BondS
   const V3<T> m_bond = h->twist * n + bend;
   const V3<T> arm_moment = Cross(-0.5 * d, f_t);  // (−d/2) × F_t, the same on i and on j
   // A removed bond carries nothing (its history is no longer used).
-  const auto gone = h->state == 3.0;
+  const auto gone = h->state == static_cast<double>(kBondRemoved);
   const V3<T> none{T(0.0), T(0.0), T(0.0)};
   BondLoadsT<T> out;
   out.force_i = Select(gone, none, f_normal * n + f_t);

@@ -5,11 +5,25 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "solver/model/hd.h"
 #include "solver/model/vec3.h"
 
 namespace bpmcal {
+
+// How the Coulomb limit caps the tangential force (physics.md §2.1; values as
+// v1::TangentialLimit minus one, resolved on the host by ResolveLawRules).
+enum class TangentialLimitRule : std::uint8_t {
+  kTotal = 0,       // |F_s + F_d| ≤ μ_s max(F_n·n, 0); spring reset to −(F_t − F_d)/k_t
+  kSpringOnly = 1,  // MUSEN 1.74: |F_s| ≤ μ_s |F_n·n| tested; F_d added uncapped while sticking
+};
+
+// Lever arm of the tangential force in the contact moments (physics.md §2.1, §2.5).
+enum class ContactArmRule : std::uint8_t {
+  kReduced = 0,  // |a_i| = r_i − ξ_n/2 (the contact point)
+  kRadius = 1,   // |a_i| = r_i in the moment (MUSEN 1.74); v_rel still uses the contact point
+};
 
 // Material-pair constants of one contact type, precomputed on the host (MakeContactParams).
 struct ContactParams {
@@ -19,6 +33,8 @@ struct ContactParams {
   double sqrt_kt_kn = 0.0;  // sqrt(k_t/k_n) = sqrt(4 G*/E*) [-]
   double mu_s = 0.0;        // sliding friction μ_s [-]
   double mu_r = 0.0;        // rolling friction μ_r [-] (times r_i: a length)
+  TangentialLimitRule tangential_limit = TangentialLimitRule::kTotal;
+  ContactArmRule arm = ContactArmRule::kReduced;
 };
 
 // Geometry and kinematics of one touching pair. n is the unit normal from j to i (for a wall:
@@ -42,14 +58,43 @@ struct ContactLoads {
   double normal_elastic = 0.0;  // |F_n,el| = (2/3) k_n ξ_n [N]
 };
 
-// Builds the pair constants. Host side; inputs E > 0 [Pa], 0 ≤ ν < 0.5, 0 < C_r ≤ 1.
-inline ContactParams MakeContactParams(double e_i, double nu_i, double e_j, double nu_j,
-                                       double restitution, double mu_s, double mu_r) {
-  ContactParams p;
+// 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j [Pa] (Johnson, Contact Mechanics, eq. 4.22). E > 0.
+BPMCAL_HD BPMCAL_INLINE double EffectiveYoungsModulus(double e_i, double nu_i, double e_j,
+                                                      double nu_j) {
+  return 1.0 / ((1.0 - nu_i * nu_i) / e_i + (1.0 - nu_j * nu_j) / e_j);
+}
+
+// 1/G* = (2−ν_i)/G_i + (2−ν_j)/G_j with G = E/(2(1+ν)) [Pa] (Mindlin). E > 0.
+BPMCAL_HD BPMCAL_INLINE double EffectiveShearModulus(double e_i, double nu_i, double e_j,
+                                                     double nu_j) {
   const double g_i = e_i / (2.0 * (1.0 + nu_i));
   const double g_j = e_j / (2.0 * (1.0 + nu_j));
-  p.e_star = 1.0 / ((1.0 - nu_i * nu_i) / e_i + (1.0 - nu_j * nu_j) / e_j);
-  p.g_star = 1.0 / ((2.0 - nu_i) / g_i + (2.0 - nu_j) / g_j);
+  return 1.0 / ((2.0 - nu_i) / g_i + (2.0 - nu_j) / g_j);
+}
+
+// Hertz–Mindlin stiffnesses at overlap ξ_n [m] and effective radius r* [m]:
+// k_n = 2 E* sqrt(ξ_n r*), k_t = 8 G* sqrt(ξ_n r*) [N/m]. The contact law and the time-step
+// estimate both call these.
+BPMCAL_HD BPMCAL_INLINE double HertzNormalStiffness(const ContactParams& p, double overlap,
+                                                    double r_eff) {
+  return 2.0 * p.e_star * sqrt(overlap * r_eff);
+}
+BPMCAL_HD BPMCAL_INLINE double HertzTangentialStiffness(const ContactParams& p, double overlap,
+                                                        double r_eff) {
+  return 8.0 * p.g_star * sqrt(overlap * r_eff);
+}
+
+// Builds the pair constants. Host side; inputs E > 0 [Pa], 0 ≤ ν < 0.5, 0 < C_r ≤ 1; the rules
+// default to bpmcal's (total Coulomb limit, reduced arm).
+inline ContactParams MakeContactParams(double e_i, double nu_i, double e_j, double nu_j,
+                                       double restitution, double mu_s, double mu_r,
+                                       TangentialLimitRule limit = TangentialLimitRule::kTotal,
+                                       ContactArmRule arm = ContactArmRule::kReduced) {
+  ContactParams p;
+  p.e_star = EffectiveYoungsModulus(e_i, nu_i, e_j, nu_j);
+  p.g_star = EffectiveShearModulus(e_i, nu_i, e_j, nu_j);
+  p.tangential_limit = limit;
+  p.arm = arm;
   const double ln_cr = std::log(restitution);
   p.alpha = ln_cr / std::sqrt(M_PI * M_PI + ln_cr * ln_cr);
   p.sqrt_kt_kn = std::sqrt(4.0 * p.g_star / p.e_star);
@@ -59,31 +104,36 @@ inline ContactParams MakeContactParams(double e_i, double nu_i, double e_j, doub
 }
 
 // One contact step. `spring` (never null) is the pair's tangential spring ξ_t [m]: it is first
-// rotated into the current tangent plane and rescaled to its old length, then ξ_t += v_t Δt;
-// on sliding it is reset to −F_t/k_t. dt = Δt [s] > 0.
+// rotated into the current tangent plane and rescaled to its old length, then ξ_t += v_t Δt.
+// dt = Δt [s] ≥ 0 (dt = 0 evaluates the loads without adding a history increment).
 //
 //   k_n = 2 E* sqrt(ξ_n r*),  k_t = 8 G* sqrt(ξ_n r*)                              [N/m]
 //   a_i = −(r_i − ξ_n/2) n,   a_j = +(r_j − ξ_n/2) n                                [m]
 //   v_rel = (v_i + ω_i × a_i) − (v_j + ω_j × a_j),  v_n = v_rel·n,  v_t = v_rel − v_n n
 //   F_n = [(2/3) k_n ξ_n + 2 sqrt(5/6) α sqrt(k_n m*) v_n] n
 //   F_s = −k_t ξ_t,  F_d = 2 sqrt(5/6) α sqrt(k_t m*) v_t
-//   |F_s| ≤ μ_s |F_n|: F_t = F_s + F_d;  else F_t = μ_s |F_n| F_s/|F_s|, ξ_t = −F_t/k_t
+//   total (default):  f_lim = μ_s max(F_n·n, 0); F_t = F_s + F_d;
+//                     |F_t| > f_lim: F_t = f_lim F_t/|F_t|, ξ_t = −(F_t − F_d)/k_t (⊥ n)
+//   spring_only (MUSEN 1.74): |F_s| ≤ μ_s |F_n·n|: F_t = F_s + F_d;
+//                     else F_t = μ_s |F_n·n| F_s/|F_s|, ξ_t = −F_t/k_t
 //   τ_i = −μ_r r_i |F_n,el| ω_i/|ω_i|  (zero when ω_i = 0), same for j
-//   on i: F_n + F_t, a_i × F_t + τ_i;   on j: −(F_n + F_t), a_j × (−F_t) + τ_j
+//   moment arms: reduced: a_i, a_j as above; radius: b_i = −r_i n, b_j = +r_j n
+//   on i: F_n + F_t, b_i × F_t + τ_i;   on j: −(F_n + F_t), b_j × (−F_t) + τ_j
 //
 // Choice (as MUSEN): F_n is NOT clipped at zero while the spheres overlap. With the Tsuji form
 // the damping is then a linear function of v_n with the Hertz-scaled coefficient, so the
 // restitution of a binary impact equals C_r for any impact speed; clipping would make it
-// speed dependent. Near separation the pair may pull slightly (a tiny attractive tail).
+// speed dependent. Near separation the pair may pull slightly (a tiny attractive tail); with
+// the total rule friction vanishes there (f_lim = 0), so |F_t| ≤ μ_s max(F_n·n, 0) holds at
+// every step, contact onset included (where the dashpot alone can exceed μ_s F_n).
 BPMCAL_HD BPMCAL_INLINE ContactLoads HertzMindlinContact(const ContactParams& p,
                                                          const ContactKinematics& c, double dt,
                                                          Vec3* spring) {
   // 2 sqrt(5/6): Tsuji et al. (1992) in the form used by MUSEN / Thornton's review.
   const double kTsuji = 1.8257418583505538;  // 2 * sqrt(5/6)
   const Vec3 n = c.n;
-  const double root = sqrt(c.overlap * c.r_eff);
-  const double k_n = 2.0 * p.e_star * root;
-  const double k_t = 8.0 * p.g_star * root;
+  const double k_n = HertzNormalStiffness(p, c.overlap, c.r_eff);
+  const double k_t = HertzTangentialStiffness(p, c.overlap, c.r_eff);
   const Vec3 a_i = -(c.r_i - 0.5 * c.overlap) * n;
   const Vec3 a_j = (c.r_j - 0.5 * c.overlap) * n;
   const Vec3 v_rel = (c.v_i + Cross(c.w_i, a_i)) - (c.v_j + Cross(c.w_j, a_j));
@@ -106,22 +156,38 @@ BPMCAL_HD BPMCAL_INLINE ContactLoads HertzMindlinContact(const ContactParams& p,
   xi += dt * v_t;
 
   const Vec3 f_s = -k_t * xi;
-  const double fs2 = Norm2(f_s);
-  const double f_lim = p.mu_s * fabs(f_n);
+  const Vec3 f_d = c_t * v_t;
   Vec3 f_t;
-  if (fs2 <= f_lim * f_lim) {
-    f_t = f_s + c_t * v_t;
+  if (p.tangential_limit == TangentialLimitRule::kTotal) {
+    const double f_lim = p.mu_s * (f_n > 0.0 ? f_n : 0.0);
+    f_t = f_s + f_d;
+    const double ft2 = Norm2(f_t);
+    if (ft2 > f_lim * f_lim) {
+      // Sliding: the total force is capped; the spring carries what the dashpot does not.
+      f_t = (f_lim / sqrt(ft2)) * f_t;
+      xi = (-1.0 / k_t) * (f_t - f_d);
+      xi -= Dot(xi, n) * n;
+    }
   } else {
-    f_t = (f_lim / sqrt(fs2)) * f_s;
-    xi = (-1.0 / k_t) * f_t;
+    const double fs2 = Norm2(f_s);
+    const double f_lim = p.mu_s * fabs(f_n);
+    if (fs2 <= f_lim * f_lim) {
+      f_t = f_s + f_d;
+    } else {
+      f_t = (f_lim / sqrt(fs2)) * f_s;
+      xi = (-1.0 / k_t) * f_t;
+    }
   }
   *spring = xi;
 
+  const bool radius_arm = p.arm == ContactArmRule::kRadius;
+  const Vec3 b_i = radius_arm ? -c.r_i * n : a_i;
+  const Vec3 b_j = radius_arm ? c.r_j * n : a_j;
   ContactLoads out;
   out.normal_elastic = f_el;
   out.force_i = f_n * n + f_t;
-  out.moment_i = Cross(a_i, f_t);
-  out.moment_j = Cross(a_j, -f_t);
+  out.moment_i = Cross(b_i, f_t);
+  out.moment_j = Cross(b_j, -f_t);
   const double roll = p.mu_r * f_el;
   const double wi2 = Norm2(c.w_i);
   if (roll > 0.0 && wi2 > 0.0) out.moment_i -= (roll * c.r_i / sqrt(wi2)) * c.w_i;

@@ -12,6 +12,9 @@
 #include <cmath>
 #include <limits>
 
+#include "solver/backend/scene_laws.h"
+#include "solver/model/bond.h"
+#include "solver/model/contact.h"
 #include "solver/scenario/internal.h"
 #include "solver/scenario/run.h"
 
@@ -24,14 +27,6 @@ double Mass(const v1::Scene& s, const v1::Particle& p) {
   return s.materials(p.material()).density_kg_m3() * (4.0 / 3.0) * M_PI * r * r * r;
 }
 
-double EStar(double e1, double nu1, double e2, double nu2) {
-  return 1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2);
-}
-double GStar(double e1, double nu1, double e2, double nu2) {
-  const double g1 = e1 / (2.0 * (1.0 + nu1)), g2 = e2 / (2.0 * (1.0 + nu2));
-  return 1.0 / ((2.0 - nu1) / g1 + (2.0 - nu2) / g2);
-}
-
 }  // namespace
 
 double StabilityLimit(const v1::Scene& s) {
@@ -40,6 +35,9 @@ double StabilityLimit(const v1::Scene& s) {
     if (k > 0.0 && m > 0.0) limit = std::min(limit, 2.0 * std::sqrt(m / k));
   };
   // Particles: Rayleigh time and the stiffest contact with a like particle and with each wall.
+  // Stiffnesses come from the contact law's own functions (solver/model/contact.h); the law
+  // switches do not change them, so the default rules are used.
+  const LawRules rules;
   for (const v1::Particle& p : s.particles()) {
     const v1::Material& mat = s.materials(p.material());
     const double r = p.radius_m(), nu = mat.poisson_ratio(), e = mat.youngs_modulus_pa();
@@ -47,24 +45,23 @@ double StabilityLimit(const v1::Scene& s) {
     limit = std::min(limit, M_PI * r * std::sqrt(mat.density_kg_m3() / g) / (0.1631 * nu + 0.8766));
     const double m = Mass(s, p);
     const double r_pp = 0.5 * r;
-    const double root_pp = std::sqrt(kReferenceOverlap * r_pp * r_pp);
-    osc(0.5 * m, 2.0 * EStar(e, nu, e, nu) * root_pp);
-    osc(0.5 * m, 8.0 * GStar(e, nu, e, nu) * root_pp);
+    const double xi_pp = kReferenceOverlap * r_pp;
+    const ContactParams pp = MakePairContactParams(mat, mat, s.particle_contact(), rules);
+    osc(0.5 * m, HertzNormalStiffness(pp, xi_pp, r_pp));
+    osc(0.5 * m, HertzTangentialStiffness(pp, xi_pp, r_pp));
     for (const v1::Wall& w : s.walls()) {
-      const v1::Material& mw = s.materials(w.material());
-      const double root = std::sqrt(kReferenceOverlap) * r;
-      osc(m, 2.0 * EStar(e, nu, mw.youngs_modulus_pa(), mw.poisson_ratio()) * root);
-      osc(m, 8.0 * GStar(e, nu, mw.youngs_modulus_pa(), mw.poisson_ratio()) * root);
+      const ContactParams pw =
+          MakePairContactParams(mat, s.materials(w.material()), s.wall_contact(), rules);
+      osc(m, HertzNormalStiffness(pw, kReferenceOverlap * r, r));
+      osc(m, HertzTangentialStiffness(pw, kReferenceOverlap * r, r));
     }
   }
-  // Bonds.
-  const v1::BondLaw& bl = s.bond_law();
-  const double eb = bl.youngs_modulus_pa();
-  const double gb = eb / (2.0 * (1.0 + bl.poisson_ratio()));
-  const double alpha = bl.elastic_only() ? 1.0 : std::max(1.0, bl.interlocking_ratio());
-  const double alpha_t =
-      bl.has_tension_interlocking_ratio() ? bl.tension_interlocking_ratio() : 0.1;
-  const double a_max = std::max(alpha, bl.elastic_only() ? 1.0 : alpha_t);
+  // Bonds: the stiffnesses of MakeBondShape (solver/model/bond.h) with the resolved law.
+  const BondParams bp = MakeBondParams(s.bond_law());
+  const double alpha =
+      bp.law.elastic_only
+          ? 1.0
+          : std::max({1.0, bp.law.interlocking_ratio, bp.law.tension_interlocking_ratio});
   for (const v1::Bond& b : s.bonds()) {
     const v1::Particle& pi = s.particles(b.i());
     const v1::Particle& pj = s.particles(b.j());
@@ -74,16 +71,15 @@ double StabilityLimit(const v1::Scene& s) {
     const double dz = pi.position_m().z() - pj.position_m().z();
     const double l0 =
         b.initial_length_m() > 0.0 ? b.initial_length_m() : std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double area = M_PI * rb * rb, inertia = 0.25 * M_PI * rb * rb * rb * rb;
     const double m = std::min(Mass(s, pi), Mass(s, pj));
     const double r = std::min(pi.radius_m(), pj.radius_m());
     const double rot_i = 0.4 * m * r * r;
-    const double k_n = eb * area / l0, k_t = gb * area / l0;
-    osc(m, a_max * k_n);
-    osc(m, k_t);
-    osc(rot_i, eb * inertia / l0);
-    osc(rot_i, gb * 2.0 * inertia / l0);
-    osc(rot_i, k_t * 0.25 * l0 * l0);
+    const BondShape sh = MakeBondShape(bp, rb, l0, m);
+    osc(m, alpha * sh.ea * sh.inv_l0);
+    osc(m, sh.k_t);
+    osc(rot_i, sh.k_be);
+    osc(rot_i, sh.k_tw);
+    osc(rot_i, sh.k_t * 0.25 * l0 * l0);
   }
   return limit;
 }

@@ -161,5 +161,134 @@ TEST(HertzMindlin, AngularMomentumBalanceWithoutRolling) {
   }
 }
 
+// ---- Coulomb limit rules (physics.md §2.1) -------------------------------------------------
+// A contact at onset: one step of tangential sliding u = 1 m/s at tiny overlap, C_r = 0.5, so
+// the dashpot alone far exceeds μ_s F_n. Reference values are computed here from the formulas
+// of physics.md §2.1 (k_t = 8 G* sqrt(ξ r*), c_t = 2 sqrt(5/6) α sqrt(k_t m*)).
+struct Onset {
+  double e = 1e7, nu = 0.25, r = 1e-3, overlap = 1e-9, mu = 0.3, m = 4e-6, u = 1.0;
+  double g_star() const { return e / (2.0 * (1.0 + nu)) / (2.0 * (2.0 - nu)); }
+  double k_t() const { return 8.0 * g_star() * std::sqrt(overlap * 0.5 * r); }
+  double f_n() const {
+    return (4.0 / 3.0) * EStarSame(e, nu) * std::sqrt(0.5 * r) * std::pow(overlap, 1.5);
+  }
+  double c_t() const {
+    const double ln = std::log(0.5);
+    const double alpha = ln / std::sqrt(M_PI * M_PI + ln * ln);
+    return 1.8257418583505538 * alpha * std::sqrt(k_t() * 0.5 * m);
+  }
+  ContactKinematics Kin() const {
+    ContactKinematics c = Pair(r, r, overlap, {0.0, 0.0, 1.0}, m);
+    c.v_i = {u, 0.0, 0.0};
+    return c;
+  }
+};
+
+TEST(HertzMindlinCoulomb, TotalRuleCapsSpringPlusDashpotAtOnset) {
+  // |F_t| = μ_s F_n exactly (the dashpot −c_t u alone is ~1e3 times larger here), opposing
+  // the slip; the spring is reset to carry F_t − F_d: ξ = −(F_t − F_d)/k_t. 1e-12 relative.
+  const Onset o;
+  ASSERT_GT(std::fabs(o.c_t()) * o.u, 100.0 * o.mu * o.f_n());  // the case the rule is for
+  const ContactParams p = MakeContactParams(o.e, o.nu, o.e, o.nu, 0.5, o.mu, 0.0);
+  Vec3 spring;
+  const ContactLoads l = HertzMindlinContact(p, o.Kin(), kDt, &spring);
+  const double cap = o.mu * o.f_n();
+  EXPECT_NEAR(l.force_i.x, -cap, 1e-12 * cap);
+  EXPECT_EQ(l.force_i.y, 0.0);
+  EXPECT_NEAR(l.force_i.z, o.f_n(), 1e-12 * o.f_n());  // v_n = 0: no normal damping
+  const double f_d = o.c_t() * o.u;                    // < 0: the dashpot opposes u
+  const double xi = -(-cap - f_d) / o.k_t();
+  EXPECT_NEAR(spring.x, xi, 1e-12 * std::fabs(xi));
+  EXPECT_EQ(spring.z, 0.0);
+}
+
+TEST(HertzMindlinCoulomb, SpringOnlyRuleAddsTheDashpotUncapped) {
+  // MUSEN 1.74 (tangential_limit = spring_only): at u = 1 mm/s the spring −k_t u Δt is below
+  // μ F_n, so F_t = −k_t u Δt + c_t u, uncapped: |F_t| exceeds μ F_n (the defect of issue 8).
+  Onset o;
+  o.u = 1e-3;
+  const ContactParams p =
+      MakeContactParams(o.e, o.nu, o.e, o.nu, 0.5, o.mu, 0.0, TangentialLimitRule::kSpringOnly);
+  ASSERT_LT(o.k_t() * o.u * kDt, o.mu * o.f_n());
+  Vec3 spring;
+  const ContactLoads l = HertzMindlinContact(p, o.Kin(), kDt, &spring);
+  const double expected = -o.k_t() * o.u * kDt + o.c_t() * o.u;
+  EXPECT_NEAR(l.force_i.x, expected, 1e-12 * std::fabs(expected));
+  EXPECT_GT(std::fabs(l.force_i.x), 10.0 * o.mu * o.f_n());
+  EXPECT_NEAR(spring.x, o.u * kDt, 1e-12 * o.u * kDt);
+}
+
+TEST(HertzMindlinCoulomb, NoFrictionInTheAttractiveTail) {
+  // Separating fast (v_n = +2 m/s) at small overlap: F_n·n = f_el + c_n v_n < 0 (the unclipped
+  // tail). Total rule: f_lim = μ_s max(F_n·n, 0) = 0, so F_t = 0 and the spring holds
+  // −(0 − F_d)/k_t = F_d/k_t. 1e-12 relative.
+  const Onset o;
+  const ContactParams p = MakeContactParams(o.e, o.nu, o.e, o.nu, 0.5, o.mu, 0.0);
+  ContactKinematics c = o.Kin();
+  c.v_i.z = 2.0;
+  Vec3 spring;
+  const ContactLoads l = HertzMindlinContact(p, c, kDt, &spring);
+  ASSERT_LT(l.force_i.z, 0.0);
+  EXPECT_EQ(l.force_i.x, 0.0);
+  EXPECT_EQ(l.force_i.y, 0.0);
+  const double xi = o.c_t() * o.u / o.k_t();
+  EXPECT_NEAR(spring.x, xi, 1e-12 * std::fabs(xi));
+}
+
+TEST(HertzMindlinCoulomb, TotalRuleSticksBelowTheLimit) {
+  // Slow slip (u = 1e-7 m/s), no damping (C_r = 1): F_t = −k_t u Δt, far below μ F_n at
+  // ξ = 1 µm; the total rule must not touch it. 1e-12 relative.
+  Onset o;
+  o.overlap = 1e-6;
+  o.u = 1e-7;
+  const ContactParams p = MakeContactParams(o.e, o.nu, o.e, o.nu, 1.0, o.mu, 0.0);
+  Vec3 spring;
+  const ContactLoads l = HertzMindlinContact(p, o.Kin(), kDt, &spring);
+  const double expected = -o.k_t() * o.u * kDt;
+  EXPECT_NEAR(l.force_i.x, expected, 1e-12 * std::fabs(expected));
+  EXPECT_NEAR(spring.x, o.u * kDt, 1e-12 * o.u * kDt);
+}
+
+// ---- contact arm rules (physics.md §2.1, §2.5) ---------------------------------------------
+TEST(HertzMindlinArm, ReducedAndRadiusArmsGiveHandComputedMoments) {
+  // Unequal spheres r_i = 1 mm, r_j = 0.6 mm, ξ = 20 µm, n = ẑ, a tangential force along x
+  // (one stick step of u = 1e-3 m/s, C_r = 1, so F_t = −k_t u Δt exactly). Moments:
+  //   reduced: M_i = (−(r_i − ξ/2) ẑ) × F x̂ = −(r_i − ξ/2) F ŷ, M_j = −(r_j − ξ/2) F ŷ
+  //   radius:  M_i = −r_i F ŷ,  M_j = −r_j F ŷ      (b_j × (−F x̂) = r_j ẑ × (−F x̂))
+  // The force itself does not depend on the arm rule. 1e-12 relative.
+  const double e = 1e7, nu = 0.25, r_i = 1e-3, r_j = 0.6e-3, xi = 20e-6, u = 1e-3;
+  ContactKinematics c = Pair(r_i, r_j, xi, {0.0, 0.0, 1.0}, 1e-6);
+  c.v_i = {u, 0.0, 0.0};
+  for (ContactArmRule arm : {ContactArmRule::kReduced, ContactArmRule::kRadius}) {
+    const ContactParams p =
+        MakeContactParams(e, nu, e, nu, 1.0, 1e3, 0.0, TangentialLimitRule::kTotal, arm);
+    Vec3 spring;
+    const ContactLoads l = HertzMindlinContact(p, c, kDt, &spring);
+    const double f = l.force_i.x;
+    const double k_t = 8.0 * p.g_star * std::sqrt(xi * c.r_eff);
+    ASSERT_NEAR(f, -k_t * u * kDt, 1e-12 * k_t * u * kDt);
+    const bool radius = arm == ContactArmRule::kRadius;
+    const double arm_i = radius ? r_i : r_i - 0.5 * xi;
+    const double arm_j = radius ? r_j : r_j - 0.5 * xi;
+    EXPECT_NEAR(l.moment_i.y, -arm_i * f, 1e-12 * std::fabs(arm_i * f)) << radius;
+    EXPECT_NEAR(l.moment_j.y, -arm_j * f, 1e-12 * std::fabs(arm_j * f)) << radius;
+    EXPECT_EQ(l.moment_i.x, 0.0);
+    EXPECT_EQ(l.moment_i.z, 0.0);
+  }
+}
+
+TEST(HertzMindlin, ZeroTimeStepAddsNoSpringIncrement) {
+  // dt = 0 (the evaluation at t = 0, physics.md §2.3): the spring stays zero and, without
+  // damping, there is no tangential force at all.
+  const double e = 1e7, nu = 0.25, r = 1e-3;
+  const ContactParams p = MakeContactParams(e, nu, e, nu, 1.0, 0.3, 0.0);
+  ContactKinematics c = Pair(r, r, 1e-6, {0.0, 0.0, 1.0}, 1e-6);
+  c.v_i = {0.1, 0.0, 0.0};
+  Vec3 spring;
+  const ContactLoads l = HertzMindlinContact(p, c, 0.0, &spring);
+  EXPECT_EQ(Norm(spring), 0.0);
+  EXPECT_EQ(l.force_i.x, 0.0);
+}
+
 }  // namespace
 }  // namespace bpmcal

@@ -24,9 +24,15 @@ namespace bpmcal {
 double CpuSystem::WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const {
   const CpuWall& wall = walls_[w];
   if (wall.kind == CpuWall::kPlane) {
-    // Gap along the unit normal n from the moving point p(t) = p0 + v t.
+    // Gap along the unit normal n from the moving point p(t) = p0 + v t. Two-sided (MUSEN's
+    // plates): the distance |h| from either side, the normal pointing at the particle's side.
+    const double h = Dot(x_[i] - WallPoint(w), wall.normal);
+    if (rules_.wall_contact == WallSideRule::kTwoSided && h < 0.0) {
+      *normal = -wall.normal;
+      return radius_[i] + h;
+    }
     *normal = wall.normal;
-    return radius_[i] - Dot(x_[i] - WallPoint(w), wall.normal);
+    return radius_[i] - h;
   }
   // Inside of a vertical cylinder: radial distance ρ from the axis; the wall normal at the
   // contact points from the wall towards the axis, n = −ρ̂.
@@ -71,19 +77,24 @@ void CpuSystem::Rebuild() {
     });
   }
   std::vector<Vec3> springs(fresh.size());
+  // Slots are zeroed below, so every pair starts "active" (its first use writes them); the
+  // large-overlap flag of a persisting contact is carried over with its spring.
+  std::vector<std::uint8_t> active(fresh.size(), kActive);
   for (std::size_t a = 0, b = 0; a < fresh.size() && b < pairs_.size();) {
     const auto ka = std::make_pair(fresh[a].i, fresh[a].j);
     const auto kb = std::make_pair(pairs_[b].i, pairs_[b].j);
-    if (ka == kb)
+    if (ka == kb) {
+      active[a] = kActive | (pair_active_[b] & kOverlapCounted);
       springs[a++] = pair_spring_[b++];
-    else if (ka < kb)
+    } else if (ka < kb) {
       ++a;
-    else
+    } else {
       ++b;
+    }
   }
   pairs_ = std::move(fresh);
   pair_spring_ = std::move(springs);
-  pair_active_.assign(pairs_.size(), 1);  // slots are zeroed below; first use writes them
+  pair_active_ = std::move(active);
 
   std::vector<WallPair> fresh_w;
   for (std::uint32_t w = 0; w < walls_.size(); ++w) {
@@ -93,18 +104,22 @@ void CpuSystem::Rebuild() {
     }
   }
   std::vector<Vec3> springs_w(fresh_w.size());
+  std::vector<std::uint8_t> counted_w(fresh_w.size(), 0);
   for (std::size_t a = 0, b = 0; a < fresh_w.size() && b < wall_pairs_.size();) {
     const auto ka = std::make_pair(fresh_w[a].wall, fresh_w[a].i);
     const auto kb = std::make_pair(wall_pairs_[b].wall, wall_pairs_[b].i);
-    if (ka == kb)
+    if (ka == kb) {
+      counted_w[a] = wall_counted_[b];
       springs_w[a++] = wall_spring_[b++];
-    else if (ka < kb)
+    } else if (ka < kb) {
       ++a;
-    else
+    } else {
       ++b;
+    }
   }
   wall_pairs_ = std::move(fresh_w);
   wall_spring_ = std::move(springs_w);
+  wall_counted_ = std::move(counted_w);
 
   x_build_ = x_;
   wall_point_build_.resize(walls_.size());

@@ -14,8 +14,6 @@ namespace {
 
 Vec3 ToVec(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
-double OrDefault(bool has, double value, double fallback) { return has ? value : fallback; }
-
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& scene,
@@ -29,9 +27,8 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
   s->domain_min_ = options.domain_min;
   s->domain_max_ = options.domain_max;
   s->gravity_ = ToVec(scene.gravity_m_s2());
-  s->bonded_contact_ = scene.bonded_contact() == v1::BONDED_CONTACT_UNSPECIFIED
-                           ? static_cast<int>(v1::BONDED_CONTACT_AFTER_YIELD)
-                           : static_cast<int>(scene.bonded_contact());
+  s->rules_ = ResolveLawRules(scene);
+  s->tally_.assign(s->threads_, OverlapTally{});
 
   const std::size_t nm = scene.materials_size();
   s->n_materials_ = nm;
@@ -76,9 +73,7 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
     for (std::size_t b = 0; b < nm; ++b) {
       const v1::Material& ma = scene.materials(a);
       const v1::Material& mb = scene.materials(b);
-      s->pp_params_[a * nm + b] = MakeContactParams(
-          ma.youngs_modulus_pa(), ma.poisson_ratio(), mb.youngs_modulus_pa(), mb.poisson_ratio(),
-          pc.restitution(), pc.sliding_friction(), pc.rolling_friction());
+      s->pp_params_[a * nm + b] = MakePairContactParams(ma, mb, pc, s->rules_);
     }
   }
 
@@ -115,30 +110,15 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
     const v1::Material& mw = scene.materials(s->walls_[w].material);
     for (std::size_t a = 0; a < nm; ++a) {
       const v1::Material& ma = scene.materials(a);
-      s->pw_params_[w * nm + a] = MakeContactParams(
-          ma.youngs_modulus_pa(), ma.poisson_ratio(), mw.youngs_modulus_pa(), mw.poisson_ratio(),
-          wc.restitution(), wc.sliding_friction(), wc.rolling_friction());
+      s->pw_params_[w * nm + a] = MakePairContactParams(ma, mw, wc, s->rules_);
     }
   }
   s->wall_force_.assign(s->walls_.size(), Vec3{});
 
   // Bonds.
   const v1::BondLaw& bl = scene.bond_law();
-  BondParams& bp = s->bond_params_;
-  bp.youngs_modulus = bl.youngs_modulus_pa();
-  bp.shear_modulus = bl.youngs_modulus_pa() / (2.0 * (1.0 + bl.poisson_ratio()));
-  bp.viscous_ratio = bl.viscous_ratio();
-  bp.law.yield_strain = bl.yield_strain();
-  bp.law.softening_ratio = bl.softening_ratio();
-  bp.law.interlocking_ratio = bl.interlocking_ratio();
-  bp.law.tension_yield_strain =
-      OrDefault(bl.has_tension_yield_strain(), bl.tension_yield_strain(), 0.05);
-  bp.law.tension_softening_ratio =
-      OrDefault(bl.has_tension_softening_ratio(), bl.tension_softening_ratio(), 0.0);
-  bp.law.tension_interlocking_ratio =
-      OrDefault(bl.has_tension_interlocking_ratio(), bl.tension_interlocking_ratio(), 0.1);
-  bp.law.break_strain = OrDefault(bl.has_break_strain(), bl.break_strain(), 0.5);
-  bp.law.elastic_only = bl.elastic_only();
+  s->bond_params_ = MakeBondParams(bl);
+  const BondParams& bp = s->bond_params_;
   const std::size_t nb = scene.bonds_size();
   s->bond_i_.resize(nb);
   s->bond_j_.resize(nb);
@@ -198,7 +178,14 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
 
   s->Rebuild();
   s->rebuilds_ = 0;  // the initial build is not a rebuild
+  // Loads at t = 0 with no history increment (physics.md §2.3). A sliding contact would still
+  // reset its spring to −(F_t − F_d)/k_t here; the springs start at zero, so they are set back
+  // to zero: histories change only inside a step.
+  s->history_dt_ = 0.0;
   s->ComputeLoads();
+  s->history_dt_ = s->dt_;
+  std::fill(s->pair_spring_.begin(), s->pair_spring_.end(), Vec3{});
+  std::fill(s->wall_spring_.begin(), s->wall_spring_.end(), Vec3{});
   return s;
 }
 
@@ -309,7 +296,7 @@ __attribute__((flatten, target_clones("avx2", "default"))) bool CpuSystem::Compu
   h.plastic = D4::Load(&a.plastic[b0]);
   const BondLoadsT<D4> l =
       BeamBondT<D4>(bond_params_, sh, gather(x_, pi), gather(x_, pj), gather(v_, pi),
-                    gather(v_, pj), gather(w_, pi), gather(w_, pj), dt_, &h);
+                    gather(v_, pj), gather(w_, pi), gather(w_, pj), history_dt_, &h);
   h.shear.x.Store(&a.shear_x[b0]);
   h.shear.y.Store(&a.shear_y[b0]);
   h.shear.z.Store(&a.shear_z[b0]);
@@ -338,13 +325,18 @@ __attribute__((flatten, target_clones("avx2", "default"))) bool CpuSystem::Compu
 bool CpuSystem::ContactBlocked(std::int32_t bond) const {
   if (bond < 0) return false;
   const double st = bond_.state[bond];
-  if (bonded_contact_ == v1::BONDED_CONTACT_AFTER_YIELD)
-    return st == static_cast<double>(kBondIntact);
-  if (bonded_contact_ == v1::BONDED_CONTACT_NEVER) return st != static_cast<double>(kBondRemoved);
+  switch (rules_.bonded_contact) {
+    case BondedContactRule::kAfterYield:
+      return st == static_cast<double>(kBondIntact);
+    case BondedContactRule::kNever:
+      return st != static_cast<double>(kBondRemoved);
+    case BondedContactRule::kAlways:
+      return false;
+  }
   return false;
 }
 
-__attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k) {
+__attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k, OverlapTally* tally) {
   const Pair& pr = pairs_[k];
   const std::size_t s = 2 * (bond_slots_ + k);
   // Pairs whose bond blocks contact are not in the list (Rebuild), and bond states only move
@@ -363,12 +355,19 @@ __attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k) {
     }
     return;
   }
-  pair_active_[k] = 1;
   const double dist2 = Norm2(d);
   const double dist = std::sqrt(dist2);
   ContactKinematics c;
   c.n = d / dist;
   c.overlap = rs - dist;
+  const double ratio = c.overlap / std::min(radius_[i], radius_[j]);
+  tally->max_ratio = std::max(tally->max_ratio, ratio);
+  std::uint8_t flags = pair_active_[k] | kActive;
+  if (ratio > rules_.overlap_warning_ratio && !(flags & kOverlapCounted)) {
+    flags |= kOverlapCounted;
+    ++tally->contacts;
+  }
+  pair_active_[k] = flags;
   c.r_i = radius_[i];
   c.r_j = radius_[j];
   c.r_eff = radius_[i] * radius_[j] / rs;
@@ -378,24 +377,31 @@ __attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k) {
   c.v_j = v_[j];
   c.w_j = w_[j];
   const ContactLoads l = HertzMindlinContact(pp_params_[material_[i] * n_materials_ + material_[j]],
-                                             c, dt_, &pair_spring_[k]);
+                                             c, history_dt_, &pair_spring_[k]);
   slot_f_[s] = l.force_i;
   slot_m_[s] = l.moment_i;
   slot_f_[s + 1] = -l.force_i;
   slot_m_[s + 1] = l.moment_j;
 }
 
-__attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k) {
+__attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k, OverlapTally* tally) {
   const WallPair& wp = wall_pairs_[k];
   const std::size_t s = 2 * (bond_slots_ + pairs_.size() + k);
   Vec3 normal;
   const double overlap = WallOverlap(wp.wall, wp.i, &normal);
   if (!(overlap > 0.0)) {
     wall_spring_[k] = Vec3{};
+    wall_counted_[k] = 0;
     slot_f_[s] = slot_m_[s] = Vec3{};
     return;
   }
   const std::uint32_t i = wp.i;
+  const double ratio = overlap / radius_[i];
+  tally->max_ratio = std::max(tally->max_ratio, ratio);
+  if (ratio > rules_.overlap_warning_ratio && !wall_counted_[k]) {
+    wall_counted_[k] = kOverlapCounted;
+    ++tally->contacts;
+  }
   const CpuWall& wall = walls_[wp.wall];
   ContactKinematics c;
   c.n = normal;
@@ -408,7 +414,7 @@ __attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k) {
   c.w_i = w_[i];
   c.v_j = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
   const ContactLoads l = HertzMindlinContact(pw_params_[wp.wall * n_materials_ + material_[i]], c,
-                                             dt_, &wall_spring_[k]);
+                                             history_dt_, &wall_spring_[k]);
   slot_f_[s] = l.force_i;
   slot_m_[s] = l.moment_i;
 }
@@ -418,12 +424,15 @@ void CpuSystem::LoadsInRegion() {
   const std::int64_t np = static_cast<std::int64_t>(pairs_.size());
   const std::int64_t nw = static_cast<std::int64_t>(wall_pairs_.size());
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
+  // Each thread tallies into its own (cache-line aligned) slot; max and sum are
+  // order-independent, so the report does not depend on the thread count.
+  OverlapTally* tally = &tally_[omp_get_thread_num()];
 #pragma omp for schedule(static) nowait
   for (std::int64_t blk = 0; blk < nblocks; ++blk) block_changed_[blk] = ComputeBondBlock(blk);
 #pragma omp for schedule(static) nowait
-  for (std::int64_t k = 0; k < np; ++k) ComputePair(k);
+  for (std::int64_t k = 0; k < np; ++k) ComputePair(k, tally);
 #pragma omp for schedule(static)
-  for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k);
+  for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k, tally);
     // Fixed-order reduction per particle (see the header's determinism note); the enclosing
     // region's closing barrier ends it.
 #pragma omp for schedule(static) nowait
@@ -442,12 +451,28 @@ void CpuSystem::FinishLoads() {
   bool changed = false;
   for (std::uint8_t c : block_changed_) changed = changed || c != 0;
   // Only a state change can unblock a pair; with "always" no pair is ever blocked.
-  bond_state_changed_ = changed && bonded_contact_ != v1::BONDED_CONTACT_ALWAYS;
+  bond_state_changed_ = changed && rules_.bonded_contact != BondedContactRule::kAlways;
+  if (overlap_first_time_ < 0.0) {
+    for (const OverlapTally& t : tally_) {
+      if (t.contacts > 0) overlap_first_time_ = time_;
+    }
+  }
   for (Vec3& wf : wall_force_) wf = Vec3{};
   const std::size_t base = 2 * (bond_slots_ + pairs_.size());
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     wall_force_[wall_pairs_[k].wall] -= slot_f_[base + 2 * k];
   }
+}
+
+OverlapReport CpuSystem::overlap_report() const {
+  OverlapReport r;
+  r.threshold_ratio = rules_.overlap_warning_ratio;
+  for (const OverlapTally& t : tally_) {
+    r.contacts += t.contacts;
+    r.max_ratio = std::max(r.max_ratio, t.max_ratio);
+  }
+  r.first_time_s = overlap_first_time_;
+  return r;
 }
 
 void CpuSystem::ComputeLoads() {

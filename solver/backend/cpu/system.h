@@ -26,6 +26,7 @@
 
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/scene.pb.h"
+#include "solver/backend/scene_laws.h"
 #include "solver/model/bond.h"
 #include "solver/model/contact.h"
 #include "solver/model/vec3.h"
@@ -44,6 +45,16 @@ struct CpuWall {
   std::uint32_t material = 0;
 };
 
+// Contacts outside Hertz's small-strain regime (physics.md §2.4): a contact "episode" (from
+// touch to separation) counts once when its overlap first exceeds ratio × r_min
+// (r_min = min(r_i, r_j); r_i for a wall).
+struct OverlapReport {
+  double threshold_ratio = 0.0;  // the ratio counted above [-]
+  std::uint64_t contacts = 0;    // contact episodes that exceeded it
+  double max_ratio = 0.0;        // largest ξ/r_min of any contact so far [-]
+  double first_time_s = -1.0;    // model time of the first excess [s]; −1 if none
+};
+
 struct CpuSystemOptions {
   double time_step_s = 0.0;     // Δt > 0
   double skin_m = 0.0;          // Verlet skin s > 0 [m]
@@ -55,7 +66,10 @@ class CpuSystem {
  public:
   // Builds the state of a prepared scene (explicit particles and bonds; bond radius and L0
   // already resolved or resolved here from the scene defaults). The scene must have passed
-  // ValidateSpec; INVALID_ARGUMENT otherwise where detected. Computes the loads at t = 0.
+  // ValidateSpec; INVALID_ARGUMENT otherwise where detected. Computes the loads at t = 0
+  // without advancing any history (physics.md §2.3): after k steps every tangential spring and
+  // bond shear/twist/bending history holds exactly k increments. The law switches are resolved
+  // from the scene by ResolveLawRules.
   static absl::StatusOr<std::unique_ptr<CpuSystem>> Create(const v1::Scene& scene,
                                                            const CpuSystemOptions& options);
 
@@ -93,6 +107,9 @@ class CpuSystem {
   Vec3 wall_force(std::size_t w) const { return wall_force_[w]; }
   // Index of the wall with this name, or -1.
   int FindWall(const std::string& name) const;
+  const LawRules& rules() const { return rules_; }
+  // Large-overlap tally of the run so far (all contacts since t = 0, the initial state included).
+  OverlapReport overlap_report() const;
 
  private:
   CpuSystem() = default;
@@ -108,8 +125,13 @@ class CpuSystem {
   bool ComputeBondBlock(std::size_t block);
   // True if bond b currently suppresses the contact of its pair (bonded_contact mode).
   bool ContactBlocked(std::int32_t bond) const;
-  void ComputePair(std::size_t k);
-  void ComputeWallPair(std::size_t k);
+  // `tally` is the calling thread's large-overlap tally.
+  struct alignas(64) OverlapTally {
+    double max_ratio = 0.0;
+    std::uint64_t contacts = 0;
+  };
+  void ComputePair(std::size_t k, OverlapTally* tally);
+  void ComputeWallPair(std::size_t k, OverlapTally* tally);
   double WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const;
 
   // Particles.
@@ -141,13 +163,17 @@ class CpuSystem {
   };
   std::vector<Pair> pairs_;
   std::vector<Vec3> pair_spring_;
-  std::vector<std::uint8_t> pair_active_;  // 1 if the pair touched (and wrote loads) last step
+  // Bit kActive: the pair touched (and wrote loads) last step; bit kOverlapCounted: this contact
+  // episode was already counted in the large-overlap tally.
+  static constexpr std::uint8_t kActive = 1, kOverlapCounted = 2;
+  std::vector<std::uint8_t> pair_active_;
   // Particle–wall candidates, ascending (wall, i).
   struct WallPair {
     std::uint32_t wall, i;
   };
   std::vector<WallPair> wall_pairs_;
   std::vector<Vec3> wall_spring_;
+  std::vector<std::uint8_t> wall_counted_;  // kOverlapCounted per wall pair
   // Load slots: interaction k owns half-loads 2k (on its i) and 2k + 1 (on its j); bonds
   // first, then pairs, then wall pairs (whose j half is unused).
   std::vector<Vec3> slot_f_, slot_m_;
@@ -158,11 +184,15 @@ class CpuSystem {
   // Contact constants: particle–particle [mi * nm + mj], particle–wall [w * nm + mi].
   std::vector<ContactParams> pp_params_, pw_params_;
   std::size_t n_materials_ = 0;
-  int bonded_contact_ = 1;           // v1::BondedContact, UNSPECIFIED mapped to AFTER_YIELD
+  LawRules rules_;                   // resolved once in Create
+  std::vector<OverlapTally> tally_;  // one per thread of the team
+  double overlap_first_time_ = -1.0;
   bool bond_state_changed_ = false;  // a bond changed state: rebuild (it may unblock a pair)
   std::vector<std::uint8_t> block_changed_;  // per 4-bond block: a state changed this step
   Vec3 gravity_;
   Vec3 domain_min_, domain_max_;
+  // Δt used for history increments: 0 during the evaluation at t = 0 (Create), Δt after.
+  double history_dt_ = 0.0;
   double dt_ = 0.0, skin_ = 0.0, time_ = 0.0, r_max_ = 0.0;
   std::uint64_t steps_ = 0;
   std::uint32_t rebuilds_ = 0;
