@@ -10,32 +10,42 @@ std::string CliUsage() {
   return R"(bpmcal: submit and inspect simulations on a bpmcal-coordinator.
 
 Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
-  simulate SPEC.json [--scenario SCENARIO.json] --out DIR [--name N] [--no-wait] [--json]
-           [--overwrite]
+  simulate SPEC.json [--scenario SCENARIO.json] --out DIR [--name N] [--json] [--overwrite]
+  simulate SPEC.json [--scenario SCENARIO.json] --no-wait [--name N] [--json]
       Submit a one-off simulation. SPEC.json is a SimulationSpec (scene + scenario), or a
-      scene when --scenario is given. Waits (progress bar on a terminal, plain lines
-      otherwise), then writes curve.csv, bond_stats.csv and summary.json into DIR (which
-      must not be a non-empty folder, unless --overwrite).
-      --no-wait prints the job id and returns at once. Ctrl-C stops waiting only; the job
-      goes on (bpmcal cancel ID stops it).
-  jobs [--state queued|leased|succeeded|failed|cancelled] [--limit N] [--json]
-  job ID [--json]
+      scene when --scenario is given. The job's name is --name, else scenario.name, else the
+      file's stem (its folder's name for a file called spec.json). Waits (progress bar on a
+      terminal, plain lines otherwise), then writes curve.csv, bond_stats.csv, summary.json
+      and spec.json into DIR (which must not be a non-empty folder, unless --overwrite).
+      --no-wait prints the job id and returns at once (no --out: fetch the result later).
+      Ctrl-C stops waiting only; the job goes on (bpmcal cancel ID stops it).
+  watch [ID] [--poll-ms N]
+      Follow a job until it ends (exit code as simulate's), or with no ID every queued and
+      running job until none is left. Ctrl-C stops watching only; re-attach any time.
+  fetch ID --out DIR [--overwrite]
+      Write a finished job's result folder (the files simulate writes).
+  jobs [--state queued|running|succeeded|failed|cancelled] [--limit N] [--json]
+  job ID [--json]          state, progress; for a finished job its stop reason, steps, wall
+                           time and peak piston force
   workers [--json]
   cancel ID [--json]
 
 Global flags:
-  --server ADDR   coordinator host:port (env BPMCAL_SERVER; default 127.0.0.1:7400)
-  --token T       client-role token (env BPMCAL_TOKEN)
+  --server ADDR   coordinator host[:port] (env BPMCAL_SERVER; default 127.0.0.1:7400;
+                  "host" means port 7400, ":7400" and "7400" mean 127.0.0.1)
+  --token T       client-role token (env BPMCAL_CLIENT_TOKEN; BPMCAL_TOKEN is deprecated)
   --tls-ca FILE   PEM CA bundle: connect with TLS
-  --json          print protobuf JSON instead of a table (read commands)
+  --json          JSON instead of a table: numbers as numbers, states as --state takes them
+  --version, --help
 
 Exit codes:
-  0 ok                      5 the job was cancelled
-  1 internal error          6 coordinator unreachable
-  2 usage error             7 token missing or refused
-  3 bad input (spec file,   8 no such job
-    or refused as invalid)  9 output folder could not be written
+  0 ok                      6 coordinator unreachable
+  1 internal error          7 token missing or refused
+  2 usage error             8 no such job
+  3 bad input (spec file,   9 output folder could not be written
+    or refused as invalid)  10 the job has not finished (fetch)
   4 the job failed
+  5 the job was cancelled
 )";
 }
 
@@ -44,6 +54,8 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
   static const std::set<std::string> kValueFlags = {"--server", "--token", "--tls-ca",
                                                     "--state",  "--limit", "--scenario",
                                                     "--out",    "--name",  "--poll-ms"};
+  static const std::set<std::string> kBoolFlags = {"--json", "--no-wait", "--overwrite", "--vtk",
+                                                   "--version"};
   CliArgs out;
   for (size_t i = 0; i < args.size(); ++i) {
     std::string a = args[i];
@@ -55,6 +67,10 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
       out.no_wait = true;
     } else if (a == "--overwrite") {
       out.overwrite = true;
+    } else if (a == "--vtk") {
+      out.vtk = true;
+    } else if (a == "--version") {
+      out.version = true;
     } else if (a.rfind("--", 0) == 0) {
       std::string value;
       const size_t eq = a.find('=');
@@ -62,8 +78,12 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
         value = a.substr(eq + 1);
         a = a.substr(0, eq);
       } else if (kValueFlags.count(a) > 0) {
-        if (i + 1 >= args.size()) return absl::InvalidArgumentError(absl::StrCat(a, ": needs a value"));
+        if (i + 1 >= args.size())
+          return absl::InvalidArgumentError(absl::StrCat(a, ": needs a value"));
         value = args[++i];
+      }
+      if (kBoolFlags.count(a) > 0) {
+        return absl::InvalidArgumentError(absl::StrCat(a, ": takes no value"));
       }
       if (kValueFlags.count(a) == 0) {
         return absl::InvalidArgumentError(absl::StrCat(a, ": unknown flag (see bpmcal --help)"));
@@ -76,7 +96,7 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
     }
   }
   if (out.command == "help") out.help = true;
-  if (out.command.empty() && !out.help) {
+  if (out.command.empty() && !out.help && !out.version) {
     return absl::InvalidArgumentError("missing COMMAND (see bpmcal --help)");
   }
   auto env = [&getenv](const char* name, const char* fallback) {
@@ -84,7 +104,14 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
     return std::string((v != nullptr && v[0] != '\0') ? v : fallback);
   };
   out.server = out.Value("--server", env("BPMCAL_SERVER", "127.0.0.1:7400"));
-  out.token = out.Value("--token", env("BPMCAL_TOKEN", ""));
+  // One variable per secret: the client role's token is BPMCAL_CLIENT_TOKEN everywhere (the
+  // coordinator reads the same name); BPMCAL_TOKEN, the CLI's old name, still works.
+  std::string token = env("BPMCAL_CLIENT_TOKEN", "");
+  if (token.empty() && !env("BPMCAL_TOKEN", "").empty()) {
+    token = env("BPMCAL_TOKEN", "");
+    out.warnings.push_back("BPMCAL_TOKEN is deprecated: set BPMCAL_CLIENT_TOKEN instead");
+  }
+  out.token = out.Value("--token", token);
   out.tls_ca = out.Value("--tls-ca");
   return out;
 }

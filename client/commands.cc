@@ -9,9 +9,12 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "client/cli_context.h"
 #include "client/connection.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
+#include "client/job_commands.h"
+#include "client/server_address.h"
 #include "client/spec_io.h"
 
 namespace bpmcal::client {
@@ -20,14 +23,9 @@ namespace {
 using std::chrono::milliseconds;
 using Stub = v1::CalibrationService::Stub;
 
-constexpr milliseconds kRpcTimeout(10000);
-// How long `simulate` keeps polling through an unreachable coordinator (it may be
-// restarting) before giving up with exit code 6.
-constexpr milliseconds kUnreachableBudget(60000);
-
-bool IsTerminal(v1::JobState s) {
-  return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED || s == v1::JOB_STATE_CANCELLED;
-}
+// How long the first call waits for a connection before saying the coordinator is
+// unreachable (issue 6: "within a second or two"); loopback connects in milliseconds.
+constexpr milliseconds kConnectTimeout(1500);
 
 // A random 128-bit hex key: a retried SubmitSimulation within one invocation is deduplicated
 // by the coordinator, while running `simulate` twice submits twice.
@@ -50,41 +48,72 @@ class Cli {
     options.server = args_.server;
     options.token = args_.token;
     options.tls_ca_file = args_.tls_ca;
+    const std::string& c = args_.command;
+    if (!IsCommand(c)) {
+      err_ << "bpmcal: unknown command \"" << c << "\" (see bpmcal --help)\n";
+      return kExitUsage;
+    }
+    // Usage errors first: they need no coordinator.
+    if (int usage = CheckUsage(); usage != kExitOk) return usage;
+    absl::StatusOr<std::string> address = NormalizeServerAddress(args_.server);
+    if (!address.ok()) return Usage(std::string(address.status().message()));
     auto channel = MakeChannel(options);
     if (!channel.ok()) return Report(channel.status(), "connect");
+    if (absl::Status reach = WaitUntilReachable(**channel, *address, kConnectTimeout);
+        !reach.ok()) {
+      err_ << "bpmcal: " << reach.message() << "\n";
+      return kExitUnreachable;
+    }
     stub_ = v1::CalibrationService::NewStub(*channel);
-    const std::string& c = args_.command;
+    cli_.stub = stub_.get();
+    if (c == "watch") return WatchCommand(cli_);
+    if (c == "fetch") return FetchCommand(cli_);
     if (c == "simulate") return Simulate();
     if (c == "jobs") return Jobs();
     if (c == "job") return ShowJob();
     if (c == "workers") return Workers();
     if (c == "cancel") return Cancel();
-    err_ << "bpmcal: unknown command \"" << c << "\" (see bpmcal --help)\n";
-    return kExitUsage;
+    return kExitInternal;  // IsCommand() and this list agree
   }
 
  private:
+  static bool IsCommand(const std::string& c) {
+    for (const char* known : {"simulate", "watch", "fetch", "jobs", "job", "workers", "cancel"}) {
+      if (c == known) return true;
+    }
+    return false;
+  }
+  // Positional arguments per command (stray ones are refused) and flag combinations.
+  int CheckUsage() {
+    const std::string& c = args_.command;
+    const size_t n = args_.positional.size();
+    if ((c == "jobs" || c == "workers") && n != 0) {
+      return Usage(absl::StrCat(c, ": takes no arguments, got \"", args_.positional[0], "\""));
+    }
+    if ((c == "job" || c == "cancel" || c == "fetch") && n != 1) {
+      return Usage(absl::StrCat(c, ": needs exactly one job ID"));
+    }
+    if (c == "watch" && n > 1) return Usage("watch: takes at most one job ID");
+    if (c == "simulate") {
+      if (n != 1) return Usage("simulate: needs exactly one SPEC.json");
+      if (args_.no_wait && !args_.Value("--out").empty()) {
+        return Usage(
+            "simulate: --no-wait returns before there is a result, so --out would be "
+            "ignored; drop one (later: bpmcal fetch ID --out DIR)");
+      }
+      if (args_.Value("--out").empty() && !args_.no_wait) {
+        return Usage("simulate: --out DIR is required (or --no-wait)");
+      }
+    }
+    if (args_.vtk && c != "fetch") return Usage("--vtk: only for fetch");
+    return kExitOk;
+  }
   int Report(const absl::Status& status, const std::string& what) {
-    err_ << "bpmcal: " << what << ": " << status.message() << " ["
-         << absl::StatusCodeToString(status.code()) << "]\n";
-    return ExitCodeFor(status);
+    return cli_.Report(status, what);
   }
-  int Usage(const std::string& message) {
-    err_ << "bpmcal: " << message << " (see bpmcal --help)\n";
-    return kExitUsage;
-  }
-  void Prepare(grpc::ClientContext* context) { PrepareContext(context, args_.token, kRpcTimeout); }
-
-  absl::StatusOr<v1::Job> GetJob(const std::string& id) {
-    v1::GetJobRequest request;
-    request.set_id(id);
-    v1::GetJobResponse response;
-    grpc::ClientContext context;
-    Prepare(&context);
-    grpc::Status s = stub_->GetJob(&context, request, &response);
-    if (!s.ok()) return ToAbsl(s);
-    return response.job();
-  }
+  int Usage(const std::string& message) { return cli_.Usage(message); }
+  void Prepare(grpc::ClientContext* context) { cli_.Prepare(context); }
+  absl::StatusOr<v1::Job> GetJob(const std::string& id) { return cli_.GetJob(id); }
 
   int Jobs() {
     v1::ListJobsRequest request;
@@ -95,7 +124,8 @@ class Cli {
     }
     if (const std::string l = args_.Value("--limit"); !l.empty()) {
       uint32_t limit = 0;
-      if (!absl::SimpleAtoi(l, &limit) || limit == 0) return Usage("--limit: must be a positive integer");
+      if (!absl::SimpleAtoi(l, &limit) || limit == 0)
+        return Usage("--limit: must be a positive integer");
       request.set_limit(limit);
     }
     v1::ListJobsResponse response;
@@ -108,15 +138,17 @@ class Cli {
   }
 
   int ShowJob() {
-    if (args_.positional.size() != 1) return Usage("job: needs exactly one job ID");
-    auto job = GetJob(args_.positional[0]);
-    if (!job.ok()) return Report(job.status(), "job");
+    // GetJobResult carries the job and, once it SUCCEEDED, the result whose facts are shown.
+    auto response = cli_.GetJobResult(args_.positional[0]);
+    if (!response.ok()) return Report(response.status(), "job");
+    const v1::SimulationResult* result = response->has_result() ? &response->result() : nullptr;
     if (args_.json) {
       v1::GetJobResponse r;
-      *r.mutable_job() = *job;
-      out_ << ToJson(r);
+      *r.mutable_job() = response->job();
+      out_ << (result ? ToJsonObject({{"job", &response->job()}, {"facts", &result->facts()}})
+                      : ToJson(r));
     } else {
-      out_ << JobDetail(*job);
+      out_ << JobDetail(response->job()) << (result ? ResultDetail(*result) : "");
     }
     return kExitOk;
   }
@@ -132,7 +164,19 @@ class Cli {
   }
 
   int Cancel() {
-    if (args_.positional.size() != 1) return Usage("cancel: needs exactly one job ID");
+    // A finished job cannot be cancelled: say so instead of echoing its state.
+    auto before = GetJob(args_.positional[0]);
+    if (!before.ok()) return Report(before.status(), "cancel");
+    if (IsTerminal(before->state())) {
+      err_ << "bpmcal: job " << before->id() << " already ended " << StateName(before->state())
+           << "; nothing to cancel\n";
+      if (args_.json) {
+        v1::CancelJobResponse same_shape;
+        *same_shape.mutable_job() = *before;
+        out_ << ToJson(same_shape);
+      }
+      return kExitOk;
+    }
     v1::CancelJobRequest request;
     request.set_id(args_.positional[0]);
     v1::CancelJobResponse response;
@@ -143,20 +187,25 @@ class Cli {
     if (args_.json) {
       out_ << ToJson(response);
     } else {
-      out_ << response.job().id() << " " << StateName(response.job().state())
-           << (response.job().cancel_requested() ? " (cancel requested)" : "") << "\n";
+      const v1::Job& job = response.job();
+      out_ << job.id() << " "
+           << (job.state() == v1::JOB_STATE_CANCELLED
+                   ? "CANCELLED"
+                   : StateName(job.state()) +
+                         " (cancel requested: the worker stops it at its "
+                         "next heartbeat)")
+           << "\n";
     }
     return kExitOk;
   }
 
   int Simulate() {
-    if (args_.positional.size() != 1) return Usage("simulate: needs exactly one SPEC.json");
     const std::string out_dir = args_.Value("--out");
-    if (out_dir.empty() && !args_.no_wait) return Usage("simulate: --out DIR is required");
-    int poll_ms = 500;
-    if (const std::string p = args_.Value("--poll-ms"); !p.empty() &&
-        (!absl::SimpleAtoi(p, &poll_ms) || poll_ms < 10)) {
-      return Usage("--poll-ms: must be an integer >= 10");
+    milliseconds poll(500);
+    if (const std::string p = args_.Value("--poll-ms"); !p.empty()) {
+      int ms = 0;
+      if (!absl::SimpleAtoi(p, &ms) || ms < 10) return Usage("--poll-ms: must be an integer >= 10");
+      poll = milliseconds(ms);
     }
     if (!out_dir.empty()) {
       if (absl::Status o = CheckOutputFolder(out_dir, args_.overwrite); !o.ok()) {
@@ -173,7 +222,7 @@ class Cli {
     }
     v1::SubmitSimulationRequest request;
     *request.mutable_spec() = *std::move(spec);
-    request.set_name(args_.Value("--name", std::filesystem::path(spec_path).stem().string()));
+    request.set_name(args_.Value("--name", DefaultJobName(spec_path, request.spec())));
     request.set_idempotency_key(RandomKey());
     v1::SubmitSimulationResponse response;
     grpc::Status s;
@@ -196,22 +245,10 @@ class Cli {
       return kExitOk;
     }
     err_ << "submitted job " << id << " (" << request.name() << ")\n";
-    auto final_job = Wait(id, milliseconds(poll_ms));
+    auto final_job = WaitForJob(cli_, id, poll);
     if (!final_job.ok()) return Report(final_job.status(), "waiting for job " + id);
-    if (args_.json) {
-      v1::GetJobResponse r;
-      *r.mutable_job() = *final_job;
-      out_ << ToJson(r);
-    }
-    if (final_job->state() == v1::JOB_STATE_FAILED) {
-      err_ << "bpmcal: job " << id << " FAILED after " << final_job->attempts()
-           << " attempt(s): " << final_job->error() << "\n";
-      return kExitJobFailed;
-    }
-    if (final_job->state() == v1::JOB_STATE_CANCELLED) {
-      err_ << "bpmcal: job " << id << " was CANCELLED\n";
-      return kExitCancelled;
-    }
+    if (args_.json) out_ << ToJson(*final_job);
+    if (int code = ReportFinalState(cli_, *final_job); code != kExitOk) return code;
     v1::GetJobResultRequest result_request;
     result_request.set_id(id);
     v1::GetJobResultResponse result;
@@ -219,55 +256,18 @@ class Cli {
     Prepare(&context);
     s = stub_->GetJobResult(&context, result_request, &result);
     if (!s.ok()) return Report(ToAbsl(s), "fetching the result of " + id);
-    if (absl::Status w = WriteResultFolder(result.result(), out_dir, args_.overwrite); !w.ok()) {
+    // spec.json records the input as submitted, like `bpmcal-sim run`.
+    if (absl::Status w =
+            WriteResultFolder(result.result(), &request.spec(), out_dir, args_.overwrite);
+        !w.ok()) {
       err_ << "bpmcal: writing " << out_dir << ": " << w.message() << "\n";
       return kExitOutput;
     }
     if (!args_.json) {
-      out_ << id << " SUCCEEDED: " << result.result().curve_size() << " curve points, "
-           << result.result().facts().steps() << " steps; wrote " << out_dir
-           << "/{curve.csv,bond_stats.csv,summary.json}\n";
+      out_ << id << " SUCCEEDED: " << ResultSummaryLine(result.result()) << "; wrote " << out_dir
+           << "/{curve.csv,bond_stats.csv,summary.json,spec.json}\n";
     }
     return kExitOk;
-  }
-
-  // Polls GetJob until the job is terminal. A progress bar on a terminal (redrawn in place);
-  // otherwise a line per state change or per 10 % of progress.
-  absl::StatusOr<v1::Job> Wait(const std::string& id, milliseconds poll) {
-    auto unreachable_since = std::chrono::steady_clock::time_point::min();
-    v1::JobState last_state = v1::JOB_STATE_UNSPECIFIED;
-    int last_decile = -1;
-    for (;;) {
-      auto job = GetJob(id);
-      if (!job.ok()) {
-        if (ExitCodeFor(job.status()) != kExitUnreachable) return job.status();
-        const auto now = std::chrono::steady_clock::now();
-        if (unreachable_since == std::chrono::steady_clock::time_point::min()) {
-          unreachable_since = now;
-          err_ << (tty_ ? "\n" : "") << "coordinator unreachable, retrying: "
-               << job.status().message() << "\n";
-        } else if (now - unreachable_since > kUnreachableBudget) {
-          return job.status();
-        }
-      } else {
-        unreachable_since = std::chrono::steady_clock::time_point::min();
-        // A job too short for a heartbeat never reported progress: show a success as done.
-        if (job->state() == v1::JOB_STATE_SUCCEEDED) job->mutable_progress()->set_fraction(1.0);
-        const int decile = static_cast<int>(job->progress().fraction() * 10);
-        if (tty_) {
-          err_ << "\r" << ProgressLine(*job, 30) << "\033[K" << std::flush;
-        } else if (job->state() != last_state || decile != last_decile) {
-          err_ << ProgressLine(*job, 20) << "\n";
-        }
-        last_state = job->state();
-        last_decile = decile;
-        if (IsTerminal(job->state())) {
-          if (tty_) err_ << "\n";
-          return job;
-        }
-      }
-      std::this_thread::sleep_for(poll);
-    }
   }
 
   const CliArgs& args_;
@@ -275,6 +275,7 @@ class Cli {
   std::ostream& err_;
   const bool tty_;
   std::unique_ptr<Stub> stub_;
+  CliContext cli_{args_, out_, err_, tty_, nullptr};
 };
 
 }  // namespace

@@ -5,17 +5,21 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "client/server_address.h"
 
 namespace bpmcal::client {
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ConnectionOptions& options) {
-  if (options.server.empty()) return absl::InvalidArgumentError("--server: must not be empty");
+  // "host", ":7400" and "7400" mean the default port (server_address.h).
+  absl::StatusOr<std::string> target = NormalizeServerAddress(options.server);
+  if (!target.ok()) return target.status();
   std::shared_ptr<grpc::ChannelCredentials> credentials;
   if (options.tls_ca_file.empty()) {
     credentials = grpc::InsecureChannelCredentials();
   } else {
     std::ifstream in(options.tls_ca_file, std::ios::binary);
-    if (!in) return absl::NotFoundError(absl::StrCat("--tls-ca: cannot read ", options.tls_ca_file));
+    if (!in)
+      return absl::NotFoundError(absl::StrCat("--tls-ca: cannot read ", options.tls_ca_file));
     std::stringstream pem;
     pem << in.rdbuf();
     grpc::SslCredentialsOptions ssl;
@@ -32,7 +36,7 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ConnectionOptio
   // Each process's channels are its own: do not share subchannels across channels, so the
   // benchmark's "one channel per worker" really means one connection per worker.
   args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
-  return grpc::CreateCustomChannel(options.server, credentials, args);
+  return grpc::CreateCustomChannel(*target, credentials, args);
 }
 
 void PrepareContext(grpc::ClientContext* context, const std::string& token,

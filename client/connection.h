@@ -7,9 +7,9 @@
 #include <memory>
 #include <string>
 
+#include <grpcpp/grpcpp.h>
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include <grpcpp/grpcpp.h>
 
 namespace bpmcal::client {
 
@@ -22,7 +22,8 @@ struct ConnectionOptions {
   int max_reconnect_backoff_ms = 1000;
 };
 
-// Creates a channel to options.server. Returns INVALID_ARGUMENT for an empty address and
+// Creates a channel to options.server, normalised by NormalizeServerAddress (server_address.h:
+// "host" means port 7400). Returns INVALID_ARGUMENT for an empty or malformed address and
 // NOT_FOUND / FAILED_PRECONDITION when the CA file cannot be read. Does not connect (the
 // first call does). The channel is thread-safe and may be shared.
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ConnectionOptions& options);

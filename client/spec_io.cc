@@ -1,5 +1,7 @@
 #include "client/spec_io.h"
 
+#include <filesystem>
+
 #include "solver/io/result_writers.h"
 #include "solver/io/spec_file.h"
 #include "solver/io/staged_dir.h"
@@ -12,6 +14,18 @@ absl::StatusOr<v1::SimulationSpec> LoadSpec(const std::string& spec_path,
   return LoadSceneAndScenario(spec_path, scenario_path);
 }
 
+std::string DefaultJobName(const std::string& spec_path, const v1::SimulationSpec& spec) {
+  if (!spec.scenario().name().empty()) return spec.scenario().name();
+  const std::filesystem::path path(spec_path);
+  const std::string stem = path.stem().string();
+  if (stem == "spec") {
+    const std::string folder =
+        std::filesystem::absolute(path).lexically_normal().parent_path().filename().string();
+    if (!folder.empty()) return folder;
+  }
+  return stem;
+}
+
 absl::Status CheckOutputFolder(const std::string& dir, bool overwrite) {
   // StagedDir::Create applies the rule (FAILED_PRECONDITION for an existing non-empty folder
   // unless overwrite); the staged temporary is removed again when it goes out of scope.
@@ -19,8 +33,8 @@ absl::Status CheckOutputFolder(const std::string& dir, bool overwrite) {
   return staged.status();
 }
 
-absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::string& dir,
-                               bool overwrite) {
+absl::Status WriteResultFolder(const v1::SimulationResult& result, const v1::SimulationSpec* spec,
+                               const std::string& dir, bool overwrite) {
   absl::StatusOr<StagedDir> staged = StagedDir::Create(dir, overwrite);
   if (!staged.ok()) return staged.status();
   const std::string base = staged->path() + "/";
@@ -30,6 +44,7 @@ absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::st
     s = WriteStatesCsv(result, base + "states.csv", base + "walls.csv");
   }
   if (s.ok()) s = WriteSummaryJson(result, {}, base + "summary.json");
+  if (s.ok() && spec != nullptr) s = WriteFileAtomically(base + "spec.json", bpmcal::ToJson(*spec));
   if (s.ok()) s = staged->Commit();
   return s;  // on error the staged folder is removed by ~StagedDir; `dir` is untouched
 }

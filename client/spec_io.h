@@ -21,11 +21,17 @@ absl::StatusOr<v1::SimulationSpec> LoadSpec(const std::string& spec_path,
 // FAILED_PRECONDITION otherwise (checked before submitting, so no simulation is wasted).
 absl::Status CheckOutputFolder(const std::string& dir, bool overwrite);
 
-// Writes curve.csv, bond_stats.csv, summary.json (and states.csv + walls.csv for a dynamic
-// run with recorded states) into `dir`, built in a hidden sibling and renamed into place
+// Writes curve.csv, bond_stats.csv, summary.json, spec.json when `spec` is not null (the
+// input, as `bpmcal-sim run` records it), and states.csv + walls.csv for a dynamic run with
+// recorded states, into `dir`, built in a hidden sibling and renamed into place
 // (solver/io/staged_dir.h): on error nothing half-written is left and `dir` is unchanged.
 // An existing non-empty `dir` is replaced only with `overwrite`.
-absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::string& dir,
-                               bool overwrite);
+absl::Status WriteResultFolder(const v1::SimulationResult& result, const v1::SimulationSpec* spec,
+                               const std::string& dir, bool overwrite);
+
+// The job name `simulate` submits without --name: scenario.name if set, else the file's stem,
+// or its folder's name when the stem is "spec" (examples/coarse-aerogel/spec.json ->
+// "coarse-aerogel"), so that jobs are not all called "spec". Pure.
+std::string DefaultJobName(const std::string& spec_path, const v1::SimulationSpec& spec);
 
 }  // namespace bpmcal::client

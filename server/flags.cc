@@ -17,8 +17,10 @@ const char kCoordinatorUsage[] = R"(usage: bpmcal-coordinator --db PATH [options
 Owns the bpmcal SQLite database and job queue; serves CalibrationService (clients) and
 WorkerService (workers) over gRPC, with grpc.health.v1 health checking and reflection.
 
-  --db PATH              SQLite database (created and migrated if needed)        [required]
-  --listen ADDR          host:port to listen on (default 127.0.0.1:7400; port 0 picks one)
+  --db PATH              SQLite database (created and migrated if needed; env BPMCAL_DB)
+                                                                                 [required]
+  --listen ADDR          host:port to listen on (env BPMCAL_LISTEN; default 127.0.0.1:7400;
+                         port 0 picks one)
   --port-file PATH       write the bound port and a newline there once serving
   --lease-seconds N      lease period, fractional allowed (default 30)
   --heartbeat-ms N       heartbeat interval suggested to workers (default lease/4)
@@ -30,12 +32,14 @@ WorkerService (workers) over gRPC, with grpc.health.v1 health checking and refle
                          Calls send "authorization: Bearer <token>".
   --tls-cert FILE        PEM certificate chain (with --tls-key: serve TLS)
   --tls-key FILE         PEM private key
-  --log-level L          debug | info | warn (default info)
+  --log-level L          debug | info | warn | error (default info)
+  --version              print the version and exit
   --help                 this text
 
-Exit status: 0 after a clean shutdown (SIGTERM/SIGINT), 1 on a start-up error (bad flags,
-port in use, unreadable certificate), 2 when the database cannot be opened or migrated
-(including a schema newer than this binary).
+Exit status: 0 after a clean shutdown (SIGTERM/SIGINT), 1 on another start-up error (port
+in use, unreadable certificate), 2 usage error (bad flags, --listen off loopback without
+tokens), 3 when the database cannot be opened or migrated (including a schema newer than
+this binary). 2 and 3 are configuration errors: restarting does not help.
 )";
 
 bool IsLoopbackAddress(const std::string& listen) {
@@ -56,11 +60,19 @@ bool IsLoopbackAddress(const std::string& listen) {
 
 absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
   CoordinatorFlags f;
+  // Environment first, flags override (as for the tokens): units and containers configure
+  // the coordinator through BPMCAL_DB / BPMCAL_LISTEN.
+  if (const char* e = std::getenv("BPMCAL_DB"); e != nullptr && e[0] != '\0') f.db = e;
+  if (const char* e = std::getenv("BPMCAL_LISTEN"); e != nullptr && e[0] != '\0') f.listen = e;
   bool client_token_set = false, worker_token_set = false;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
       f.help = true;
+      return f;
+    }
+    if (arg == "--version") {
+      f.version = true;
       return f;
     }
     if (!absl::StartsWith(arg, "--")) {
@@ -113,7 +125,9 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
     } else if (name == "--tls-key") {
       f.tls_key = *v;
     } else if (name == "--log-level") {
-      if (*v != "debug" && *v != "info" && *v != "warn") return bad("must be debug, info or warn");
+      if (*v != "debug" && *v != "info" && *v != "warn" && *v != "error") {
+        return bad("must be debug, info, warn or error");
+      }
       f.log_level = *v;
     } else {
       return absl::InvalidArgumentError(absl::StrCat("unknown flag ", name, " (see --help)"));
@@ -125,7 +139,7 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
   if (!worker_token_set) {
     if (const char* e = std::getenv("BPMCAL_WORKER_TOKEN")) f.worker_token = e;
   }
-  if (f.db.empty()) return absl::InvalidArgumentError("--db: required");
+  if (f.db.empty()) return absl::InvalidArgumentError("--db: required (or BPMCAL_DB)");
   if (f.tls_cert.empty() != f.tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }

@@ -8,8 +8,8 @@
 namespace bpmcal::server {
 
 struct CoordinatorFlags {
-  std::string db;                         // required
-  std::string listen = "127.0.0.1:7400";  // port 0 = pick a free one
+  std::string db;                         // required; or env BPMCAL_DB
+  std::string listen = "127.0.0.1:7400";  // or env BPMCAL_LISTEN; port 0 = pick a free one
   std::string port_file;                  // written with "<port>\n" once serving
   double lease_seconds = 30.0;
   int64_t heartbeat_ms = -1;  // -1 -> lease / 4
@@ -21,13 +21,22 @@ struct CoordinatorFlags {
   std::string tls_key;
   std::string log_level = "info";
   bool help = false;
+  bool version = false;  // --version
 };
+
+// Exit codes of bpmcal-coordinator (--help, docs/service.md). 2 and 3 are configuration
+// errors that a restart cannot fix (systemd: RestartPreventExitStatus=2 3).
+inline constexpr int kCoordinatorExitOk = 0;
+inline constexpr int kCoordinatorExitStartup = 1;   // port in use, unreadable certificate, ...
+inline constexpr int kCoordinatorExitUsage = 2;     // bad command line
+inline constexpr int kCoordinatorExitDatabase = 3;  // database cannot be opened or migrated
 
 extern const char kCoordinatorUsage[];
 
 // Parses argv (both "--flag value" and "--flag=value"). INVALID_ARGUMENT naming the flag for
-// unknown flags, missing values, bad numbers, a missing --db, or a non-loopback --listen
-// without both tokens. Reads the token environment variables when the flags are absent.
+// unknown flags, stray arguments, missing values, bad numbers, a missing --db, or a
+// non-loopback --listen without both tokens. Reads BPMCAL_DB, BPMCAL_LISTEN and the token
+// variables (BPMCAL_CLIENT_TOKEN, BPMCAL_WORKER_TOKEN) when the flags are absent.
 absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv);
 
 // True for a literal address in 127.0.0.0/8, ::1, or "localhost" (the host part of

@@ -9,14 +9,19 @@
 #include <sstream>
 
 #include "absl/synchronization/mutex.h"
+#include "common/logging.h"
 #include "server/flags.h"
 #include "server/service/coordinator_server.h"
-#include "spdlog/sinks/stdout_color_sinks.h"
+#include "solver/version.h"
 #include "spdlog/spdlog.h"
 
 namespace {
 
 using bpmcal::server::CoordinatorFlags;
+using bpmcal::server::kCoordinatorExitDatabase;
+using bpmcal::server::kCoordinatorExitOk;
+using bpmcal::server::kCoordinatorExitStartup;
+using bpmcal::server::kCoordinatorExitUsage;
 
 // Grace for in-flight RPCs at SIGTERM; below Kubernetes' and systemd's default 30 s/90 s stop
 // timeouts, above a result upload of a large curve on loopback.
@@ -49,22 +54,23 @@ bool WritePortFile(const std::string& path, int port) {
 int main(int argc, char** argv) {
   absl::StatusOr<CoordinatorFlags> flags = bpmcal::server::ParseCoordinatorFlags(argc, argv);
   if (!flags.ok()) {
-    std::fprintf(stderr, "bpmcal-coordinator: %s\n", std::string(flags.status().message()).c_str());
-    return 1;
+    std::fprintf(stderr, "bpmcal-coordinator: %s (see --help)\n",
+                 std::string(flags.status().message()).c_str());
+    return kCoordinatorExitUsage;
   }
   if (flags->help) {
     std::fputs(bpmcal::server::kCoordinatorUsage, stdout);
-    return 0;
+    return kCoordinatorExitOk;
+  }
+  if (flags->version) {
+    std::printf("bpmcal-coordinator %s\n", bpmcal::CodeVersion());
+    return kCoordinatorExitOk;
   }
   // Debian's Abseil is built with mutex deadlock detection on; gRPC's absl::Mutex calls then
   // spend measurable time in GraphCycles bookkeeping (seen in perf on the dispatch path).
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   // Logs go to stderr (journald/kubectl logs collect it); stdout stays free for --help.
-  spdlog::set_default_logger(spdlog::stderr_color_mt("bpmcal-coordinator"));
-  spdlog::set_level(flags->log_level == "debug"  ? spdlog::level::debug
-                    : flags->log_level == "warn" ? spdlog::level::warn
-                                                 : spdlog::level::info);
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  bpmcal::SetUpLogging("bpmcal-coordinator", flags->log_level);
 
   // Block the stop signals before any thread starts, so every thread inherits the mask and
   // only the sigwait below receives them.
@@ -85,30 +91,31 @@ int main(int argc, char** argv) {
   if (!flags->tls_cert.empty()) {
     if (!ReadFile(flags->tls_cert, &options.tls_cert_pem) ||
         !ReadFile(flags->tls_key, &options.tls_key_pem)) {
-      spdlog::critical("cannot read --tls-cert {} or --tls-key {}", flags->tls_cert,
-                       flags->tls_key);
-      return 1;
+      spdlog::critical("event=bad_tls reason=\"cannot read --tls-cert {} or --tls-key {}\"",
+                       flags->tls_cert, flags->tls_key);
+      return kCoordinatorExitStartup;
     }
   }
 
   auto store = bpmcal::server::SqliteStore::Open(flags->db);
   if (!store.ok()) {
-    spdlog::critical("{}", std::string(store.status().message()));
-    return 2;
+    spdlog::critical("event=database_refused db={} error=\"{}\"", flags->db,
+                     std::string(store.status().message()));
+    return kCoordinatorExitDatabase;
   }
   auto server = bpmcal::server::CoordinatorServer::Start(std::move(*store), options);
   if (!server.ok()) {
-    spdlog::critical("{}", std::string(server.status().message()));
-    return 1;
+    spdlog::critical("event=start_failed error=\"{}\"", std::string(server.status().message()));
+    return kCoordinatorExitStartup;
   }
   if (!flags->port_file.empty() && !WritePortFile(flags->port_file, (*server)->port())) {
-    spdlog::critical("cannot write --port-file {}", flags->port_file);
+    spdlog::critical("event=port_file_failed path={}", flags->port_file);
     (*server)->Shutdown(std::chrono::seconds(0));
-    return 1;
+    return kCoordinatorExitStartup;
   }
   int sig = 0;
   sigwait(&stop_signals, &sig);
-  spdlog::info("received signal {}", sig);
+  spdlog::info("event=signal signal={}", sig);
   (*server)->Shutdown(kShutdownGrace);
-  return 0;
+  return kCoordinatorExitOk;
 }

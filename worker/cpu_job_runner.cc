@@ -1,5 +1,4 @@
 // The CPU backend behind JobRunner: a thin adapter over bpmcal::RunSimulation (run.h).
-#include <omp.h>
 #include <unistd.h>
 
 #include <exception>
@@ -8,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "solver/scenario/run.h"
+#include "solver/scenario/threads.h"
 #include "solver/version.h"
 #include "worker/job_runner.h"
 
@@ -16,13 +16,14 @@ namespace {
 
 class CpuJobRunner final : public JobRunner {
  public:
-  explicit CpuJobRunner(int threads)
-      : threads_(threads > 0 ? threads : omp_get_max_threads()) {}
+  // `threads` is the worker's --threads, an upper bound; each job's team is ThreadsForRun
+  // (threads.h) of it, the same rule as bpmcal-sim, so a tiny job runs on one thread.
+  explicit CpuJobRunner(int threads) : threads_(ThreadLimit(threads)) {}
 
   v1::Capabilities Capabilities() const override {
     v1::Capabilities caps;
     caps.set_backend(v1::BACKEND_CPU);
-    caps.set_device_name(absl::StrCat("cpu x", threads_, " threads"));
+    caps.set_device_name(absl::StrCat("cpu, up to ", threads_, " threads"));
     // Device memory of a CPU worker = physical RAM in bytes (sysconf), 0 when unknown.
     const long pages = sysconf(_SC_PHYS_PAGES);
     const long page_size = sysconf(_SC_PAGE_SIZE);

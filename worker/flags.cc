@@ -6,6 +6,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "common/logging.h"
 
 namespace bpmcal::worker {
 
@@ -19,13 +20,16 @@ Usage: bpmcal-worker [flags]
   --id NAME              stable worker id (default <hostname>:cpu or <hostname>:gpu<N>)
   --backend cpu|cuda     solver backend (default cpu)
   --device N             CUDA device index (default 0)
-  --threads N            OpenMP threads of the CPU backend (default all)
+  --threads N            most OpenMP threads per job (default 0: the usable cores); each
+                         job uses fewer when it is small (1 per 2000 particles + bonds),
+                         never more than the cores (docs/performance.md "Threads")
   --max-batch N          jobs one AcquireJob may hand out (default 1; run one after another)
   --poll-ms N            long-poll bound of AcquireJob in ms (default 10000)
   --drain-seconds S      on SIGTERM/SIGINT: let the running job finish for S s, then hand it
                          back (default 30)
   --report-retry-seconds S  total time to retry CompleteJob/FailJob (default 120)
   --log-level L          debug|info|warn|error (default info)
+  --version              print the version and exit
   --fault-crash-on-job-name NAME
                          TEST ONLY: abort() when starting a job with this name (poison-job
                          tests). Never use in production.
@@ -46,9 +50,11 @@ absl::Status BadValue(const std::string& flag, const std::string& value, const c
   return absl::InvalidArgumentError(absl::StrCat(flag, ": ", why, " (got \"", value, "\")"));
 }
 
-absl::Status ParseInt(const std::string& flag, const std::string& value, int min, int max, int* out) {
+absl::Status ParseInt(const std::string& flag, const std::string& value, int min, int max,
+                      int* out) {
   if (!absl::SimpleAtoi(value, out) || *out < min || *out > max) {
-    return BadValue(flag, value, absl::StrCat("must be an integer in [", min, ", ", max, "]").c_str());
+    return BadValue(flag, value,
+                    absl::StrCat("must be an integer in [", min, ", ", max, "]").c_str());
   }
   return absl::OkStatus();
 }
@@ -71,15 +77,15 @@ std::string Hostname() {
 
 }  // namespace
 
-absl::StatusOr<WorkerFlags> ParseWorkerFlags(const std::vector<std::string>& args,
-                                             const std::function<const char*(const char*)>& getenv) {
+absl::StatusOr<WorkerFlags> ParseWorkerFlags(
+    const std::vector<std::string>& args, const std::function<const char*(const char*)>& getenv) {
   auto env = [&getenv](const char* name, const char* fallback) {
     const char* v = getenv(name);
     return std::string((v != nullptr && v[0] != '\0') ? v : fallback);
   };
   WorkerFlags f;
   f.server = env("BPMCAL_SERVER", "127.0.0.1:7400");
-  f.config.token = env("BPMCAL_WORKER_TOKEN", "");
+  f.config.token = env("BPMCAL_WORKER_TOKEN", "");  // the coordinator reads the same name
   f.config.hostname = Hostname();
   for (size_t i = 0; i < args.size(); ++i) {
     std::string flag = args[i];
@@ -94,8 +100,17 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(const std::vector<std::string>& arg
       f.help = true;
       continue;
     }
+    if (flag == "--version") {
+      f.version = true;
+      continue;
+    }
+    if (flag.rfind("--", 0) != 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("unexpected argument '", flag, "' (bpmcal-worker takes only flags)"));
+    }
     if (!has_inline) {
-      if (i + 1 >= args.size()) return absl::InvalidArgumentError(absl::StrCat(flag, ": needs a value"));
+      if (i + 1 >= args.size())
+        return absl::InvalidArgumentError(absl::StrCat(flag, ": needs a value"));
       value = args[++i];
     }
     int n = 0;
@@ -127,7 +142,7 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(const std::vector<std::string>& arg
     } else if (flag == "--report-retry-seconds") {
       st = ParseSeconds(flag, value, &f.config.report_retry_budget);
     } else if (flag == "--log-level") {
-      if (value != "debug" && value != "info" && value != "warn" && value != "error") {
+      if (!IsLogLevel(value)) {
         return BadValue(flag, value, "must be debug, info, warn or error");
       }
       f.log_level = value;

@@ -55,5 +55,25 @@ TEST(WorkerFlagsTest, BadInputNamesTheFlag) {
   EXPECT_NE(d.status().message().find("needs a value"), std::string::npos);
 }
 
+TEST(WorkerFlagsTest, StrayArgumentsAreRefusedAndVersionIsAFlag) {
+  // A positional word was once read as a flag name ("spec.json: needs a value").
+  auto a = Parse({"spec.json"});
+  ASSERT_FALSE(a.ok());
+  EXPECT_EQ(a.status().message(),
+            "unexpected argument 'spec.json' (bpmcal-worker takes only flags)");
+  auto b = Parse({"--threads", "2", "extra"});
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.status().message().find("'extra'"), std::string::npos);
+  auto v = Parse({"--version"});
+  ASSERT_TRUE(v.ok()) << v.status();
+  EXPECT_TRUE(v->version);
+  for (const char* level : {"debug", "info", "warn", "error"}) {
+    auto f = Parse({"--log-level", level});
+    ASSERT_TRUE(f.ok()) << level;
+    EXPECT_EQ(f->log_level, level);
+  }
+  EXPECT_FALSE(Parse({"--log-level", "warning"}).ok());
+}
+
 }  // namespace
 }  // namespace bpmcal::worker

@@ -7,7 +7,8 @@
 #include <thread>
 
 #include "client/connection.h"
-#include "spdlog/sinks/stdout_color_sinks.h"
+#include "common/logging.h"
+#include "solver/version.h"
 #include "spdlog/spdlog.h"
 #include "worker/flags.h"
 #include "worker/worker.h"
@@ -31,21 +32,25 @@ int Main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   auto flags = bpmcal::worker::ParseWorkerFlags(args, [](const char* n) { return std::getenv(n); });
   if (!flags.ok()) {
-    std::fprintf(stderr, "bpmcal-worker: %s\n", std::string(flags.status().message()).c_str());
+    std::fprintf(stderr, "bpmcal-worker: %s (see --help)\n",
+                 std::string(flags.status().message()).c_str());
     return kExitUsage;
   }
   if (flags->help) {
     std::fputs(bpmcal::worker::WorkerUsage().c_str(), stdout);
     return kExitOk;
   }
-  auto logger = spdlog::stderr_color_mt("bpmcal-worker");
-  spdlog::set_default_logger(logger);
-  spdlog::set_level(spdlog::level::from_str(flags->log_level));
-  spdlog::flush_on(spdlog::level::info);
+  if (flags->version) {
+    std::printf("bpmcal-worker %s\n", bpmcal::CodeVersion());
+    return kExitOk;
+  }
+  bpmcal::SetUpLogging("bpmcal-worker", flags->log_level);
 
   if (flags->backend != "cpu") {
-    spdlog::error("event=bad_backend backend={} reason=\"the CUDA backend is not built into "
-                  "this worker yet\"", flags->backend);
+    spdlog::error(
+        "event=bad_backend backend={} reason=\"the CUDA backend is not built into "
+        "this worker yet\"",
+        flags->backend);
     return kExitUsage;
   }
   bpmcal::client::ConnectionOptions connection;
@@ -66,8 +71,9 @@ int Main(int argc, char** argv) {
       worker.RequestShutdown();
     }
   }).detach();
-  spdlog::info("event=starting worker={} server={} tls={} max_batch={}", flags->config.worker_id,
-               flags->server, !flags->tls_ca_file.empty(), flags->config.max_batch);
+  spdlog::info("event=starting worker={} server={} tls={} max_batch={} max_threads={}",
+               flags->config.worker_id, flags->server, !flags->tls_ca_file.empty(),
+               flags->config.max_batch, flags->threads);
   const absl::Status status = worker.Run();
   if (!status.ok()) {
     spdlog::error("event=exit worker={} error=\"{}\"", flags->config.worker_id, status.ToString());

@@ -16,8 +16,7 @@ namespace {
 using std::chrono::milliseconds;
 
 bool IsAuthError(grpc::StatusCode code) {
-  return code == grpc::StatusCode::UNAUTHENTICATED ||
-         code == grpc::StatusCode::PERMISSION_DENIED;
+  return code == grpc::StatusCode::UNAUTHENTICATED || code == grpc::StatusCode::PERMISSION_DENIED;
 }
 
 // Codes after which the same request may succeed later: the coordinator is away or busy.
@@ -48,7 +47,9 @@ const std::string& JobName(const v1::Lease& lease) {
 
 Worker::Worker(WorkerConfig config, std::unique_ptr<v1::WorkerService::StubInterface> stub,
                std::unique_ptr<JobRunner> runner)
-    : config_(std::move(config)), stub_(std::move(stub)), runner_(std::move(runner)),
+    : config_(std::move(config)),
+      stub_(std::move(stub)),
+      runner_(std::move(runner)),
       worker_id_(config_.worker_id) {}
 
 void Worker::RequestShutdown() {
@@ -107,6 +108,7 @@ absl::Status Worker::Run() {
     backoff.Reset();
     if (batch->leases_size() > 0) RunBatch(*batch);
   }
+  if (registered_) Unregister();
   spdlog::info("event=stopped worker={} completed={} failed={} abandoned={}", worker_id_,
                counters_.completed.load(), counters_.failed.load(), counters_.abandoned.load());
   return absl::OkStatus();
@@ -140,6 +142,22 @@ absl::Status Worker::Register() {
   return absl::OkStatus();
 }
 
+void Worker::Unregister() {
+  // Best effort, briefly: a coordinator that is away will see the lease period pass instead.
+  v1::UnregisterWorkerRequest request;
+  request.set_worker_id(worker_id_);
+  v1::UnregisterWorkerResponse response;
+  grpc::ClientContext context;
+  client::PrepareContext(&context, config_.token, milliseconds(2000));
+  const grpc::Status status = stub_->UnregisterWorker(&context, request, &response);
+  if (status.ok()) {
+    spdlog::info("event=unregistered worker={}", worker_id_);
+  } else {
+    spdlog::warn("event=unregister_failed worker={} error=\"{}\"", worker_id_,
+                 status.error_message());
+  }
+}
+
 absl::StatusOr<v1::AcquireJobResponse> Worker::Acquire() {
   v1::AcquireJobRequest request;
   request.set_worker_id(worker_id_);
@@ -166,7 +184,8 @@ absl::StatusOr<v1::AcquireJobResponse> Worker::Acquire() {
 void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
   Heartbeater heartbeater(stub_.get(), worker_id_, config_.token, heartbeat_interval_);
   std::vector<std::shared_ptr<LeaseState>> states;
-  for (const v1::Lease& lease : batch.leases()) states.push_back(heartbeater.Track(lease.lease_id()));
+  for (const v1::Lease& lease : batch.leases())
+    states.push_back(heartbeater.Track(lease.lease_id()));
   // CPU backend: one job at a time with all threads; the others stay leased (and heartbeated).
   for (int i = 0; i < batch.leases_size(); ++i) {
     const v1::Lease& lease = batch.leases(i);
@@ -212,10 +231,10 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
     return state.cancel.load() || state.invalid.load() || PastDrainDeadline();
   };
   if (!config_.fault_stall_on_job_name.empty() && name == config_.fault_stall_on_job_name) {
-    spdlog::warn("event=fault_injection_stall worker={} job={} name={}", worker_id_,
-                 lease.job_id(), name);
-    control.on_progress = [report = control.on_progress, stop = control.cancelled](
-                              const v1::JobProgress& p) {
+    spdlog::warn("event=fault_injection_stall worker={} job={} name={}", worker_id_, lease.job_id(),
+                 name);
+    control.on_progress = [report = control.on_progress,
+                           stop = control.cancelled](const v1::JobProgress& p) {
       report(p);
       while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     };
@@ -232,8 +251,8 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
     return;
   }
   if (result.ok()) {
-    spdlog::info("event=job_finished worker={} job={} lease={} wall_s={:.3f} steps={}",
-                 worker_id_, lease.job_id(), lease.lease_id(), wall_s, result->facts().steps());
+    spdlog::info("event=job_finished worker={} job={} lease={} wall_s={:.3f} steps={}", worker_id_,
+                 lease.job_id(), lease.lease_id(), wall_s, result->facts().steps());
     Complete(lease, *result);
     return;
   }
@@ -307,9 +326,10 @@ void Worker::Fail(const v1::Lease& lease, const std::string& error, bool retryab
     return stub_->FailJob(&context, request, &response);
   });
   counters_.failed++;
-  spdlog::info("event=job_failed worker={} job={} lease={} retryable={} error=\"{}\" ok={} state={}",
-               worker_id_, lease.job_id(), lease.lease_id(), retryable, error, status.ok(),
-               v1::JobState_Name(response.state()));
+  spdlog::info(
+      "event=job_failed worker={} job={} lease={} retryable={} error=\"{}\" ok={} state={}",
+      worker_id_, lease.job_id(), lease.lease_id(), retryable, error, status.ok(),
+      v1::JobState_Name(response.state()));
 }
 
 }  // namespace bpmcal::worker

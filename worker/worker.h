@@ -35,12 +35,12 @@
 namespace bpmcal::worker {
 
 struct WorkerConfig {
-  std::string worker_id;      // stable name, e.g. "host:cpu"; must not be empty
+  std::string worker_id;  // stable name, e.g. "host:cpu"; must not be empty
   std::string hostname;
-  std::string token;          // worker-role token; empty = none
-  uint32_t max_batch = 1;     // AcquireJob.max_jobs (>= 1)
-  uint32_t poll_wait_ms = 10000;                      // AcquireJob.wait_ms (long-poll bound)
-  std::chrono::milliseconds drain{30000};             // grace period after RequestShutdown
+  std::string token;                                      // worker-role token; empty = none
+  uint32_t max_batch = 1;                                 // AcquireJob.max_jobs (>= 1)
+  uint32_t poll_wait_ms = 10000;                          // AcquireJob.wait_ms (long-poll bound)
+  std::chrono::milliseconds drain{30000};                 // grace period after RequestShutdown
   std::chrono::milliseconds report_retry_budget{120000};  // Complete/FailJob retries, total
   // TEST-ONLY fault injection: abort() when starting a job whose name (Lease.job_name, or
   // the spec's scenario.name) equals this. Empty = off.
@@ -52,9 +52,9 @@ struct WorkerConfig {
 };
 
 struct WorkerCounters {
-  std::atomic<uint64_t> completed{0};    // CompleteJob accepted (recorded or duplicate)
-  std::atomic<uint64_t> failed{0};       // FailJob sent (any reason)
-  std::atomic<uint64_t> abandoned{0};    // lease lost while running
+  std::atomic<uint64_t> completed{0};  // CompleteJob accepted (recorded or duplicate)
+  std::atomic<uint64_t> failed{0};     // FailJob sent (any reason)
+  std::atomic<uint64_t> abandoned{0};  // lease lost while running
   std::atomic<uint64_t> registrations{0};
 };
 
@@ -79,6 +79,8 @@ class Worker {
 
  private:
   absl::Status Register();
+  // Tells the coordinator of a clean exit (UnregisterWorker), so it shows this worker stopped.
+  void Unregister();
   absl::StatusOr<v1::AcquireJobResponse> Acquire();
   void RunBatch(const v1::AcquireJobResponse& batch);
   void RunLease(const v1::Lease& lease, LeaseState& state);

@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   for (int threads : std::set<int>{1, max_threads}) {
     bpmcal::RunOptions opt;
     opt.threads = threads;
+    opt.exact_threads = true;  // scaling is the question, not the size rule's choice
     // CPU time of the stepping phase only: between the first and the last progress callback
     // (every 1000 steps). On a loaded machine wall time includes waiting for a core; CPU time
     // per step (divided by the thread count) does not.

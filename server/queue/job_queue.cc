@@ -50,8 +50,8 @@ absl::StatusOr<std::unique_ptr<JobQueue>> JobQueue::Create(JobStore* store, cons
   for (const JobRecord& j : *jobs) q->PutLiveLocked(j);
   q->next_seq_ = *max_seq + 1;
   for (WorkerRecord& w : *workers) q->workers_[w.id].record = std::move(w);
-  spdlog::info("queue: loaded {} live jobs, {} workers, next seq {}", jobs->size(), workers->size(),
-               q->next_seq_);
+  spdlog::info("event=queue_loaded live_jobs={} workers={} next_seq={}", jobs->size(),
+               workers->size(), q->next_seq_);
   return q;
 }
 
@@ -116,7 +116,7 @@ absl::Status JobQueue::WaitCommitted(const std::shared_future<absl::Status>& f,
   for (const std::string& id : job_ids) {
     absl::StatusOr<std::optional<JobRecord>> stored = store_->FindJob(id);
     if (!stored.ok()) {
-      spdlog::error("job={} resync after failed commit: {}", id, stored.status().ToString());
+      spdlog::error("event=job_resync_failed job={} error=\"{}\"", id, stored.status().ToString());
       continue;
     }
     if (stored->has_value() && IsLive((*stored)->state)) {
@@ -188,7 +188,7 @@ absl::StatusOr<JobRecord> JobQueue::Submit(NewJob in) {
     return s;
   }
   work_cv_.notify_all();
-  spdlog::debug("job={} submitted name='{}'", job.id, job.name);
+  spdlog::debug("event=job_submitted job={} name=\"{}\"", job.id, job.name);
   return job;
 }
 
@@ -198,6 +198,7 @@ absl::StatusOr<WorkerRecord> JobQueue::RegisterWorker(WorkerRecord worker) {
   const int64_t now = clock_->NowMs();
   worker.registered_ms = worker.last_seen_ms = now;
   workers_[worker.id].record = worker;
+  workers_[worker.id].stopped = false;
   WriteBatch batch;
   batch.durability = Durability::kRelaxed;
   batch.mutations.push_back(UpsertWorker{worker});
@@ -206,9 +207,29 @@ absl::StatusOr<WorkerRecord> JobQueue::RegisterWorker(WorkerRecord worker) {
   std::shared_future<absl::Status> f = SubmitLocked(std::move(batch));
   lock.unlock();
   if (absl::Status s = WaitCommitted(f, {}); !s.ok()) return s;
-  spdlog::info("worker={} registered host={} caps={{{}}}", worker.id, worker.hostname,
+  spdlog::info("event=worker_registered worker={} host={} caps=\"{}\"", worker.id, worker.hostname,
                worker.capabilities.ShortDebugString());
   return worker;
+}
+
+absl::Status JobQueue::UnregisterWorker(const std::string& worker_id) {
+  std::unique_lock<std::mutex> lock(mu_);
+  auto w = workers_.find(worker_id);
+  if (w == workers_.end()) {
+    return absl::NotFoundError(absl::StrCat("worker_id: unknown worker '", worker_id, "'"));
+  }
+  const int64_t now = clock_->NowMs();
+  w->second.stopped = true;
+  w->second.record.last_seen_ms = now;
+  WriteBatch batch;
+  batch.durability = Durability::kRelaxed;
+  batch.mutations.push_back(UpsertWorker{w->second.record});
+  batch.mutations.push_back(AppendEvent{now, "worker-stopped", "", worker_id, "", ""});
+  std::shared_future<absl::Status> f = SubmitLocked(std::move(batch));
+  lock.unlock();
+  if (absl::Status s = WaitCommitted(f, {}); !s.ok()) return s;
+  spdlog::info("event=worker_stopped worker={}", worker_id);
+  return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<LeaseGrant>> JobQueue::Acquire(const std::string& worker_id,
@@ -282,8 +303,8 @@ absl::StatusOr<std::vector<LeaseGrant>> JobQueue::Acquire(const std::string& wor
       if (!stored.ok()) return stored.status();  // the lease expires and the job is retried
       spec = std::move(*stored);
     }
-    spdlog::debug("job={} lease={} worker={} leased attempt {}/{}", j.id, j.lease_id, worker_id,
-                  j.attempts, j.max_attempts);
+    spdlog::debug("event=job_leased job={} lease={} worker={} attempt={} max_attempts={}", j.id,
+                  j.lease_id, worker_id, j.attempts, j.max_attempts);
     grants.push_back(LeaseGrant{std::move(j), std::move(spec)});
   }
   return grants;
@@ -342,8 +363,8 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
   ExpireDueLocked(now);
   auto it = live_.find(job_id);
   if (it == live_.end() || !HoldsLease(it->second, lease_id, worker_id)) {
-    spdlog::info("job={} lease={} worker={} late or duplicate completion ignored", job_id, lease_id,
-                 worker_id);
+    spdlog::info("event=completion_ignored job={} lease={} worker={} reason=late_or_duplicate",
+                 job_id, lease_id, worker_id);
     absl::StatusOr<v1::JobState> state = StateForNonHolder(lock, it, job_id);
     if (!state.ok()) return state.status();
     return CompleteReply{false, *state};
@@ -371,8 +392,8 @@ absl::StatusOr<CompleteReply> JobQueue::Complete(
   EraseLiveLocked(job_id);
   lock.unlock();
   if (absl::Status s = WaitCommitted(f, {job_id}); !s.ok()) return s;
-  spdlog::debug("job={} lease={} worker={} {}", job_id, lease_id, worker_id,
-                v1::JobState_Name(reply.state));
+  spdlog::debug("event=job_completed job={} lease={} worker={} state={}", job_id, lease_id,
+                worker_id, v1::JobState_Name(reply.state));
   return reply;
 }
 
@@ -408,8 +429,8 @@ absl::StatusOr<v1::JobState> JobQueue::Fail(const std::string& worker_id,
   if (!IsLive(state)) EraseLiveLocked(job_id);
   lock.unlock();
   if (absl::Status s = WaitCommitted(f, {job_id}); !s.ok()) return s;
-  spdlog::info("job={} lease={} worker={} failed ({}): {} -> {}", job_id, lease_id, worker_id,
-               retryable ? "retryable" : "permanent", error, v1::JobState_Name(state));
+  spdlog::info("event=job_failed job={} lease={} worker={} retryable={} error=\"{}\" state={}",
+               job_id, lease_id, worker_id, retryable, error, v1::JobState_Name(state));
   return state;
 }
 
@@ -444,7 +465,7 @@ absl::StatusOr<JobRecord> JobQueue::Cancel(const std::string& job_id) {
   if (!IsLive(copy.state)) EraseLiveLocked(job_id);
   lock.unlock();
   if (absl::Status s = WaitCommitted(f, {job_id}); !s.ok()) return s;
-  spdlog::info("job={} cancel: {}", job_id, v1::JobState_Name(copy.state));
+  spdlog::info("event=job_cancel job={} state={}", job_id, v1::JobState_Name(copy.state));
   return copy;
 }
 
@@ -473,8 +494,9 @@ int JobQueue::ExpireDueLocked(int64_t now) {
       job.error = why;
       RequeueLocked(job, now, batch);
     }
-    spdlog::warn("job={} worker={} {} -> {} (attempt {}/{})", job.id, job.worker_id, why,
-                 v1::JobState_Name(job.state), job.attempts, job.max_attempts);
+    spdlog::warn(
+        "event=lease_expired job={} worker={} reason=\"{}\" state={} attempt={} max_attempts={}",
+        job.id, job.worker_id, why, v1::JobState_Name(job.state), job.attempts, job.max_attempts);
     if (!IsLive(job.state)) finished.push_back(job.id);
   }
   for (const std::string& id : finished) EraseLiveLocked(id);
@@ -491,7 +513,8 @@ std::vector<WorkerView> JobQueue::ListWorkers() {
   for (const auto& [id, w] : workers_) {
     WorkerView v;
     v.worker = w.record;
-    v.alive = w.polling > 0 || now - w.record.last_seen_ms <= options_.lease_ms;
+    v.stopped = w.stopped;
+    v.alive = !w.stopped && (w.polling > 0 || now - w.record.last_seen_ms <= options_.lease_ms);
     for (const auto& [job_id, job] : live_) {
       if (job.state == v1::JOB_STATE_LEASED && job.worker_id == id) v.job_ids.push_back(job_id);
     }

@@ -79,6 +79,7 @@ struct WorkerView {
   WorkerRecord worker;
   std::vector<std::string> job_ids;  // jobs it holds live leases on
   bool alive = false;
+  bool stopped = false;  // unregistered on a clean exit (until it registers again)
 };
 
 class JobQueue {
@@ -96,6 +97,11 @@ class JobQueue {
   // Registers or re-registers a worker; "" as id assigns "w-<hex>". A re-registration keeps the
   // worker's leases (they run on or expire as usual). Returns the stored record.
   absl::StatusOr<WorkerRecord> RegisterWorker(WorkerRecord worker);
+
+  // A clean exit: the worker is shown stopped (not alive) until it registers again. Its live
+  // leases are left to expire as usual. Not persisted: after a coordinator restart the worker
+  // is simply not alive. NOT_FOUND for an unknown worker.
+  absl::Status UnregisterWorker(const std::string& worker_id);
 
   // Hands out up to min(max_jobs, capabilities.max_batch) (at least 1) QUEUED jobs the worker
   // can run, oldest first: job backend
@@ -149,7 +155,8 @@ class JobQueue {
 
   struct WorkerState {
     WorkerRecord record;
-    int polling = 0;  // Acquire calls waiting now
+    int polling = 0;       // Acquire calls waiting now
+    bool stopped = false;  // UnregisterWorker since the last registration
   };
 
   // All *Locked methods require mu_.

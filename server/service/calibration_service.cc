@@ -111,6 +111,12 @@ grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext* ctx,
     return ToGrpcStatus(
         absl::DataLossError(absl::StrCat("stored result of ", job->id, " does not parse")));
   }
+  absl::StatusOr<std::string> spec = store_->LoadSpec(job->id);
+  BPMCAL_RETURN_IF_ERROR(spec.status());
+  if (!resp->mutable_spec()->ParseFromString(*spec)) {
+    return ToGrpcStatus(
+        absl::DataLossError(absl::StrCat("stored spec of ", job->id, " does not parse")));
+  }
   return grpc::Status::OK;
 }
 
@@ -181,7 +187,7 @@ grpc::Status CalibrationServiceImpl::PutArtifact(grpc::ServerContext* ctx,
   WriteBatch batch;
   batch.mutations.push_back(InsertArtifact{actual, kind, std::move(bytes), clock_->NowMs()});
   BPMCAL_RETURN_IF_ERROR(store_->Submit(std::move(batch)).get());
-  spdlog::info("artifact={} kind={} bytes={} stored", actual, kind, size);
+  spdlog::info("event=artifact_stored artifact={} kind={} bytes={}", actual, kind, size);
   resp->set_sha256(actual);
   resp->set_size_bytes(size);
   return grpc::Status::OK;

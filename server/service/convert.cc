@@ -30,6 +30,7 @@ v1::WorkerInfo ToProto(const WorkerView& w) {
   out.set_last_seen_unix_ms(w.worker.last_seen_ms);
   for (const std::string& id : w.job_ids) out.add_job_ids(id);
   out.set_alive(w.alive);
+  out.set_stopped(w.stopped);
   return out;
 }
 

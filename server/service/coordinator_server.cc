@@ -56,7 +56,7 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   // Expire leases promptly: within ~5% of a lease period, at most every 100 ms.
   s->tick_ms_ = std::clamp<int64_t>(options.queue.lease_ms / 20, 5, 100);
   s->ticker_ = std::thread([p = s.get()] { p->TickerLoop(); });
-  spdlog::info("coordinator serving on {} (port {}), lease {} ms, schema v{}, tls {}, auth {}",
+  spdlog::info("event=serving listen={} port={} lease_ms={} schema={} tls={} auth={}",
                options.listen, s->port_, options.queue.lease_ms, s->store_->schema_version(),
                options.tls_cert_pem.empty() ? "off" : "on",
                options.client_token.empty() && options.worker_token.empty() ? "off" : "on");
@@ -82,12 +82,13 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
     if (stopped_) return;
     stopped_ = true;
   }
-  spdlog::info("coordinator shutting down (grace {} ms)", grace.count());
+  spdlog::info("event=shutting_down grace_ms={}", grace.count());
   if (server_) {
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
     inflight_.Close();
     queue_->Shutdown();  // long polls answer now (empty), so they do not hold the shutdown
-    if (!inflight_.WaitDrained(grace)) spdlog::warn("in-flight RPCs still running after grace");
+    if (!inflight_.WaitDrained(grace))
+      spdlog::warn("event=shutdown_grace_exceeded reason=\"in-flight RPCs still running\"");
     // Handlers are done (or out of time): stop at once, so idle client connections cannot
     // hold the shutdown (gRPC would wait for them up to the deadline).
     server_->Shutdown(std::chrono::system_clock::now());
@@ -102,7 +103,7 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
   server_.reset();
   queue_.reset();
   store_.reset();  // drains queued writes, checkpoints, closes
-  spdlog::info("coordinator stopped; database closed");
+  spdlog::info("event=stopped database=closed");
 }
 
 }  // namespace bpmcal::server

@@ -58,6 +58,17 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+grpc::Status WorkerServiceImpl::UnregisterWorker(grpc::ServerContext* ctx,
+                                                 const v1::UnregisterWorkerRequest* req,
+                                                 v1::UnregisterWorkerResponse* /*resp*/) {
+  InflightRpcs::Scope inflight(inflight_);
+  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
+  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
+  BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
+  BPMCAL_RETURN_IF_ERROR(queue_->UnregisterWorker(req->worker_id()));
+  return grpc::Status::OK;
+}
+
 grpc::Status WorkerServiceImpl::AcquireJob(grpc::ServerContext* ctx,
                                            const v1::AcquireJobRequest* req,
                                            v1::AcquireJobResponse* resp) {

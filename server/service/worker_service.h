@@ -32,6 +32,9 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
                        v1::FailJobResponse* resp) override;
   grpc::Status FetchArtifact(grpc::ServerContext* ctx, const v1::FetchArtifactRequest* req,
                              grpc::ServerWriter<v1::ArtifactChunk>* writer) override;
+  // A clean exit (JobQueue::UnregisterWorker). NOT_FOUND for an unknown worker.
+  grpc::Status UnregisterWorker(grpc::ServerContext* ctx, const v1::UnregisterWorkerRequest* req,
+                                v1::UnregisterWorkerResponse* resp) override;
 
  private:
   JobQueue* const queue_;

@@ -222,7 +222,7 @@ SqliteStore::SqliteStore(std::string path, SqliteDb writer_db, int schema_versio
   if (w.ok()) {
     writer_ = std::move(*w);
   } else {
-    spdlog::critical("store {}: {}", path_, w.status().ToString());
+    spdlog::critical("event=store_error db={} error=\"{}\"", path_, w.status().ToString());
   }
   thread_ = std::thread([this] { WriterLoop(); });
   absl::StatusOr<SqliteDb> cp =
@@ -233,7 +233,7 @@ SqliteStore::SqliteStore(std::string path, SqliteDb writer_db, int schema_versio
     checkpointer_ =
         std::thread([this, db = std::move(*cp)]() mutable { CheckpointLoop(std::move(db)); });
   } else if (!cp.ok()) {
-    spdlog::warn("store {}: no checkpointer ({}); SQLite auto-checkpoints", path_,
+    spdlog::warn("event=no_checkpointer db={} error=\"{}\" fallback=sqlite_auto_checkpoint", path_,
                  cp.status().ToString());
   }
 }
@@ -259,7 +259,7 @@ void SqliteStore::CheckpointLoop(SqliteDb db) {
     const int rc =
         sqlite3_wal_checkpoint_v2(db.get(), nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
     if (rc != SQLITE_OK && rc != SQLITE_BUSY) {
-      spdlog::warn("store {}: checkpoint: {}", path_, sqlite3_errmsg(db.get()));
+      spdlog::warn("event=checkpoint_failed db={} error=\"{}\"", path_, sqlite3_errmsg(db.get()));
     }
     lock.lock();
     if (rc == SQLITE_OK) ++stats_.checkpoints;
@@ -335,7 +335,7 @@ void SqliteStore::WriterLoop() {
     }
     for (size_t i = 0; i < group.size(); ++i) {
       absl::Status r = s.ok() ? results[i] : s;
-      if (!r.ok()) spdlog::error("store {}: write failed: {}", path_, r.ToString());
+      if (!r.ok()) spdlog::error("event=write_failed db={} error=\"{}\"", path_, r.ToString());
       group[i].done.set_value(std::move(r));
     }
   }

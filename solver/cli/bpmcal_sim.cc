@@ -48,7 +48,9 @@ usage:
       bond_stats.csv, summary.json, spec.json (the input), states.csv + walls.csv (dynamic
       runs) and with --vtk vtk/particles_NNNNNN.vtk + vtk/bonds_NNNNNN.vtk (ParaView).
       DIR appears only when complete (built in a hidden sibling, then renamed).
-      --threads N      OpenMP threads (0 = all); results do not depend on it
+      --threads N      most OpenMP threads (0 = the usable cores); a run takes one per 2000
+                       particles + bonds, never more than the cores; results do not
+                       depend on it
       --vtk            write snapshots every scenario.outputs.vtk_interval_s (or --vtk-interval)
       --overwrite      replace an existing, non-empty DIR
       --quiet          no progress output

@@ -4,10 +4,15 @@
 
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include "solver/scenario/run.h"
 
 namespace bpmcal {
+
+// The one progress-bar style of every bpmcal tool: "[####------]", `width` cells filled by
+// `fraction` (clamped to [0, 1], rounded down). Used by bpmcal-sim and the bpmcal CLI. Pure.
+std::string ProgressBar(double fraction, int width);
 
 class ProgressPrinter {
  public:

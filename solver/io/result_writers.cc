@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -45,7 +47,35 @@ void AppendVec(std::string& row, const v1::Vec3& v) {
                   FormatDouble(v.z()));
 }
 
+// "-1.0e+05" with `digits` significant digits (scientific, so that every column of a header
+// has the same shape whatever the magnitude).
+std::string Scientific(double v, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*e", digits - 1, v);
+  return buf;
+}
+
 }  // namespace
+
+std::vector<std::string> HistogramColumnNames(const std::vector<double>& edges_pa) {
+  const int bins = std::max(0, static_cast<int>(edges_pa.size()) - 1);
+  // The fewest significant digits (at least 2) at which no two edges print alike, so that
+  // column names stay short and unique ("stress_-2.0e+05_to_-1.9e+05_pa").
+  int digits = 2;
+  for (; digits < 17; ++digits) {
+    bool distinct = true;
+    for (int b = 0; b < bins && distinct; ++b) {
+      distinct = Scientific(edges_pa[b], digits) != Scientific(edges_pa[b + 1], digits);
+    }
+    if (distinct) break;
+  }
+  std::vector<std::string> names;
+  for (int b = 0; b < bins; ++b) {
+    names.push_back(absl::StrCat("stress_", Scientific(edges_pa[b], digits), "_to_",
+                                 Scientific(edges_pa[b + 1], digits), "_pa"));
+  }
+  return names;
+}
 
 std::string FormatDouble(double v) {
   if (std::isnan(v)) return "nan";
@@ -70,8 +100,10 @@ absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::st
   const int bins = std::max(0, edges.size() - 1);
   std::string text =
       "time_s,displacement_m,intact,quasi_broken_compression,quasi_broken_tension,removed";
-  for (int b = 0; b < bins; ++b)
-    absl::StrAppend(&text, ",bin_", FormatDouble(edges[b]), "_", FormatDouble(edges[b + 1]), "_pa");
+  for (const std::string& name :
+       HistogramColumnNames(std::vector<double>(edges.begin(), edges.end()))) {
+    absl::StrAppend(&text, ",", name);
+  }
   text += "\n";
   for (int k = 0; k < result.bond_stats_size(); ++k) {
     const v1::BondStatsSample& s = result.bond_stats(k);

@@ -21,10 +21,16 @@ namespace bpmcal {
 absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string& path);
 
 // Columns: time_s,displacement_m,intact,quasi_broken_compression,quasi_broken_tension,removed,
-// then one column per stress-histogram bin named "bin_<lo>_<hi>_pa" from histogram_edges_pa
-// (counts of bonds whose normal stress F_nb / A, tension +, is in [lo, hi); outside values go to
-// the first / last bin). Rows whose histogram length differs from the edges' bins are refused.
+// then one column per stress-histogram bin named by HistogramColumnNames (counts of bonds whose
+// normal stress F_nb / A, tension +, is in [lo, hi) Pa; outside values go to the first / last
+// bin). Rows whose histogram length differs from the edges' bins are refused.
 absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::string& path);
+
+// Column names of the histogram bins between consecutive `edges_pa` (Pa):
+// "stress_<lo>_to_<hi>_pa" with both edges in scientific notation at the fewest significant
+// digits (at least 2) that keep every pair of consecutive edges distinct, e.g.
+// "stress_-2.0e+05_to_-1.9e+05_pa". Empty for fewer than 2 edges. Pure.
+std::vector<std::string> HistogramColumnNames(const std::vector<double>& edges_pa);
 
 // Dynamic runs. Columns: time_s,index,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,
 // wz_rad_s,fx_n,fy_n,fz_n,mx_n_m,my_n_m,mz_n_m (one row per particle per StateSample), and a

@@ -15,6 +15,7 @@
 #include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
 #include "google/protobuf/util/json_util.h"
+#include "solver/io/json_syntax.h"
 #include "solver/scenario/run.h"
 
 namespace bpmcal {
@@ -89,6 +90,10 @@ absl::StatusOr<std::string> ReadFileToString(const std::string& path) {
 
 absl::Status ParseJson(const std::string& json, const std::string& field_prefix,
                        google::protobuf::Message* message) {
+  // Syntax first (json_syntax.h): line and column, and no trailing commas.
+  if (absl::Status syntax = CheckJsonSyntax(json); !syntax.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("invalid JSON at ", syntax.message()));
+  }
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;  // a misspelt field must not be silently dropped
   const auto status = google::protobuf::util::JsonStringToMessage(json, message, options);

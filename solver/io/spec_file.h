@@ -26,12 +26,15 @@ absl::StatusOr<v1::SimulationSpec> LoadSceneAndScenario(const std::string& scene
                                                         const std::string& scenario_path);
 
 // Reads a scene file for `bpmcal-sim generate`: a Scene JSON, a bare AgglomerateSpec JSON
-// (returned as a Scene with only `agglomerate` set) or a SimulationSpec (its scene). Parsing only: the scene is not validated
-// (ExpandAgglomerate checks the agglomerate). Errors as above, field paths prefixed "scene.".
+// (returned as a Scene with only `agglomerate` set) or a SimulationSpec (its scene). Parsing only:
+// the scene is not validated (ExpandAgglomerate checks the agglomerate). Errors as above, field
+// paths prefixed "scene.".
 absl::StatusOr<v1::Scene> LoadSceneFile(const std::string& path);
 
 // Parses `json` into `message`; `field_prefix` ("scene.", "scenario." or "") is prepended to
-// field paths in errors. INVALID_ARGUMENT "<field>: <reason>" or "invalid JSON: <reason>".
+// field paths in errors. INVALID_ARGUMENT "<field>: <reason>", or for a syntax error (checked
+// strictly first, json_syntax.h: trailing commas are refused) "invalid JSON at line L, column
+// C: <reason>".
 absl::Status ParseJson(const std::string& json, const std::string& field_prefix,
                        google::protobuf::Message* message);
 

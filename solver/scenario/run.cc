@@ -2,8 +2,6 @@
 // the CPU backend and records the outputs of physics.md §3.
 #include "solver/scenario/run.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +12,7 @@
 #include "solver/backend/cpu/system.h"
 #include "solver/scenario/internal.h"
 #include "solver/scenario/outputs.h"
+#include "solver/scenario/threads.h"
 #include "solver/structure/agglomerate.h"
 #include "solver/version.h"
 
@@ -148,13 +147,10 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   CpuSystemOptions opt;
   opt.time_step_s = dt;
   opt.skin_m = (sc.verlet_skin_ratio() > 0.0 ? sc.verlet_skin_ratio() : 0.1) * ext.r_min;
-  // Auto thread count: one thread per ~2000 interactions at most. Small systems run faster on
-  // one thread (a team barrier costs more than their whole step); results never depend on it.
-  opt.threads = options.threads;
-  if (opt.threads <= 0) {
-    const int useful = 1 + (scene.particles_size() + scene.bonds_size()) / 2000;
-    opt.threads = std::max(1, std::min(omp_get_max_threads(), useful));
-  }
+  // threads.h: the one rule (size, usable cores, the caller's bound); results never depend on it.
+  opt.threads = options.exact_threads && options.threads > 0
+                    ? options.threads
+                    : ThreadsForRun(options.threads, scene.particles_size() + scene.bonds_size());
   if (scene.has_domain()) {
     opt.domain_min = {scene.domain().min_m().x(), scene.domain().min_m().y(),
                       scene.domain().min_m().z()};

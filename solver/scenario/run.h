@@ -28,7 +28,7 @@ namespace bpmcal {
 struct RunProgress {
   std::uint64_t steps = 0;
   double model_time_s = 0.0;
-  double fraction = 0.0;        // 0..1 of the nearest stop rule (or end time)
+  double fraction = 0.0;  // 0..1 of the nearest stop rule (or end time)
   double steps_per_s = 0.0;
   double piston_force_n = 0.0;  // compaction only
   double displacement_m = 0.0;  // compaction only
@@ -44,19 +44,23 @@ struct Snapshot {
   const double* force_xyz = nullptr;     // 3 * particle_count
   const double* radius = nullptr;        // particle_count
   const std::uint32_t* agglomerate = nullptr;
-  std::size_t bond_count = 0;            // bonds not removed
-  const std::uint32_t* bond_ij = nullptr;       // 2 * bond_count particle indices
-  const std::uint8_t* bond_state = nullptr;     // bpmcal::v1::BondState values
+  std::size_t bond_count = 0;                // bonds not removed
+  const std::uint32_t* bond_ij = nullptr;    // 2 * bond_count particle indices
+  const std::uint8_t* bond_state = nullptr;  // bpmcal::v1::BondState values
   const double* bond_normal_stress_pa = nullptr;
 };
 
 struct RunOptions {
-  int threads = 0;  // 0 = all OpenMP threads; the result does not depend on it
-  // (0 caps the team at one thread per ~2000 particles + bonds: a tiny scene runs faster on
-  // one thread than a barrier costs; facts.threads reports the count used.)
+  // Upper bound of the OpenMP team (0 = the usable cores); the team is
+  // ThreadsForRun(threads, particles + bonds) (threads.h): a tiny scene runs on one thread.
+  // facts.threads reports the count used. The result does not depend on it.
+  int threads = 0;
+  // Tests and benchmarks only: use exactly `threads` (> 0), even above the cores or the size
+  // rule, to exercise a team size (determinism tests, scaling benchmarks).
+  bool exact_threads = false;
   std::function<void(const RunProgress&)> on_progress;  // every outputs.progress_interval_steps
-  std::function<bool()> cancelled;                       // polled with on_progress
-  std::function<void(const Snapshot&)> on_snapshot;      // every outputs.vtk_interval_s
+  std::function<bool()> cancelled;                      // polled with on_progress
+  std::function<void(const Snapshot&)> on_snapshot;     // every outputs.vtk_interval_s
 };
 
 // Checks a spec without running it. OK or INVALID_ARGUMENT naming the field.
@@ -71,6 +75,6 @@ absl::StatusOr<v1::Scene> PrepareScene(const v1::Scene& scene, v1::StructureStat
 double RecommendedTimeStep(const v1::Scene& prepared_scene);
 
 absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spec,
-                                                    const RunOptions& options = {});
+                                                   const RunOptions& options = {});
 
 }  // namespace bpmcal

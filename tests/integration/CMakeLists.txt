@@ -11,7 +11,7 @@ endif()
 # steps/s measured for this two-particle scene on one core).
 set(BPMCAL_ITEST_LONG_STEPS 600000 CACHE STRING "steps of the integration tests' long job")
 
-add_executable(bpmcal_integration_test harness.cc jobs_test.cc edge_test.cc)
+add_executable(bpmcal_integration_test harness.cc jobs_test.cc edge_test.cc cli_test.cc)
 target_include_directories(bpmcal_integration_test PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(bpmcal_integration_test PRIVATE bpmcal_grpc SQLite::SQLite3
                       absl::strings absl::status absl::statusor GTest::gtest_main)
@@ -19,6 +19,7 @@ target_compile_definitions(bpmcal_integration_test PRIVATE
   BPMCAL_COORDINATOR_BIN="$<TARGET_FILE:bpmcal-coordinator>"
   BPMCAL_WORKER_BIN="$<TARGET_FILE:bpmcal-worker>"
   BPMCAL_CLI_BIN="$<TARGET_FILE:bpmcal>"
+  BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   BPMCAL_ITEST_LONG_STEPS=${BPMCAL_ITEST_LONG_STEPS})
 add_dependencies(bpmcal_integration_test bpmcal-coordinator bpmcal-worker bpmcal)
 gtest_discover_tests(bpmcal_integration_test PROPERTIES LABELS integration TIMEOUT 180)

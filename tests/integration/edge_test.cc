@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "tests/integration/fixture.h"
 
@@ -13,7 +14,8 @@ using std::chrono::seconds;
 
 // Expects `s` to be INVALID_ARGUMENT with `field` in the message.
 void ExpectInvalid(const grpc::Status& s, const std::string& field) {
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << field << ": " << s.error_message();
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+      << field << ": " << s.error_message();
   EXPECT_NE(s.error_message().find(field), std::string::npos) << s.error_message();
 }
 
@@ -116,9 +118,12 @@ TEST_F(ServiceTest, TokensAreCheckedByRole) {
   auto w = StartWorker(coordinator_->address(), dir_.path(), "wbad", {"--token", "ctok"});
   EXPECT_EQ(w->Wait(seconds(15)), 7);
   std::string out, err;
-  EXPECT_EQ(RunCli({"--server", coordinator_->address(), "jobs"}, dir_.path(), &out, &err), 7) << err;
+  EXPECT_EQ(RunCli({"--server", coordinator_->address(), "jobs"}, dir_.path(), &out, &err), 7)
+      << err;
   EXPECT_EQ(RunCli({"--server", coordinator_->address(), "--token", "ctok", "jobs"}, dir_.path(),
-                   &out, &err), 0) << err;
+                   &out, &err),
+            0)
+      << err;
 }
 
 TEST_F(ServiceTest, CliSimulateEndToEnd) {
@@ -132,7 +137,9 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
   const std::string out_dir = dir_.File("out");
   std::string out, err;
   ASSERT_EQ(RunCli({"--server", addr, "simulate", spec_path, "--out", out_dir, "--name", "cli-job"},
-                   dir_.path(), &out, &err), 0) << err;
+                   dir_.path(), &out, &err),
+            0)
+      << err;
   for (const char* f : {"curve.csv", "bond_stats.csv", "summary.json"}) {
     EXPECT_TRUE(std::filesystem::exists(out_dir + "/" + f)) << f;
   }
@@ -143,12 +150,17 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
 
   // Read commands, table and JSON.
   ASSERT_EQ(RunCli({"--server", addr, "jobs", "--json"}, dir_.path(), &out, &err), 0) << err;
-  v1::ListJobsResponse listed;
+  // The CLI's JSON is for jq: numbers as numbers, states as `--state` takes them.
+  google::protobuf::Struct listed;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(out, &listed).ok()) << out;
-  ASSERT_EQ(listed.jobs_size(), 1);
-  EXPECT_EQ(listed.jobs(0).name(), "cli-job");
-  EXPECT_EQ(listed.jobs(0).state(), v1::JOB_STATE_SUCCEEDED);
-  ASSERT_EQ(RunCli({"--server", addr, "job", listed.jobs(0).id()}, dir_.path(), &out, &err), 0);
+  const auto& jobs = listed.fields().at("jobs").list_value();
+  ASSERT_EQ(jobs.values_size(), 1);
+  const auto& job = jobs.values(0).struct_value().fields();
+  EXPECT_EQ(job.at("name").string_value(), "cli-job");
+  EXPECT_EQ(job.at("state").string_value(), "succeeded");
+  EXPECT_EQ(job.at("attempts").number_value(), 1.0);
+  const std::string job_id = job.at("id").string_value();
+  ASSERT_EQ(RunCli({"--server", addr, "job", job_id}, dir_.path(), &out, &err), 0);
   EXPECT_NE(out.find("SUCCEEDED"), std::string::npos) << out;
   ASSERT_EQ(RunCli({"--server", addr, "workers"}, dir_.path(), &out, &err), 0);
   EXPECT_NE(out.find("wa"), std::string::npos) << out;
@@ -165,7 +177,8 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
   ASSERT_TRUE(google::protobuf::util::MessageToJsonString(bad, &json).ok());
   std::ofstream(dir_.File("bad.json")) << json;
   EXPECT_EQ(RunCli({"--server", addr, "simulate", dir_.File("bad.json"), "--out", dir_.File("o2")},
-                   dir_.path(), &out, &err), 3);
+                   dir_.path(), &out, &err),
+            3);
   EXPECT_NE(err.find("radius_m"), std::string::npos) << err;
   EXPECT_FALSE(std::filesystem::exists(dir_.File("o2")));
   EXPECT_EQ(RunCli({"--server", addr, "frobnicate"}, dir_.path(), &out, &err), 2);
@@ -181,8 +194,9 @@ TEST_F(ServiceTest, CliCancelEndsAWaitingSimulateWithExitCodeFive) {
                        {"--fault-stall-on-job-name", "long"});
   const std::string addr = coordinator_->address();
   std::string json;
-  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(TinySpec("long", BPMCAL_ITEST_LONG_STEPS),
-                                                          &json).ok());
+  ASSERT_TRUE(
+      google::protobuf::util::MessageToJsonString(TinySpec("long", BPMCAL_ITEST_LONG_STEPS), &json)
+          .ok());
   std::ofstream(dir_.File("long.json")) << json;
   Process simulate(BPMCAL_CLI_BIN,
                    {"--server", addr, "simulate", dir_.File("long.json"), "--out", dir_.File("o")},
@@ -205,7 +219,8 @@ TEST_F(ServiceTest, CliCancelEndsAWaitingSimulateWithExitCodeFive) {
   std::string out, err;
   ASSERT_EQ(RunCli({"--server", addr, "cancel", id}, dir_.path(), &out, &err), 0) << err;
   EXPECT_NE(out.find(id), std::string::npos) << out;
-  EXPECT_EQ(simulate.Wait(std::chrono::milliseconds(20000)), 5) << ReadFile(dir_.File("simulate.log"));
+  EXPECT_EQ(simulate.Wait(std::chrono::milliseconds(20000)), 5)
+      << ReadFile(dir_.File("simulate.log"));
   EXPECT_NE(ReadFile(dir_.File("simulate.log")).find("CANCELLED"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir_.File("o")));  // nothing written for a cancelled job
   EXPECT_TRUE(w->Running());

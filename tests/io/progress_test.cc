@@ -46,3 +46,18 @@ TEST(ProgressPrinter, LinesModeIsThrottledAndQuietPrintsNothing) {
 
 }  // namespace
 }  // namespace bpmcal
+
+namespace bpmcal {
+namespace {
+
+TEST(ProgressBar, OneStyleFilledByFraction) {
+  // 10 cells: 0.45 -> 4 filled (rounded down), 0.3 -> exactly 3 despite 0.3 * 10 = 2.999...;
+  // fractions outside [0, 1] are clamped.
+  EXPECT_EQ(ProgressBar(0.45, 10), "[####------]");
+  EXPECT_EQ(ProgressBar(0.3, 10), "[###-------]");
+  EXPECT_EQ(ProgressBar(-1.0, 4), "[----]");
+  EXPECT_EQ(ProgressBar(1.7, 4), "[####]");
+}
+
+}  // namespace
+}  // namespace bpmcal

@@ -93,7 +93,19 @@ TEST(LoadSpecFile, NegativeUnsignedIndexIsAWrongType) {
 TEST(LoadSpecFile, SyntaxErrorNamesFile) {
   TempDir dir;
   const std::string msg = LoadError(dir, Replace(kGoodSpec, R"("bonds": [)", R"("bonds": [,)"));
-  EXPECT_THAT(msg, StartsWith(dir.File("spec.json") + ": invalid JSON: "));
+  // Line 12 of kGoodSpec is `    "bonds": [`: 4 spaces + 10 characters, so the ',' is column 15.
+  EXPECT_EQ(msg, dir.File("spec.json") +
+                     ": invalid JSON at line 12, column 15: expected a value, found ','");
+}
+
+TEST(LoadSpecFile, TrailingCommaIsRefusedWithItsPosition) {
+  // Protobuf's own JSON parser would accept this; other JSON tools do not (json_syntax.h).
+  TempDir dir;
+  const std::string msg =
+      LoadError(dir, Replace(kGoodSpec, R"("radius_m": 8e-5}])", R"("radius_m": 8e-5},])"));
+  // `    "bonds": [{"i": 0, "j": 1, "radius_m": 8e-5},]`: the ']' after the comma is column 50.
+  EXPECT_EQ(msg, dir.File("spec.json") +
+                     ": invalid JSON at line 12, column 50: trailing comma before ']'");
 }
 
 TEST(LoadSpecFile, MissingFileIsNotFound) {

@@ -79,10 +79,26 @@ TEST(WriteBondStatsCsv, CountsAndHistogramColumns) {
   // 6 fixed columns + 4 bins named by their edges.
   ASSERT_EQ(rows[0].size(), 10u);
   EXPECT_EQ(rows[0][2], "intact");
-  EXPECT_EQ(rows[0][6], "bin_-2e+05_-1e+05_pa");
-  EXPECT_EQ(rows[0][9], "bin_1e+05_2e+05_pa");
+  EXPECT_EQ(rows[0][6], "stress_-2.0e+05_to_-1.0e+05_pa");
+  EXPECT_EQ(rows[0][9], "stress_1.0e+05_to_2.0e+05_pa");
   EXPECT_EQ(rows[2],
             (std::vector<std::string>{"0.5", "1e-04", "90", "10", "1", "0", "1", "2", "3", "5"}));
+}
+
+TEST(HistogramColumnNames, ShortUniformAndUniqueNames) {
+  // The paper-style histogram: -2e5 .. 2e5 Pa in 1e4 Pa bins. Two digits suffice
+  // (-1.9e+05 and -1.8e+05 differ), and every name has the same shape.
+  std::vector<double> edges;
+  for (int k = -20; k <= 20; ++k) edges.push_back(1e4 * k);
+  const std::vector<std::string> names = HistogramColumnNames(edges);
+  ASSERT_EQ(names.size(), 40u);
+  EXPECT_EQ(names[0], "stress_-2.0e+05_to_-1.9e+05_pa");
+  EXPECT_EQ(names[19], "stress_-1.0e+04_to_0.0e+00_pa");
+  EXPECT_EQ(names[39], "stress_1.9e+05_to_2.0e+05_pa");
+  // Edges 1000 and 1001 Pa apart need 4 digits to stay distinct.
+  EXPECT_EQ(HistogramColumnNames({1000.0, 1001.0}),
+            std::vector<std::string>{"stress_1.000e+03_to_1.001e+03_pa"});
+  EXPECT_TRUE(HistogramColumnNames({5.0}).empty());
 }
 
 TEST(WriteBondStatsCsv, RefusesInconsistentHistogram) {

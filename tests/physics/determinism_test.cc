@@ -59,6 +59,7 @@ v1::SimulationSpec CompactionSpec(std::uint64_t seed, double piston_velocity_m_s
 RunOptions WithThreads(int threads) {
   RunOptions options;
   options.threads = threads;
+  options.exact_threads = true;  // the team size under test, not the size rule's choice
   return options;
 }
 

@@ -330,6 +330,7 @@ TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
   RunOptions one, two;
   one.threads = 1;
   two.threads = 2;
+  two.exact_threads = true;  // this small block would get one thread from the size rule
   absl::StatusOr<v1::SimulationResult> a = RunSimulation(spec, one);
   absl::StatusOr<v1::SimulationResult> b = RunSimulation(spec, two);
   ASSERT_TRUE(a.ok()) << a.status();
@@ -348,6 +349,17 @@ TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
   EXPECT_GT(last.quasi_broken_compression() + 0u, 0u);
   EXPECT_EQ(a->facts().threads(), 1u);
   EXPECT_EQ(b->facts().threads(), 2u);
+}
+
+TEST(Threads, ABoundAboveTheSizeRuleIsNotAnOrder) {
+  // RunOptions::threads is an upper bound: this block (a few dozen particles and bonds, far
+  // below 2000 interactions) runs on 1 thread even when 4 are allowed (threads.h).
+  RunOptions four;
+  four.threads = 4;
+  absl::StatusOr<v1::SimulationResult> r = RunSimulation(ClusterCompaction(), four);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_LT(r->structure().particles() + r->structure().bonds(), 2000u);
+  EXPECT_EQ(r->facts().threads(), 1u);
 }
 
 TEST(NeighborList, RebuildFrequencyDoesNotChangeTheBits) {

@@ -1,6 +1,6 @@
 // bpmcal-coordinator as a real process: port file, SIGTERM exit 0, kill -9 and restart with
-// leases in the database, refusal of a newer schema (exit 2) and of an open listen address
-// without tokens (exit 1). Lease 1 s so the whole file runs in a few seconds.
+// leases in the database, refusal of a newer schema (exit 3: database) and of an open listen
+// address without tokens (exit 2: usage). Lease 1 s so the whole file runs in a few seconds.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +13,7 @@
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "grpcpp/create_channel.h"
 #include "gtest/gtest.h"
+#include "server/flags.h"
 #include "server/store/sqlite_util.h"
 
 namespace bpmcal::server {
@@ -171,20 +172,20 @@ TEST_F(CoordinatorProcessTest, LeaseExpiresAfterKillNineAndRestart) {
   EXPECT_EQ(leases.leases(0).attempt(), 2u);
 }
 
-TEST_F(CoordinatorProcessTest, RefusesANewerSchemaWithExitTwo) {
+TEST_F(CoordinatorProcessTest, RefusesANewerSchemaWithExitThree) {
   {
     auto db = OpenDb(db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, 1000);
     ASSERT_TRUE(db.ok());
     ASSERT_TRUE(Exec(db->get(), "PRAGMA user_version = 999").ok());
   }
   pid_t pid = Spawn({"--db", db_});
-  EXPECT_EQ(WaitExit(pid, milliseconds(5000)), 2);
+  EXPECT_EQ(WaitExit(pid, milliseconds(5000)), kCoordinatorExitDatabase);
   EXPECT_NE(ReadStderr().find("schema version 999 is newer"), std::string::npos) << ReadStderr();
 }
 
 TEST_F(CoordinatorProcessTest, RefusesAnOpenAddressWithoutTokens) {
   pid_t pid = Spawn({"--db", db_, "--listen", "0.0.0.0:0"});
-  EXPECT_EQ(WaitExit(pid, milliseconds(5000)), 1);
+  EXPECT_EQ(WaitExit(pid, milliseconds(5000)), kCoordinatorExitUsage);
   EXPECT_NE(ReadStderr().find("not a loopback address"), std::string::npos) << ReadStderr();
   EXPECT_FALSE(fs::exists(db_));  // refused before touching the database
 }

@@ -21,8 +21,43 @@ class FlagsTest : public ::testing::Test {
   void SetUp() override {
     unsetenv("BPMCAL_CLIENT_TOKEN");
     unsetenv("BPMCAL_WORKER_TOKEN");
+    unsetenv("BPMCAL_DB");
+    unsetenv("BPMCAL_LISTEN");
   }
+  void TearDown() override { SetUp(); }
 };
+
+TEST_F(FlagsTest, DatabaseAndListenAddressFromTheEnvironmentFlagsWin) {
+  setenv("BPMCAL_DB", "/var/lib/bpmcal/env.db", 1);
+  setenv("BPMCAL_LISTEN", "127.0.0.1:7411", 1);
+  auto f = Parse({});
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_EQ(f->db, "/var/lib/bpmcal/env.db");
+  EXPECT_EQ(f->listen, "127.0.0.1:7411");
+  auto g = Parse({"--db", "flag.db", "--listen", "127.0.0.1:0"});
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_EQ(g->db, "flag.db");
+  EXPECT_EQ(g->listen, "127.0.0.1:0");
+  // An open address from the environment still needs the tokens.
+  setenv("BPMCAL_LISTEN", "0.0.0.0:7400", 1);
+  EXPECT_FALSE(Parse({}).ok());
+}
+
+TEST_F(FlagsTest, VersionLogLevelsAndStrayArguments) {
+  auto v = Parse({"--version"});
+  ASSERT_TRUE(v.ok());
+  EXPECT_TRUE(v->version);
+  // One set of --log-level values for the coordinator and the worker.
+  for (const char* level : {"debug", "info", "warn", "error"}) {
+    auto f = Parse({"--db", "x", "--log-level", level});
+    ASSERT_TRUE(f.ok()) << level << ": " << f.status();
+    EXPECT_EQ(f->log_level, level);
+  }
+  EXPECT_FALSE(Parse({"--db", "x", "--log-level", "trace"}).ok());
+  auto stray = Parse({"--db", "x", "extra"});
+  ASSERT_FALSE(stray.ok());
+  EXPECT_EQ(stray.status().message(), "unexpected argument 'extra'");
+}
 
 TEST_F(FlagsTest, DefaultsFollowTheDocumentedCommandLine) {
   auto f = Parse({"--db", "x.db"});
@@ -43,7 +78,7 @@ TEST_F(FlagsTest, FractionalLeaseAndEqualsSyntax) {
 
 TEST_F(FlagsTest, RejectsBadInputNamingTheFlag) {
   auto f = Parse({});
-  EXPECT_EQ(f.status().message(), "--db: required");
+  EXPECT_EQ(f.status().message(), "--db: required (or BPMCAL_DB)");
   f = Parse({"--db", "x", "--lease-seconds", "abc"});
   EXPECT_EQ(f.status().message().rfind("--lease-seconds:", 0), 0u) << f.status();
   f = Parse({"--db", "x", "--bogus", "1"});

@@ -1,0 +1,19 @@
+// A strict JSON (RFC 8259) syntax check run before protobuf's JSON parser, for two reasons:
+// protobuf 3.21 reports syntax errors without a line or column, and it accepts a trailing
+// comma ({"a": 1,}) that other JSON tools refuse, so a file that works here would fail
+// elsewhere. Field names and values are protobuf's business; only the syntax is checked.
+#pragma once
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+
+namespace bpmcal {
+
+// OK when `text` is one JSON value (any whitespace around it). Otherwise INVALID_ARGUMENT
+// "line L, column C: REASON" for the first error, with 1-based line and column (columns count
+// bytes; a tab is one column). Refuses trailing commas, comments, single quotes, control
+// characters in strings, bad escapes, leading zeros, NaN/Infinity, nesting deeper than 200.
+// Pure function; thread-safe.
+absl::Status CheckJsonSyntax(absl::string_view text);
+
+}  // namespace bpmcal
