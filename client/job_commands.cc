@@ -50,41 +50,44 @@ absl::StatusOr<std::vector<v1::Job>> ActiveJobs(const CliContext& cli) {
   return jobs;
 }
 
+// What a plain (non-terminal) watch prints a line for: a change of state or progress decile.
+std::string ChangeKey(const v1::Job& j) {
+  return absl::StrCat(j.state(), ":", static_cast<int>(j.progress().fraction() * 10));
+}
+
 int WatchAll(const CliContext& cli, milliseconds poll) {
-  std::map<std::string, std::string> last_line;  // job id -> last progress line printed
-  int drawn_lines = 0;                           // terminal: lines of the last redraw
+  std::map<std::string, std::string> last_key;  // job id -> ChangeKey at the last poll
+  int drawn_lines = 0;                          // terminal: lines of the last redraw
   for (;;) {
     auto jobs = ActiveJobs(cli);
     if (!jobs.ok()) return cli.Report(jobs.status(), "watch");
     std::set<std::string> active;
     for (const v1::Job& j : *jobs) active.insert(j.id());
     // Jobs that left the active set since the last poll: show how they ended.
-    std::vector<std::string> ended;
-    for (const auto& [id, line] : last_line) {
-      if (active.count(id) == 0) ended.push_back(id);
-    }
     std::string finished;
-    for (const std::string& id : ended) {
-      last_line.erase(id);
-      auto job = cli.GetJob(id);
-      if (job.ok()) absl::StrAppend(&finished, WatchLine(*job), "\n");
+    for (auto it = last_key.begin(); it != last_key.end();) {
+      if (active.count(it->first) > 0) {
+        ++it;
+        continue;
+      }
+      if (auto job = cli.GetJob(it->first); job.ok()) {
+        absl::StrAppend(&finished, WatchLine(*job), "\n");
+      }
+      it = last_key.erase(it);
     }
     if (cli.tty) {
       if (drawn_lines > 0) cli.err << "\033[" << drawn_lines << "A\r\033[J";
-      cli.err << finished;
       const std::string table = WatchTable(*jobs);
-      cli.err << table << std::flush;
+      cli.err << finished << table << std::flush;
       drawn_lines = static_cast<int>(std::count(table.begin(), table.end(), '\n'));
     } else {
       cli.err << finished;
       for (const v1::Job& j : *jobs) {
-        const std::string line = WatchLine(j);
-        // One line per change of state or of the progress decile.
-        auto it = last_line.find(j.id());
-        if (it == last_line.end() || it->second != line) cli.err << line << "\n";
+        auto it = last_key.find(j.id());
+        if (it == last_key.end() || it->second != ChangeKey(j)) cli.err << WatchLine(j) << "\n";
       }
     }
-    for (const v1::Job& j : *jobs) last_line[j.id()] = WatchLine(j);
+    for (const v1::Job& j : *jobs) last_key[j.id()] = ChangeKey(j);
     if (jobs->empty()) {
       cli.err << "no queued or running jobs\n";
       return kExitOk;

@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "spdlog/sinks/stderr_sinks.h"
+#include "spdlog/sinks/stdout_sinks.h"
 #include "spdlog/spdlog.h"
 
 namespace bpmcal {

@@ -3,8 +3,8 @@
 // reconnect, refused token. Real processes against the real coordinator: tests/integration.
 #include "worker/worker.h"
 
-#include <gtest/gtest.h>
 #include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 
 #include <deque>
 #include <set>
@@ -82,6 +82,13 @@ class FakeCoordinator final : public v1::WorkerService::Service {
     return grpc::Status::OK;
   }
 
+  grpc::Status UnregisterWorker(grpc::ServerContext*, const v1::UnregisterWorkerRequest* req,
+                                v1::UnregisterWorkerResponse*) override {
+    std::lock_guard<std::mutex> lock(mu);
+    unregistered.push_back(req->worker_id());
+    return grpc::Status::OK;
+  }
+
   void AddBatch(std::vector<std::string> names) {
     std::vector<v1::Lease> batch;
     for (auto& name : names) {
@@ -110,6 +117,7 @@ class FakeCoordinator final : public v1::WorkerService::Service {
   std::vector<std::string> complete_calls;
   std::vector<uint64_t> completed_steps;
   std::vector<FailCall> fails;
+  std::vector<std::string> unregistered;  // UnregisterWorker calls, by worker id
 };
 
 // Behaviour by job name: "ok" runs 5 steps of 20 ms; "diverge" returns ABORTED; "long" runs
@@ -168,7 +176,8 @@ class WorkerTest : public ::testing::Test {
     auto runner = std::make_unique<FakeRunner>();
     runner_ = runner.get();
     auto channel = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
-    worker_ = std::make_unique<Worker>(config, v1::WorkerService::NewStub(channel), std::move(runner));
+    worker_ =
+        std::make_unique<Worker>(config, v1::WorkerService::NewStub(channel), std::move(runner));
     thread_ = std::thread([this] { run_status_ = worker_->Run(); });
   }
   // Polls `done` (under the fake's mutex) every 10 ms for up to 10 s.
@@ -225,7 +234,8 @@ TEST_F(WorkerTest, DivergenceFailsTheJobForGoodAndTheWorkerLivesOn) {
   ASSERT_EQ(fake_.fails.size(), 1u);
   EXPECT_EQ(fake_.fails[0].lease_id, "L1");
   EXPECT_FALSE(fake_.fails[0].retryable);
-  EXPECT_NE(fake_.fails[0].error.find("diverged at step 3"), std::string::npos) << fake_.fails[0].error;
+  EXPECT_NE(fake_.fails[0].error.find("diverged at step 3"), std::string::npos)
+      << fake_.fails[0].error;
   EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L2"}));
 }
 
@@ -280,6 +290,15 @@ TEST_F(WorkerTest, ShutdownLetsAShortJobFinishWithinTheDrainPeriod) {
   EXPECT_EQ(fake_.fails[0].lease_id, "L2");
   EXPECT_TRUE(fake_.fails[0].retryable);
   EXPECT_EQ(runner_->started.load(), 1);
+  // A clean exit says goodbye once, after the batch was finished and handed back.
+  EXPECT_EQ(fake_.unregistered, std::vector<std::string>{"test:cpu"});
+}
+
+TEST_F(WorkerTest, AWorkerRefusedAtRegistrationDoesNotUnregister) {
+  fake_.refuse_token = true;
+  Start();
+  thread_.join();
+  EXPECT_TRUE(fake_.unregistered.empty());
 }
 
 TEST_F(WorkerTest, BatchIsRunInOrder) {

@@ -394,5 +394,20 @@ TEST_F(JobQueueTest, ListWorkersShowsLeasesAndLiveness) {
   EXPECT_EQ(store_.Job(job.id).state, v1::JOB_STATE_QUEUED);
 }
 
+TEST_F(JobQueueTest, UnregisteredWorkerIsStoppedAtOnceUntilItRegistersAgain) {
+  Register("w1");
+  ASSERT_TRUE(queue_->UnregisterWorker("w1").ok());
+  // No time has passed: by silence it would still be alive; the goodbye makes it stopped.
+  std::vector<WorkerView> workers = queue_->ListWorkers();
+  ASSERT_EQ(workers.size(), 1u);
+  EXPECT_FALSE(workers[0].alive);
+  EXPECT_TRUE(workers[0].stopped);
+  Register("w1");
+  workers = queue_->ListWorkers();
+  EXPECT_TRUE(workers[0].alive);
+  EXPECT_FALSE(workers[0].stopped);
+  EXPECT_EQ(queue_->UnregisterWorker("nobody").code(), absl::StatusCode::kNotFound);
+}
+
 }  // namespace
 }  // namespace bpmcal::server
