@@ -1,4 +1,5 @@
 # Edge code several binaries share (docs/architecture.md): one folder per library.
+add_subdirectory(base)
 add_subdirectory(experiment)
 add_subdirectory(formats)
 add_subdirectory(net)

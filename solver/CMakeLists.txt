@@ -8,7 +8,6 @@
 #   cli/        bpmcal-sim
 # Sources are globbed per folder so that each folder's owner adds files without editing here.
 file(GLOB BPMCAL_SOLVER_SRCS CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/version.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/structure/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/backend/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/backend/cpu/*.cc
@@ -20,9 +19,8 @@ add_subdirectory(model)  # bpmcal_model (header-only laws; also used by common/f
 
 add_library(bpmcal_solver STATIC ${BPMCAL_SOLVER_SRCS})
 target_include_directories(bpmcal_solver PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto bpmcal_formats absl::status
-                      absl::statusor absl::strings OpenMP::OpenMP_CXX)
-target_compile_definitions(bpmcal_solver PRIVATE BPMCAL_CODE_VERSION="${BPMCAL_CODE_VERSION}")
+target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto bpmcal_formats bpmcal_base
+                      absl::status absl::statusor absl::strings OpenMP::OpenMP_CXX)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc)
   add_executable(bpmcal-sim ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc

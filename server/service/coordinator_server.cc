@@ -61,7 +61,7 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   // Expire leases promptly: within ~5% of a lease period, at most every 100 ms.
   s->tick_ms_ = std::clamp<int64_t>(options.queue.lease_ms / 20, 5, 100);
   s->ticker_ = std::thread([p = s.get()] { p->TickerLoop(); });
-  spdlog::info("coordinator serving on {} (port {}), lease {} ms, schema v{}, tls {}, auth {}",
+  spdlog::info("event=serving listen={} port={} lease_ms={} schema={} tls={} auth={}",
                options.listen, s->port_, options.queue.lease_ms, s->store_->schema_version(),
                options.tls_cert_pem.empty() ? "off" : "on",
                options.client_token.empty() && options.worker_token.empty() ? "off" : "on");
@@ -87,7 +87,7 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
     if (stopped_) return;
     stopped_ = true;
   }
-  spdlog::info("coordinator shutting down (grace {} ms)", grace.count());
+  spdlog::info("event=shutting_down grace_ms={}", grace.count());
   if (server_) {
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
     inflight_.Close();
@@ -95,7 +95,8 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
     // Optimizer threads stop (campaigns stay as stored, a restart replays them) and
     // WatchCampaign streams end, so neither holds the drain.
     campaigns_->Shutdown();
-    if (!inflight_.WaitDrained(grace)) spdlog::warn("in-flight RPCs still running after grace");
+    if (!inflight_.WaitDrained(grace))
+      spdlog::warn("event=shutdown_grace_exceeded reason=\"in-flight RPCs still running\"");
     // Handlers are done (or out of time): stop at once, so idle client connections cannot
     // hold the shutdown (gRPC would wait for them up to the deadline).
     server_->Shutdown(std::chrono::system_clock::now());
@@ -111,7 +112,7 @@ void CoordinatorServer::Shutdown(std::chrono::milliseconds grace) {
   server_.reset();
   queue_.reset();
   store_.reset();  // drains queued writes, checkpoints, closes
-  spdlog::info("coordinator stopped; database closed");
+  spdlog::info("event=stopped database=closed");
 }
 
 }  // namespace bpmcal::server

@@ -1,4 +1,4 @@
-#include "solver/version.h"
+#include "common/base/version.h"
 
 #ifndef BPMCAL_CODE_VERSION
 #define BPMCAL_CODE_VERSION "unknown"
