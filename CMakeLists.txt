@@ -82,3 +82,5 @@ endif()
 if(BPMCAL_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+# install() rules for binaries, systemd units, docs and deploy files (cmake --install).
+add_subdirectory(deploy)

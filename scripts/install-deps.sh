@@ -2,7 +2,10 @@
 # Installs every Debian 12 package bpmcal needs to build, test and run.
 # Idempotent; run as root (or with sudo available). Used by the README's
 # Quick start and by .ci/run, so nothing installed by hand is ever relied on.
+#   --build-only   only what building needs (deploy/container/Containerfile uses it)
 set -euo pipefail
+build_only=0
+[[ "${1:-}" == --build-only ]] && build_only=1
 
 packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
@@ -11,6 +14,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libomp-dev python3
   libssl-dev
 )
+# Test-only: tests/deploy (systemd-analyze, a one-node Slurm, manifest and metrics checks).
+test_packages=(
+  systemd slurm-wlm slurmctld slurmd slurm-client munge
+  python3-yaml python3-kubernetes python3-prometheus-client
+)
+((build_only)) || packages+=("${test_packages[@]}")
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,27 @@
+# Deployment files: systemd units (verify, security), the Kubernetes manifest (schema of
+# Debian's python3-kubernetes), the Slurm script on a real one-node slurmctld/slurmd.
+# Debian's python: the modules come from python3-* packages (scripts/install-deps.sh), so a
+# python3 earlier on PATH (pyenv, venv) would not have them.
+find_program(BPMCAL_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT BPMCAL_DEBIAN_PYTHON)
+  set(BPMCAL_DEBIAN_PYTHON python3)
+endif()
+
+add_test(NAME deploy_systemd_units
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/systemd_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(deploy_systemd_units PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+add_test(NAME deploy_k8s_manifest
+         COMMAND ${BPMCAL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/k8s_test.py
+                 ${CMAKE_SOURCE_DIR}/deploy/k8s/bpmcal.yaml)
+set_tests_properties(deploy_k8s_manifest PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal)
+  add_test(NAME deploy_slurm_workers
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh
+                   $<TARGET_FILE:bpmcal-coordinator> $<TARGET_FILE:bpmcal-worker>
+                   $<TARGET_FILE:bpmcal> ${CMAKE_SOURCE_DIR}/deploy/slurm/bpmcal-workers.sbatch
+                   ${CMAKE_SOURCE_DIR}/examples/bonded-pair/spec.json)
+  set_tests_properties(deploy_slurm_workers PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                       TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
