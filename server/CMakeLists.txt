@@ -13,14 +13,15 @@ find_package(OpenSSL REQUIRED)  # SHA-256 of artifacts, constant-time token comp
 file(GLOB STORE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc)
 add_library(bpmcal_server_store STATIC ${STORE_SRCS} ${MIGRATIONS_CC})
 target_include_directories(bpmcal_server_store PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(bpmcal_server_store PUBLIC bpmcal_grpc SQLite::SQLite3 absl::status
+target_link_libraries(bpmcal_server_store PUBLIC bpmcal_grpc bpmcal_metrics SQLite::SQLite3 absl::status
                       absl::statusor absl::strings spdlog::spdlog Threads::Threads)
 
 file(GLOB QUEUE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/queue/*.cc)
 add_library(bpmcal_server_queue STATIC ${QUEUE_SRCS})
 target_link_libraries(bpmcal_server_queue PUBLIC bpmcal_server_store)
 
-file(GLOB SERVICE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cc)
+file(GLOB SERVICE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/admin/*.cc)
 add_library(bpmcal_server_service STATIC ${SERVICE_SRCS} ${CMAKE_CURRENT_SOURCE_DIR}/flags.cc)
 target_link_libraries(bpmcal_server_service PUBLIC bpmcal_server_queue bpmcal_solver
                       OpenSSL::Crypto PkgConfig::GRPCPP)

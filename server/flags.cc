@@ -30,8 +30,14 @@ WorkerService (workers) over gRPC, with grpc.health.v1 health checking and refle
                          Calls send "authorization: Bearer <token>".
   --tls-cert FILE        PEM certificate chain (with --tls-key: serve TLS)
   --tls-key FILE         PEM private key
+  --metrics-listen ADDR  serve Prometheus metrics at http://ADDR/metrics (default off;
+                         e.g. 127.0.0.1:9740; plain HTTP, no token: keep it off the internet)
   --log-level L          debug | info | warn (default info)
   --help                 this text
+
+Maintenance (may run while the coordinator serves; docs/service.md "Backups and retention"):
+  bpmcal-coordinator backup --db PATH --out FILE
+  bpmcal-coordinator prune --db PATH --retain-days N [--dry-run]
 
 Exit status: 0 after a clean shutdown (SIGTERM/SIGINT), 1 on a start-up error (bad flags,
 port in use, unreadable certificate), 2 when the database cannot be opened or migrated
@@ -112,6 +118,8 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
       f.tls_cert = *v;
     } else if (name == "--tls-key") {
       f.tls_key = *v;
+    } else if (name == "--metrics-listen") {
+      f.metrics_listen = *v;
     } else if (name == "--log-level") {
       if (*v != "debug" && *v != "info" && *v != "warn") return bad("must be debug, info or warn");
       f.log_level = *v;

@@ -19,6 +19,7 @@ struct CoordinatorFlags {
   std::string worker_token;  // or env BPMCAL_WORKER_TOKEN
   std::string tls_cert;
   std::string tls_key;
+  std::string metrics_listen;  // "" = no metrics endpoint
   std::string log_level = "info";
   bool help = false;
 };

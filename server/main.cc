@@ -9,7 +9,10 @@
 #include <sstream>
 
 #include "absl/synchronization/mutex.h"
+#include "common/metrics/http_server.h"
+#include "server/admin/admin.h"
 #include "server/flags.h"
+#include "server/metrics/coordinator_metrics.h"
 #include "server/service/coordinator_server.h"
 #include "spdlog/sinks/stdout_color_sinks.h"
 #include "spdlog/spdlog.h"
@@ -47,6 +50,9 @@ bool WritePortFile(const std::string& path, int port) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && bpmcal::server::IsAdminCommand(argv[1])) {
+    return bpmcal::server::RunAdminCommand(argc - 1, argv + 1);
+  }
   absl::StatusOr<CoordinatorFlags> flags = bpmcal::server::ParseCoordinatorFlags(argc, argv);
   if (!flags.ok()) {
     std::fprintf(stderr, "bpmcal-coordinator: %s\n", std::string(flags.status().message()).c_str());
@@ -106,9 +112,25 @@ int main(int argc, char** argv) {
     (*server)->Shutdown(std::chrono::seconds(0));
     return 1;
   }
+  std::unique_ptr<bpmcal::metrics::HttpServer> metrics;
+  if (!flags->metrics_listen.empty()) {
+    bpmcal::server::CoordinatorServer* s = server->get();
+    auto started = bpmcal::metrics::HttpServer::Start(flags->metrics_listen, [s] {
+      return bpmcal::server::RenderCoordinatorMetrics(*s->queue(), *s->store());
+    });
+    if (!started.ok()) {
+      spdlog::critical("--metrics-listen: {}", std::string(started.status().message()));
+      (*server)->Shutdown(std::chrono::seconds(0));
+      return 1;
+    }
+    metrics = std::move(*started);
+    spdlog::info("metrics on http://{}/metrics (port {})", flags->metrics_listen,
+                 metrics->port());
+  }
   int sig = 0;
   sigwait(&stop_signals, &sig);
   spdlog::info("received signal {}", sig);
+  metrics.reset();  // before the queue and store it reads go away
   (*server)->Shutdown(kShutdownGrace);
   return 0;
 }

@@ -25,6 +25,8 @@ Usage: bpmcal-worker [flags]
   --drain-seconds S      on SIGTERM/SIGINT: let the running job finish for S s, then hand it
                          back (default 30)
   --report-retry-seconds S  total time to retry CompleteJob/FailJob (default 120)
+  --metrics-listen ADDR  serve Prometheus metrics at http://ADDR/metrics (default off;
+                         e.g. 127.0.0.1:9741; plain HTTP)
   --log-level L          debug|info|warn|error (default info)
   --fault-crash-on-job-name NAME
                          TEST ONLY: abort() when starting a job with this name (poison-job
@@ -126,6 +128,8 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(const std::vector<std::string>& arg
       st = ParseSeconds(flag, value, &f.config.drain);
     } else if (flag == "--report-retry-seconds") {
       st = ParseSeconds(flag, value, &f.config.report_retry_budget);
+    } else if (flag == "--metrics-listen") {
+      f.metrics_listen = value;
     } else if (flag == "--log-level") {
       if (value != "debug" && value != "info" && value != "warn" && value != "error") {
         return BadValue(flag, value, "must be debug, info, warn or error");

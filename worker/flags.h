@@ -17,6 +17,7 @@ struct WorkerFlags {
   std::string backend = "cpu";
   int device = 0;           // --device (CUDA backend)
   int threads = 0;          // --threads; 0 = all OpenMP threads
+  std::string metrics_listen;  // --metrics-listen; "" = no metrics endpoint
   std::string log_level = "info";
   bool help = false;
 };

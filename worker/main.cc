@@ -7,9 +7,11 @@
 #include <thread>
 
 #include "client/connection.h"
+#include "common/metrics/http_server.h"
 #include "spdlog/sinks/stdout_color_sinks.h"
 #include "spdlog/spdlog.h"
 #include "worker/flags.h"
+#include "worker/metrics.h"
 #include "worker/worker.h"
 
 namespace {
@@ -57,8 +59,26 @@ int Main(int argc, char** argv) {
     spdlog::error("event=bad_connection error=\"{}\"", channel.status().ToString());
     return kExitUsage;
   }
+  bpmcal::worker::RunStats run_stats;
+  auto runner = bpmcal::worker::MakeMeteredJobRunner(
+      bpmcal::worker::MakeCpuJobRunner(flags->threads), &run_stats);
+  const bpmcal::v1::Capabilities caps = runner->Capabilities();
   bpmcal::worker::Worker worker(flags->config, bpmcal::v1::WorkerService::NewStub(*channel),
-                                bpmcal::worker::MakeCpuJobRunner(flags->threads));
+                                std::move(runner));
+  std::unique_ptr<bpmcal::metrics::HttpServer> metrics;
+  if (!flags->metrics_listen.empty()) {
+    auto started = bpmcal::metrics::HttpServer::Start(
+        flags->metrics_listen, [&run_stats, &worker, caps] {
+          return bpmcal::worker::RenderWorkerMetrics(run_stats, worker.counters(), caps);
+        });
+    if (!started.ok()) {
+      spdlog::error("event=bad_metrics_listen error=\"{}\"", started.status().ToString());
+      return kExitUsage;
+    }
+    metrics = std::move(*started);
+    spdlog::info("event=metrics_listening address={} port={}", flags->metrics_listen,
+                 metrics->port());
+  }
   std::thread([&worker, signals] {
     int signal_number = 0;
     while (sigwait(&signals, &signal_number) == 0) {

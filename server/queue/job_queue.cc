@@ -84,6 +84,9 @@ void JobQueue::LeaveLeasedLocked(JobRecord& job) {
 
 void JobQueue::FinishLocked(JobRecord& job, v1::JobState state, int64_t now, WriteBatch& batch) {
   LeaveLeasedLocked(job);
+  if (state == v1::JOB_STATE_SUCCEEDED) ++stats_.succeeded;
+  if (state == v1::JOB_STATE_FAILED) ++stats_.failed;
+  if (state == v1::JOB_STATE_CANCELLED) ++stats_.cancelled;
   job.state = state;
   job.updated_ms = now;
   batch.mutations.push_back(UpdateJob{job});
@@ -92,6 +95,7 @@ void JobQueue::FinishLocked(JobRecord& job, v1::JobState state, int64_t now, Wri
 
 void JobQueue::RequeueLocked(JobRecord& job, int64_t now, WriteBatch& batch) {
   LeaveLeasedLocked(job);
+  ++stats_.requeued;
   job.state = v1::JOB_STATE_QUEUED;
   job.lease_id.clear();
   job.updated_ms = now;
@@ -187,6 +191,10 @@ absl::StatusOr<JobRecord> JobQueue::Submit(NewJob in) {
     specs_.erase(job.id);
     return s;
   }
+  {
+    std::lock_guard<std::mutex> relock(mu_);
+    ++stats_.submitted;
+  }
   work_cv_.notify_all();
   spdlog::debug("job={} submitted name='{}'", job.id, job.name);
   return job;
@@ -240,6 +248,8 @@ absl::StatusOr<std::vector<LeaseGrant>> JobQueue::Acquire(const std::string& wor
         continue;
       }
       it = queued_.erase(it);
+      ++stats_.started;
+      dispatch_seconds_.Observe(static_cast<double>(now - job.updated_ms) / 1000.0);
       job.state = v1::JOB_STATE_LEASED;
       ++job.attempts;
       job.lease_id = NewLeaseIdLocked(job.id);
@@ -478,6 +488,7 @@ int JobQueue::ExpireDueLocked(int64_t now) {
     if (!IsLive(job.state)) finished.push_back(job.id);
   }
   for (const std::string& id : finished) EraseLiveLocked(id);
+  stats_.leases_expired += static_cast<uint64_t>(count);
   // Nobody waits for this commit; a failure is logged by the store, and the job's next
   // operation sees the in-memory state (the database catches up at the next write of it).
   if (count > 0) SubmitLocked(std::move(batch));
@@ -491,7 +502,7 @@ std::vector<WorkerView> JobQueue::ListWorkers() {
   for (const auto& [id, w] : workers_) {
     WorkerView v;
     v.worker = w.record;
-    v.alive = w.polling > 0 || now - w.record.last_seen_ms <= options_.lease_ms;
+    v.alive = Alive(w, now);
     for (const auto& [job_id, job] : live_) {
       if (job.state == v1::JOB_STATE_LEASED && job.worker_id == id) v.job_ids.push_back(job_id);
     }
@@ -501,6 +512,26 @@ std::vector<WorkerView> JobQueue::ListWorkers() {
   std::sort(out.begin(), out.end(),
             [](const WorkerView& a, const WorkerView& b) { return a.worker.id < b.worker.id; });
   return out;
+}
+
+bool JobQueue::Alive(const WorkerState& w, int64_t now) const {
+  return w.polling > 0 || now - w.record.last_seen_ms <= options_.lease_ms;
+}
+
+QueueStats JobQueue::GetStats() {
+  std::lock_guard<std::mutex> lock(mu_);
+  QueueStats s = stats_;
+  for (const auto& [id, job] : live_) {
+    if (job.state == v1::JOB_STATE_QUEUED) ++s.queued;
+    if (job.state == v1::JOB_STATE_LEASED) ++s.leased;
+  }
+  const int64_t now = clock_->NowMs();
+  for (const auto& [id, w] : workers_) {
+    ++s.workers_known;
+    if (Alive(w, now)) ++s.workers_alive;
+  }
+  s.dispatch_seconds = dispatch_seconds_.Read();
+  return s;
 }
 
 void JobQueue::Shutdown() {

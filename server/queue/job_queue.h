@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/metrics/metrics.h"
 #include "server/queue/clock.h"
 #include "server/store/job_store.h"
 
@@ -73,6 +74,26 @@ struct HeartbeatReply {
 struct CompleteReply {
   bool recorded = false;
   v1::JobState state = v1::JOB_STATE_UNSPECIFIED;  // the job's state after the call
+};
+
+// What the queue did since this process started, and what it holds now (the coordinator's
+// metrics, docs/service.md "Metrics"). Counts are of transitions, so a job retried twice adds
+// 3 to `started` and 2 to `requeued`.
+struct QueueStats {
+  uint64_t submitted = 0;       // new jobs (an idempotent re-submission is not counted)
+  uint64_t started = 0;         // leases granted
+  uint64_t succeeded = 0;       // jobs ended SUCCEEDED / FAILED / CANCELLED
+  uint64_t failed = 0;
+  uint64_t cancelled = 0;
+  uint64_t requeued = 0;        // attempts handed back to QUEUED (retryable failure, expiry)
+  uint64_t leases_expired = 0;
+  int64_t queued = 0;           // live jobs now, by state
+  int64_t leased = 0;
+  int64_t workers_known = 0;    // as ListWorkers
+  int64_t workers_alive = 0;
+  // Seconds from a job becoming QUEUED (submission or requeue) to its lease, by the queue's
+  // clock (ms resolution).
+  metrics::Histogram::Snapshot dispatch_seconds;
 };
 
 struct WorkerView {
@@ -142,6 +163,9 @@ class JobQueue {
   // Wakes every waiting Acquire (they return empty) and refuses new waits. Idempotent.
   void Shutdown();
 
+  // A consistent snapshot (taken under the queue's mutex). Thread-safe.
+  QueueStats GetStats();
+
   const QueueOptions& options() const { return options_; }
 
  private:
@@ -174,6 +198,8 @@ class JobQueue {
       std::unique_lock<std::mutex>& lock,
       std::unordered_map<std::string, JobRecord>::const_iterator it, const std::string& job_id);
   bool CanRun(const JobRecord& job, const v1::Capabilities& caps) const;
+  // Heard from within one lease period, or waiting in Acquire now (requires mu_).
+  bool Alive(const WorkerState& w, int64_t now) const;
 
   JobStore* const store_;
   const Clock* const clock_;
@@ -192,6 +218,8 @@ class JobQueue {
   std::set<std::pair<int64_t, std::string>> expiry_;  // (lease expiry, id) of LEASED jobs
   std::unordered_map<std::string, WorkerState> workers_;
   std::mt19937_64 rng_;
+  QueueStats stats_;  // counters only (the gauges are filled by GetStats); guarded by mu_
+  metrics::Histogram dispatch_seconds_{metrics::LatencyBoundsSeconds()};
 };
 
 }  // namespace bpmcal::server

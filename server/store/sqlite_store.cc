@@ -1,5 +1,6 @@
 #include "server/store/sqlite_store.h"
 
+#include <chrono>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -313,6 +314,7 @@ void SqliteStore::WriterLoop() {
     }
     std::vector<absl::Status> results(group.size());
     sqlite3* db = writer_->db();
+    const auto commit_start = std::chrono::steady_clock::now();
     absl::Status s = writer_->SetDurability(d);
     if (s.ok()) s = Exec(db, "BEGIN IMMEDIATE");
     if (s.ok()) {
@@ -328,6 +330,8 @@ void SqliteStore::WriterLoop() {
       s = Exec(db, "COMMIT");
       if (!s.ok() && !sqlite3_get_autocommit(db)) Exec(db, "ROLLBACK").IgnoreError();
     }
+    commit_seconds_.Observe(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - commit_start).count());
     {  // before answering, so a caller that saw its commit also sees it counted
       std::lock_guard<std::mutex> lock(mu_);
       ++stats_.groups;

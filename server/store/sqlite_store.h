@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/metrics/metrics.h"
 #include "server/store/job_store.h"
 #include "server/store/sqlite_util.h"
 
@@ -80,6 +81,9 @@ class SqliteStore final : public JobStore {
     uint64_t checkpoints = 0;  // completed background checkpoints
   };
   WriteStats GetWriteStats();
+  // Seconds per write group, BEGIN IMMEDIATE to the end of COMMIT (the fsync included for a
+  // durable group). Thread-safe.
+  metrics::Histogram::Snapshot CommitLatency() const { return commit_seconds_.Read(); }
   int schema_version() const { return schema_version_; }
 
  private:
@@ -106,6 +110,7 @@ class SqliteStore final : public JobStore {
   std::deque<Pending> pending_;  // guarded by mu_
   bool stopping_ = false;        // guarded by mu_
   WriteStats stats_;             // guarded by mu_
+  metrics::Histogram commit_seconds_{metrics::LatencyBoundsSeconds()};
 
   std::mutex readers_mu_;
   std::vector<SqliteDb> idle_readers_;  // guarded by readers_mu_

@@ -25,3 +25,15 @@ if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal)
   set_tests_properties(deploy_slurm_workers PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# Metrics, backup and retention against real processes (tests/deploy/service_ops.py).
+if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal)
+  foreach(t metrics backup_prune)
+    add_test(NAME ops_${t}
+             COMMAND ${BPMCAL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.py
+                     $<TARGET_FILE:bpmcal-coordinator> $<TARGET_FILE:bpmcal-worker>
+                     $<TARGET_FILE:bpmcal> ${CMAKE_CURRENT_SOURCE_DIR}/tiny_compaction.json)
+    set_tests_properties(ops_${t} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                         TIMEOUT 300)
+  endforeach()
+endif()

@@ -124,7 +124,8 @@ grep -q "started $host:cpu0 pid=[0-9]* threads=1 backend=cpu" "$tmp/job1.out" ||
 ran_on=$("$cli" --server "$server" jobs --json | python3 -c '
 import json, sys
 jobs = json.load(sys.stdin).get("jobs", [])
-print(" ".join(j.get("workerId", "") for j in jobs if j.get("state") in ("SUCCEEDED", "JOB_STATE_SUCCEEDED")))')
+print(" ".join(j.get("workerId", "") for j in jobs
+               if str(j.get("state", "")).upper().replace("JOB_STATE_", "") == "SUCCEEDED"))')
 [[ $ran_on == "$host:cpu0" || $ran_on == "$host:cpu1" ]] || fail "job ran on '$ran_on'"
 
 # ---- 3. scancel drains both workers; the batch shell exits 0 ----
