@@ -37,3 +37,17 @@ if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal)
                          TIMEOUT 300)
   endforeach()
 endif()
+
+# docs/physics.md has every section the code cites as "physics.md §N".
+add_test(NAME docs_physics_refs
+         COMMAND ${BPMCAL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs_refs_test.py
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(docs_physics_refs PROPERTIES LABELS unit TIMEOUT 60)
+
+if(TARGET bpmcal_metrics AND TARGET bpmcal_server_queue)
+  add_executable(metrics_unit_test metrics_unit_test.cc)
+  target_link_libraries(metrics_unit_test PRIVATE bpmcal_metrics bpmcal_server_queue
+                        GTest::gtest_main)
+  target_include_directories(metrics_unit_test PRIVATE ${CMAKE_SOURCE_DIR})
+  gtest_discover_tests(metrics_unit_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+endif()
