@@ -18,13 +18,16 @@ foreach(t ${_bpmcal_programs})
   endif()
 endforeach()
 
-# Units: /usr/local/{bin,share/doc} in the source are rewritten to the prefix given at install
+# Units (and the TLS drop-in, which goes to share/bpmcal/deploy: installing it into the unit
+# directory would switch TLS on for everyone): /usr/local/{bin,share/doc} in the source are rewritten to the prefix given at install
 # time (so `cmake --install build --prefix /opt/bpmcal` gives units that run /opt/bpmcal/bin/...).
 set(_bpmcal_units
     ${CMAKE_CURRENT_SOURCE_DIR}/systemd/bpmcal-coordinator.service
     ${CMAKE_CURRENT_SOURCE_DIR}/systemd/bpmcal-worker@.service
     ${CMAKE_CURRENT_SOURCE_DIR}/systemd/bpmcal-worker-cpu.service)
 install(CODE "set(BPMCAL_UNITS \"${_bpmcal_units}\")
+set(BPMCAL_DEPLOY_REWRITE \"${CMAKE_CURRENT_SOURCE_DIR}/systemd/bpmcal-coordinator-tls.conf\")
+set(BPMCAL_DEPLOYDIR \"${CMAKE_INSTALL_DATAROOTDIR}/bpmcal/deploy\")
 set(BPMCAL_UNITDIR \"${BPMCAL_SYSTEMD_UNITDIR}\")
 set(BPMCAL_BINDIR \"${CMAKE_INSTALL_BINDIR}\")
 set(BPMCAL_DOCDIR \"${CMAKE_INSTALL_DATAROOTDIR}/doc/bpmcal\")"
@@ -35,7 +38,6 @@ install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATAROOT
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/bpmcal
         FILES_MATCHING PATTERN "*.md" PATTERN "*.png" PATTERN "*.svg")
 install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/README.md
-              ${CMAKE_CURRENT_SOURCE_DIR}/systemd/bpmcal-coordinator-tls.conf
               ${CMAKE_CURRENT_SOURCE_DIR}/systemd/coordinator.env.example
               ${CMAKE_CURRENT_SOURCE_DIR}/systemd/worker.env.example
               ${CMAKE_CURRENT_SOURCE_DIR}/k8s/bpmcal.yaml

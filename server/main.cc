@@ -124,8 +124,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     metrics = std::move(*started);
-    spdlog::info("metrics on http://{}/metrics (port {})", flags->metrics_listen,
-                 metrics->port());
+    spdlog::info("metrics on http://{}/metrics (port {})", flags->metrics_listen, metrics->port());
   }
   int sig = 0;
   sigwait(&stop_signals, &sig);

@@ -34,7 +34,8 @@ class MeteredJobRunner final : public JobRunner {
     }
     const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<v1::SimulationResult> result = inner_->Run(spec, metered);
-    const double busy = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double busy =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::lock_guard<std::mutex> lock(stats_->mu_);
     RunStats::Snapshot& s = stats_->s_;
     s.running = false;
@@ -56,8 +57,7 @@ class MeteredJobRunner final : public JobRunner {
   RunStats* stats_;
 };
 
-std::unique_ptr<JobRunner> MakeMeteredJobRunner(std::unique_ptr<JobRunner> inner,
-                                                RunStats* stats) {
+std::unique_ptr<JobRunner> MakeMeteredJobRunner(std::unique_ptr<JobRunner> inner, RunStats* stats) {
   return std::make_unique<MeteredJobRunner>(std::move(inner), stats);
 }
 
@@ -75,8 +75,7 @@ std::string RenderWorkerMetrics(const RunStats& runs, const WorkerCounters& coun
   out.Counter("bpmcal_worker_steps_total", "Time steps of the finished successful runs",
               static_cast<double>(r.steps));
   out.Gauge("bpmcal_worker_steps_per_second",
-            "Solver speed of the latest progress report or finished run",
-            r.steps_per_second);
+            "Solver speed of the latest progress report or finished run", r.steps_per_second);
   out.Counter("bpmcal_worker_busy_seconds_total", "Wall time spent running simulations",
               r.busy_seconds);
   out.Gauge("bpmcal_worker_busy", "1 while a simulation runs, else 0", r.running ? 1 : 0);
@@ -88,9 +87,9 @@ std::string RenderWorkerMetrics(const RunStats& runs, const WorkerCounters& coun
               static_cast<double>(counters.abandoned.load()));
   out.Counter("bpmcal_worker_registrations_total", "RegisterWorker calls that succeeded",
               static_cast<double>(counters.registrations.load()));
-  out.Gauge("bpmcal_worker_gpu_memory_bytes", "Device memory of the GPU (0 for a CPU worker)",
-            caps.backend() == v1::BACKEND_CUDA ? static_cast<double>(caps.device_memory_bytes())
-                                               : 0.0);
+  out.Gauge(
+      "bpmcal_worker_gpu_memory_bytes", "Device memory of the GPU (0 for a CPU worker)",
+      caps.backend() == v1::BACKEND_CUDA ? static_cast<double>(caps.device_memory_bytes()) : 0.0);
   out.Gauge("bpmcal_worker_threads", "Solver threads", static_cast<double>(caps.threads()));
   return out.text();
 }

@@ -35,8 +35,7 @@ class RunStats {
 
 // Wraps `inner` (owned): same contract, plus the bookkeeping in `stats` (not owned; must
 // outlive the runner).
-std::unique_ptr<JobRunner> MakeMeteredJobRunner(std::unique_ptr<JobRunner> inner,
-                                                RunStats* stats);
+std::unique_ptr<JobRunner> MakeMeteredJobRunner(std::unique_ptr<JobRunner> inner, RunStats* stats);
 
 // The exposition text (format 0.0.4). `caps` is the runner's Capabilities(): the device
 // memory is reported for a CUDA worker, 0 for a CPU worker (its "device memory" is RAM).

@@ -62,8 +62,8 @@ std::string Response(const char* status, const char* type, const std::string& bo
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
-    const std::string& listen, std::function<std::string()> render) {
+absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(const std::string& listen,
+                                                              std::function<std::string()> render) {
   std::string host, port;
   if (absl::Status s = SplitHostPort(listen, &host, &port); !s.ok()) return s;
   addrinfo hints{};
@@ -97,9 +97,8 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
   sockaddr_storage bound{};
   socklen_t len = sizeof bound;
   getsockname(s->listen_fd_, reinterpret_cast<sockaddr*>(&bound), &len);
-  s->port_ = ntohs(bound.ss_family == AF_INET6
-                       ? reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port
-                       : reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
+  s->port_ = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port
+                                               : reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
   if (pipe2(s->wake_fd_, O_CLOEXEC) != 0) {
     return absl::InternalError(absl::StrCat("pipe: ", std::strerror(errno)));
   }
@@ -139,7 +138,8 @@ void HttpServer::Loop() {
 void HttpServer::Serve(int fd) {
   // Read up to the end of the request line; the headers are irrelevant to the answer.
   std::string request;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(kRequestTimeoutMs);
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kRequestTimeoutMs);
   while (request.find('\n') == std::string::npos) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         deadline - std::chrono::steady_clock::now());

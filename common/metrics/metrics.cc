@@ -33,8 +33,8 @@ Histogram::Snapshot Histogram::Read() const {
 }
 
 std::vector<double> LatencyBoundsSeconds() {
-  return {1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3, 5e-3, 0.01, 0.025, 0.05, 0.1,
-          0.25, 0.5,    1,    2.5,  5,      10,   30,   60};
+  return {1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3, 5e-3, 0.01, 0.025, 0.05,
+          0.1,  0.25,   0.5,  1,    2.5,    5,    10,   30,    60};
 }
 
 std::string FormatValue(double v) {
@@ -75,12 +75,11 @@ std::string LabelText(const Labels& labels) {
 
 }  // namespace
 
-void TextWriter::Family(const std::string& name, const std::string& type,
-                        const std::string& help) {
+void TextWriter::Family(const std::string& name, const std::string& type, const std::string& help) {
   // HELP text escapes only backslash and newline.
   std::string h;
-  for (char c : help) h += c == '\n' ? std::string("\\n") : c == '\\' ? std::string("\\\\")
-                                                                       : std::string(1, c);
+  for (char c : help)
+    h += c == '\n' ? std::string("\\n") : c == '\\' ? std::string("\\\\") : std::string(1, c);
   out_ += "# HELP " + name + " " + h + "\n# TYPE " + name + " " + type + "\n";
 }
 

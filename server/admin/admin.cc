@@ -128,15 +128,15 @@ absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain
   absl::StatusOr<SqliteDb> opened = OpenDb(db_path, SQLITE_OPEN_READWRITE, kBusyTimeoutMs);
   if (!opened.ok()) return opened.status();
   sqlite3* db = opened->get();
-  const std::string old_jobs = absl::StrCat(
-      "SELECT id FROM jobs WHERE state IN ", kFinishedStates, " AND updated_ms < ",
-      report.cutoff_ms,
-      " AND (campaign_id IS NULL OR campaign_id NOT IN "
-      "(SELECT id FROM campaigns WHERE status IN ('created', 'running')))");
-  const std::string old_artifacts = absl::StrCat(
-      "SELECT sha256 FROM artifacts a WHERE created_ms < ", report.cutoff_ms,
-      " AND NOT EXISTS (SELECT 1 FROM jobs j WHERE j.state IN ", kLiveStates,
-      " AND instr(j.spec, CAST(a.sha256 AS BLOB)) > 0)");
+  const std::string old_jobs =
+      absl::StrCat("SELECT id FROM jobs WHERE state IN ", kFinishedStates, " AND updated_ms < ",
+                   report.cutoff_ms,
+                   " AND (campaign_id IS NULL OR campaign_id NOT IN "
+                   "(SELECT id FROM campaigns WHERE status IN ('created', 'running')))");
+  const std::string old_artifacts =
+      absl::StrCat("SELECT sha256 FROM artifacts a WHERE created_ms < ", report.cutoff_ms,
+                   " AND NOT EXISTS (SELECT 1 FROM jobs j WHERE j.state IN ", kLiveStates,
+                   " AND instr(j.spec, CAST(a.sha256 AS BLOB)) > 0)");
   auto count = [db](const std::string& sql, int64_t* out) {
     absl::StatusOr<int64_t> n = QueryInt(db, sql.c_str());
     if (n.ok()) *out += *n;
@@ -184,7 +184,8 @@ absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain
   // Artifacts last: a job deleted above no longer holds one (only live jobs do anyway).
   absl::Status s = Exec(db, "BEGIN IMMEDIATE");
   if (s.ok()) {
-    s = Exec(db, absl::StrCat("DELETE FROM artifacts WHERE sha256 IN (", old_artifacts, ")").c_str());
+    s = Exec(db,
+             absl::StrCat("DELETE FROM artifacts WHERE sha256 IN (", old_artifacts, ")").c_str());
   }
   if (s.ok()) d.artifacts += sqlite3_changes(db);
   if (s.ok()) s = Exec(db, "COMMIT");
@@ -212,10 +213,11 @@ int RunAdminCommand(int argc, char** argv) {
   int retain_days = 0;
   bool dry_run = false;
   auto usage = [&](const std::string& why) {
-    std::fprintf(stderr,
-                 "bpmcal-coordinator %s: %s\nusage: bpmcal-coordinator backup --db PATH --out FILE\n"
-                 "       bpmcal-coordinator prune --db PATH --retain-days N [--dry-run]\n",
-                 command.c_str(), why.c_str());
+    std::fprintf(
+        stderr,
+        "bpmcal-coordinator %s: %s\nusage: bpmcal-coordinator backup --db PATH --out FILE\n"
+        "       bpmcal-coordinator prune --db PATH --retain-days N [--dry-run]\n",
+        command.c_str(), why.c_str());
     return 1;
   };
   for (int i = 1; i < argc; ++i) {
@@ -240,8 +242,8 @@ int RunAdminCommand(int argc, char** argv) {
     if (arg == "--db") db = value;
     if (arg == "--out") out = value;
     if (arg == "--retain-days" && (!absl::SimpleAtoi(value, &retain_days) || retain_days < 1)) {
-      return usage(absl::StrCat("--retain-days: must be a whole number of days >= 1, got '",
-                                value, "'"));
+      return usage(
+          absl::StrCat("--retain-days: must be a whole number of days >= 1, got '", value, "'"));
     }
   }
   if (db.empty()) return usage("--db: required");
@@ -249,7 +251,8 @@ int RunAdminCommand(int argc, char** argv) {
     if (out.empty()) return usage("--out: required");
     absl::StatusOr<TableCounts> c = BackupDatabase(db, out);
     if (!c.ok()) {
-      std::fprintf(stderr, "bpmcal-coordinator backup: %s\n", std::string(c.status().message()).c_str());
+      std::fprintf(stderr, "bpmcal-coordinator backup: %s\n",
+                   std::string(c.status().message()).c_str());
       return c.status().code() == absl::StatusCode::kFailedPrecondition ? 1 : 2;
     }
     std::printf("backup %s: integrity ok, %s\n", out.c_str(), CountsText(*c).c_str());
@@ -261,7 +264,8 @@ int RunAdminCommand(int argc, char** argv) {
                              .count();
   absl::StatusOr<PruneReport> r = PruneDatabase(db, retain_days, now_ms, dry_run);
   if (!r.ok()) {
-    std::fprintf(stderr, "bpmcal-coordinator prune: %s\n", std::string(r.status().message()).c_str());
+    std::fprintf(stderr, "bpmcal-coordinator prune: %s\n",
+                 std::string(r.status().message()).c_str());
     return 2;
   }
   std::printf("prune %s: %s older than %d days: %s\n", db.c_str(),

@@ -80,16 +80,16 @@ struct CompleteReply {
 // metrics, docs/service.md "Metrics"). Counts are of transitions, so a job retried twice adds
 // 3 to `started` and 2 to `requeued`.
 struct QueueStats {
-  uint64_t submitted = 0;       // new jobs (an idempotent re-submission is not counted)
-  uint64_t started = 0;         // leases granted
-  uint64_t succeeded = 0;       // jobs ended SUCCEEDED / FAILED / CANCELLED
+  uint64_t submitted = 0;  // new jobs (an idempotent re-submission is not counted)
+  uint64_t started = 0;    // leases granted
+  uint64_t succeeded = 0;  // jobs ended SUCCEEDED / FAILED / CANCELLED
   uint64_t failed = 0;
   uint64_t cancelled = 0;
-  uint64_t requeued = 0;        // attempts handed back to QUEUED (retryable failure, expiry)
+  uint64_t requeued = 0;  // attempts handed back to QUEUED (retryable failure, expiry)
   uint64_t leases_expired = 0;
-  int64_t queued = 0;           // live jobs now, by state
+  int64_t queued = 0;  // live jobs now, by state
   int64_t leased = 0;
-  int64_t workers_known = 0;    // as ListWorkers
+  int64_t workers_known = 0;  // as ListWorkers
   int64_t workers_alive = 0;
   // Seconds from a job becoming QUEUED (submission or requeue) to its lease, by the queue's
   // clock (ms resolution).

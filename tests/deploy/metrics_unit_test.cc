@@ -9,9 +9,9 @@
 #include <limits>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "common/metrics/http_server.h"
 #include "common/metrics/metrics.h"
-#include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 #include "server/queue/job_queue.h"
 #include "tests/server/memory_store.h"
@@ -90,10 +90,9 @@ TEST(HttpServerTest, AnswersGetMetricsOnly) {
 TEST(HttpServerTest, RefusesBadAndTakenAddresses) {
   EXPECT_EQ(metrics::HttpServer::Start("9740", [] { return std::string(); }).status().code(),
             absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(metrics::HttpServer::Start("127.0.0.1:99999", [] { return std::string(); })
-                .status()
-                .code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      metrics::HttpServer::Start("127.0.0.1:99999", [] { return std::string(); }).status().code(),
+      absl::StatusCode::kInvalidArgument);
   auto first = metrics::HttpServer::Start("127.0.0.1:0", [] { return std::string(); });
   ASSERT_TRUE(first.ok());
   auto second = metrics::HttpServer::Start(absl::StrCat("127.0.0.1:", (*first)->port()),

@@ -37,8 +37,9 @@ work=$tmp/units
 mkdir -p "$work/bpmcal-coordinator.service.d"
 cp "$units"/*.service "$work/"
 cp "$work/bpmcal-worker@.service" "$work/bpmcal-worker@0.service"
-sed "s|/usr/local/bin/|$prefix/bin/|" "$prefix/share/bpmcal/deploy/bpmcal-coordinator-tls.conf" \
-  > "$work/bpmcal-coordinator.service.d/tls.conf"
+grep -q "^ExecStart=$prefix/bin/bpmcal-coordinator" "$prefix/share/bpmcal/deploy/bpmcal-coordinator-tls.conf" ||
+  fail "TLS drop-in: ExecStart not rewritten to $prefix/bin"
+cp "$prefix/share/bpmcal/deploy/bpmcal-coordinator-tls.conf" "$work/bpmcal-coordinator.service.d/tls.conf"
 check=(bpmcal-coordinator.service bpmcal-worker@0.service bpmcal-worker-cpu.service)
 
 ( cd "$work" && systemd-analyze verify "${check[@]/#/./}" ) > "$tmp/verify.log" 2>&1 || {
