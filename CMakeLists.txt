@@ -71,7 +71,6 @@ add_subdirectory(proto)
 add_subdirectory(common)
 add_subdirectory(solver)
 if(BPMCAL_SERVICE)
-  add_subdirectory(common/metrics)  # --metrics-listen of the coordinator and the worker
   foreach(dir server worker client)
     if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
       add_subdirectory(${dir})
