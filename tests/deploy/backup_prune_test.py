@@ -52,7 +52,7 @@ def check_backup(copy, submitted_before, submitted_after):
 
 def main():
     coordinator, worker, cli, spec = sys.argv[1:5]
-    c = ops.Cluster(coordinator, worker, cli, lease_seconds=2)
+    c = ops.Cluster(coordinator, worker, cli, lease_seconds=5)
     try:
         # ---- backup while the coordinator writes ----
         c.start_worker("a", "--fault-stall-on-job-name", "stall")

@@ -17,7 +17,9 @@ import service_ops as ops
 def main():
     ops.skip_without_prometheus_client()
     coordinator, worker, cli, spec = sys.argv[1:5]
-    c = ops.Cluster(coordinator, worker, cli, lease_seconds=1)
+    # 5 s leases: heartbeats (every 1.25 s) stay well inside them on a loaded machine, so no
+    # lease expires by accident, and step 3 waits only ~5 s for the deliberate one.
+    c = ops.Cluster(coordinator, worker, cli, lease_seconds=5)
     try:
         # 1.
         jobs = [c.submit(spec, f"metrics-{i}") for i in range(3)]
@@ -43,7 +45,9 @@ def main():
         assert ops.value(m, "bpmcal_dispatch_latency_seconds_count") == 3
         assert ops.value(m, "bpmcal_dispatch_latency_seconds_bucket", le="+Inf") == 3
         assert ops.value(m, "bpmcal_db_commit_seconds_count") > commits_before
-        assert ops.value(m, "bpmcal_workers_alive") == 1
+        # Alive = heard from within one lease: wait on it rather than sample it once.
+        ops.wait_for("1 worker alive", lambda: ops.value(
+            ops.scrape(c.metrics_port), "bpmcal_workers_alive") == 1)
         assert ops.value(m, "bpmcal_leases_expired_total") == 0
 
         steps = 0

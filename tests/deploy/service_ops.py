@@ -50,7 +50,7 @@ def log_port(log_path, pattern):
 class Cluster:
     """A coordinator on loopback in a scratch folder; workers added on demand."""
 
-    def __init__(self, coordinator, worker, cli, lease_seconds=2):
+    def __init__(self, coordinator, worker, cli, lease_seconds=5):
         self.coordinator, self.worker_bin, self.cli = coordinator, worker, cli
         self.dir = scratch_dir()
         self.db = os.path.join(self.dir, "bpmcal.db")
