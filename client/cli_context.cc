@@ -1,9 +1,12 @@
 #include "client/cli_context.h"
 
-#include "client/connection.h"
+#include "common/net/connection.h"
 #include "client/exit_codes.h"
 
 namespace bpmcal::client {
+
+using net::PrepareContext;
+using net::ToAbsl;
 
 int CliContext::Report(const absl::Status& status, const std::string& what) const {
   err << "bpmcal: " << what << ": " << status.message() << " ["

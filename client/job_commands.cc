@@ -8,7 +8,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "client/connection.h"
+#include "common/net/connection.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
 #include "client/spec_io.h"
@@ -17,6 +17,7 @@ namespace bpmcal::client {
 namespace {
 
 using std::chrono::milliseconds;
+using net::ToAbsl;
 
 // How long waiting keeps polling through an unreachable coordinator (it may be restarting)
 // before giving up with exit code 6.

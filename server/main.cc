@@ -10,7 +10,10 @@
 
 #include "absl/synchronization/mutex.h"
 #include "common/base/logging.h"
+#include "common/metrics/http_server.h"
+#include "server/admin/admin.h"
 #include "server/flags.h"
+#include "server/metrics/coordinator_metrics.h"
 #include "server/service/coordinator_server.h"
 #include "common/base/version.h"
 #include "spdlog/spdlog.h"
@@ -52,6 +55,9 @@ bool WritePortFile(const std::string& path, int port) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && bpmcal::server::IsAdminCommand(argv[1])) {
+    return bpmcal::server::RunAdminCommand(argc - 1, argv + 1);
+  }
   absl::StatusOr<CoordinatorFlags> flags = bpmcal::server::ParseCoordinatorFlags(argc, argv);
   if (!flags.ok()) {
     std::fprintf(stderr, "bpmcal-coordinator: %s (see --help)\n",
@@ -113,9 +119,26 @@ int main(int argc, char** argv) {
     (*server)->Shutdown(std::chrono::seconds(0));
     return kCoordinatorExitStartup;
   }
+  std::unique_ptr<bpmcal::metrics::HttpServer> metrics;
+  if (!flags->metrics_listen.empty()) {
+    bpmcal::server::CoordinatorServer* s = server->get();
+    auto started = bpmcal::metrics::HttpServer::Start(flags->metrics_listen, [s] {
+      return bpmcal::server::RenderCoordinatorMetrics(*s->queue(), *s->store());
+    });
+    if (!started.ok()) {
+      spdlog::critical("event=metrics_failed error=\"--metrics-listen: {}\"",
+                       std::string(started.status().message()));
+      (*server)->Shutdown(std::chrono::seconds(0));
+      return kCoordinatorExitStartup;
+    }
+    metrics = std::move(*started);
+    spdlog::info("event=metrics_serving url=http://{}/metrics port={}", flags->metrics_listen,
+                 metrics->port());
+  }
   int sig = 0;
   sigwait(&stop_signals, &sig);
   spdlog::info("event=signal signal={}", sig);
+  metrics.reset();  // before the queue and store it reads go away
   (*server)->Shutdown(kShutdownGrace);
   return kCoordinatorExitOk;
 }

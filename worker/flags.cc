@@ -28,6 +28,8 @@ Usage: bpmcal-worker [flags]
   --drain-seconds S      on SIGTERM/SIGINT: let the running job finish for S s, then hand it
                          back (default 30)
   --report-retry-seconds S  total time to retry CompleteJob/FailJob (default 120)
+  --metrics-listen ADDR  serve Prometheus metrics at http://ADDR/metrics (default off;
+                         e.g. 127.0.0.1:9741; plain HTTP)
   --log-level L          debug|info|warn|error (default info)
   --version              print the version and exit
   --fault-crash-on-job-name NAME
@@ -141,6 +143,8 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(
       st = ParseSeconds(flag, value, &f.config.drain);
     } else if (flag == "--report-retry-seconds") {
       st = ParseSeconds(flag, value, &f.config.report_retry_budget);
+    } else if (flag == "--metrics-listen") {
+      f.metrics_listen = value;
     } else if (flag == "--log-level") {
       if (!IsLogLevel(value)) {
         return BadValue(flag, value, "must be debug, info, warn or error");

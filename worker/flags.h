@@ -15,8 +15,9 @@ struct WorkerFlags {
   std::string server;       // --server, env BPMCAL_SERVER, default 127.0.0.1:7400
   std::string tls_ca_file;  // --tls-ca
   std::string backend = "cpu";
-  int device = 0;   // --device (CUDA backend)
-  int threads = 0;  // --threads: most threads per job; 0 = usable cores (threads.h)
+  int device = 0;              // --device (CUDA backend)
+  int threads = 0;             // --threads: most threads per job; 0 = usable cores (threads.h)
+  std::string metrics_listen;  // --metrics-listen; "" = no metrics endpoint
   std::string log_level = "info";
   bool help = false;
   bool version = false;  // --version

@@ -148,7 +148,7 @@ void Worker::Unregister() {
   request.set_worker_id(worker_id_);
   v1::UnregisterWorkerResponse response;
   grpc::ClientContext context;
-  client::PrepareContext(&context, config_.token, milliseconds(2000));
+  net::PrepareContext(&context, config_.token, milliseconds(2000));
   const grpc::Status status = stub_->UnregisterWorker(&context, request, &response);
   if (status.ok()) {
     spdlog::info("event=unregistered worker={}", worker_id_);
