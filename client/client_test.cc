@@ -14,6 +14,7 @@
 
 namespace bpmcal::client {
 namespace {
+using net::NormalizeServerAddress;
 
 absl::StatusOr<CliArgs> Parse(std::vector<std::string> args,
                               std::map<std::string, std::string> env = {}) {

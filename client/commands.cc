@@ -27,6 +27,8 @@ using net::ConnectionOptions;
 using net::MakeChannel;
 using net::PrepareContext;
 using net::ToAbsl;
+using net::NormalizeServerAddress;
+using net::WaitUntilReachable;
 
 // How long the first call waits for a connection before saying the coordinator is
 // unreachable (issue 6: "within a second or two"); loopback connects in milliseconds.

@@ -13,7 +13,7 @@
 #include "client/exit_codes.h"
 #include "client/format.h"
 #include "common/experiment/import.h"
-#include "solver/io/text_file.h"
+#include "common/formats/text_file.h"
 
 namespace bpmcal::client {
 namespace {

@@ -24,7 +24,7 @@ absl::Status CheckOutputFolder(const std::string& dir, bool overwrite);
 // Writes curve.csv, bond_stats.csv, summary.json, spec.json when `spec` is not null (the
 // input, as `bpmcal-sim run` records it), and states.csv + walls.csv for a dynamic run with
 // recorded states, into `dir`, built in a hidden sibling and renamed into place
-// (solver/io/staged_dir.h): on error nothing half-written is left and `dir` is unchanged.
+// (common/formats/staged_dir.h): on error nothing half-written is left and `dir` is unchanged.
 // An existing non-empty `dir` is replaced only with `overwrite`.
 absl::Status WriteResultFolder(const v1::SimulationResult& result, const v1::SimulationSpec* spec,
                                const std::string& dir, bool overwrite);

@@ -7,7 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 
-namespace bpmcal::client {
+namespace bpmcal::net {
 namespace {
 
 bool AllDigits(const std::string& s) {
@@ -75,4 +75,4 @@ absl::Status WaitUntilReachable(grpc::Channel& channel, const std::string& addre
       address, timeout.count() / 1000.0, address));
 }
 
-}  // namespace bpmcal::client
+}  // namespace bpmcal::net

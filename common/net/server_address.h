@@ -9,7 +9,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
-namespace bpmcal::client {
+namespace bpmcal::net {
 
 // The coordinator's port when an address names none (docs/service.md).
 inline constexpr int kDefaultPort = 7400;
@@ -27,4 +27,4 @@ absl::StatusOr<std::string> NormalizeServerAddress(const std::string& address);
 absl::Status WaitUntilReachable(grpc::Channel& channel, const std::string& address,
                                 std::chrono::milliseconds timeout);
 
-}  // namespace bpmcal::client
+}  // namespace bpmcal::net

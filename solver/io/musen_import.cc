@@ -20,7 +20,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "solver/io/musen_text.h"
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 #include "solver/model/vec3.h"
 #include "solver/scenario/run.h"
 

@@ -14,7 +14,7 @@
 #include "absl/strings/str_replace.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 #include "solver/scenario/run.h"
 #include "tests/io/test_files.h"
 

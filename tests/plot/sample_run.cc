@@ -8,7 +8,7 @@
 #include <string>
 
 #include "bpmcal/v1/result.pb.h"
-#include "solver/io/result_writers.h"
+#include "common/formats/result_writers.h"
 
 int main(int argc, char** argv) {
   if (argc != 3) {

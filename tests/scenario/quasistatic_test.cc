@@ -7,7 +7,7 @@
 
 #include "gtest/gtest.h"
 #include "solver/backend/cpu/system.h"
-#include "solver/io/spec_file.h"
+#include "common/formats/spec_file.h"
 #include "solver/scenario/rate_check.h"
 #include "solver/scenario/run.h"
 #include "tests/scenario/scenario_testing.h"
