@@ -47,7 +47,8 @@ usage:
       Run a simulation. SPEC.json is a SimulationSpec {"scene", "scenario"}; with --scenario it
       is a scene file and the scenario comes from SCENARIO.json. Writes into DIR: curve.csv,
       bond_stats.csv, summary.json, spec.json (the input), states.csv + walls.csv (dynamic
-      runs) and with --vtk vtk/particles_NNNNNN.vtk + vtk/bonds_NNNNNN.vtk (ParaView).
+      runs) and with --vtk vtk/{particles,bonds,walls}.pvd: ParaView time series (model time)
+      of vtk/*_NNNNNN.vtp snapshots, the last one at the stop.
       DIR appears only when complete (built in a hidden sibling, then renamed).
       --threads N      OpenMP threads (0 = all); results do not depend on it
       --vtk            write snapshots every scenario.outputs.vtk_interval_s (or --vtk-interval)
@@ -202,6 +203,7 @@ int Run(const Args& a) {
   const std::string vtk_dir = dir->path() + "/vtk";
   absl::Status vtk_status;
   int vtk_index = 0;
+  std::vector<double> vtk_times;  // model time of each snapshot, for the .pvd collections
   if (a.vtk) {
     std::error_code ec;
     if (!std::filesystem::create_directory(vtk_dir, ec) || ec)
@@ -216,6 +218,7 @@ int Run(const Args& a) {
   if (a.vtk) {
     options.on_snapshot = [&](const Snapshot& s) {
       if (vtk_status.ok()) vtk_status = WriteVtkSnapshot(s, vtk_dir, vtk_index++);
+      vtk_times.push_back(s.time_s);
     };
   }
   absl::StatusOr<v1::SimulationResult> result = RunSimulation(*spec, options);
@@ -238,6 +241,7 @@ int Run(const Args& a) {
         return Fail(result.status(), kRunFailed);
     }
   }
+  if (a.vtk && vtk_status.ok()) vtk_status = WriteVtkCollections(vtk_times, vtk_dir);
   if (!vtk_status.ok()) return Fail(vtk_status, kOutputError);
 
   std::vector<std::string> inputs = {a.positional[0]};

@@ -1,24 +1,36 @@
-// VTK snapshots that ParaView opens: legacy ASCII polydata (.vtk), one file for particles and
-// one for bonds per snapshot, numbered so ParaView groups each series into a time series.
+// VTK snapshots that ParaView opens with its default readers: VTK XML PolyData (.vtp, ASCII),
+// three files per snapshot, and one ParaView collection (.pvd) per series that gives each
+// snapshot its model time, so ParaView's time shows seconds, not file numbers.
 //
-// particles_<NNNNNN>.vtk: POINTS = centres (m), one vertex per particle; point data radius_m,
-//   velocity_m_s, force_n, agglomerate. Show spheres with Glyph (Sphere, Scale Array
-//   radius_m, scale factor 2 since the glyph has radius 0.5).
-// bonds_<NNNNNN>.vtk: POINTS = particle centres, one line per bond not removed; cell data
+// particles_<NNNNNN>.vtp: points = centres (m), one vertex per particle; point data radius_m,
+//   velocity_m_s, force_n, agglomerate. Show spheres with Glyph (Sphere, Scale Array radius_m,
+//   scale factor 2 since the glyph has radius 0.5).
+// bonds_<NNNNNN>.vtp: points = particle centres, one line per bond not removed; cell data
 //   state (bpmcal.v1.BondState: 0 intact, 1 quasi-broken compression, 2 quasi-broken tension)
 //   and normal_stress_pa (F_nb / A, tension +).
+// walls_<NNNNNN>.vtp: the walls as surfaces at the snapshot's time, for display only: a plane
+//   as a square centred below the particles' centroid, 3 x the radius of their bounding sphere
+//   wide; a cylinder as 48 facets over that height. Cell data wall (index in the scene).
+// Every .vtp carries its model time as field data TimeValue [s].
+// particles.pvd, bonds.pvd, walls.pvd: <DataSet timestep="t" file="..._NNNNNN.vtp"/> per
+//   snapshot; open these in ParaView.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "solver/scenario/run.h"
 
 namespace bpmcal {
 
-// Writes the two files for `snapshot` into `dir` (which must exist) with number `index`.
-// Reads the borrowed arrays only during the call. Errors name the file. Thread-safe for
+// Writes the three .vtp files for `snapshot` into `dir` (which must exist) with number
+// `index`. Reads the borrowed arrays only during the call. Errors name the file. Thread-safe for
 // different dirs/indices.
 absl::Status WriteVtkSnapshot(const Snapshot& snapshot, const std::string& dir, int index);
+
+// Writes particles.pvd, bonds.pvd and walls.pvd into `dir`: snapshot k (as numbered by
+// WriteVtkSnapshot with index k) at model time times_s[k] [s]. Errors name the file.
+absl::Status WriteVtkCollections(const std::vector<double>& times_s, const std::string& dir);
 
 }  // namespace bpmcal

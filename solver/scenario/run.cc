@@ -220,10 +220,11 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     if (die_area > 0.0) p.set_stress_pa(p.piston_force_n() / die_area);
     return p;
   };
+  std::uint64_t last_snapshot_step = ~std::uint64_t{0};
   std::vector<std::uint32_t> snap_ij;
   std::vector<std::uint8_t> snap_state;
   std::vector<double> snap_stress;
-  auto snapshot = [&] {
+  auto snapshot = [&](bool final) {
     snap_ij.clear();
     snap_state.clear();
     snap_stress.clear();
@@ -248,6 +249,18 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     s.bond_ij = snap_ij.data();
     s.bond_state = snap_state.data();
     s.bond_normal_stress_pa = snap_stress.data();
+    for (std::size_t w = 0; w < sys.wall_count(); ++w) {
+      const CpuWall& cw = sys.wall(w);
+      const Vec3 at = sys.WallPoint(w);
+      SnapshotWall sw;
+      sw.cylinder = cw.kind == CpuWall::kCylinder;
+      sw.point_m[0] = at.x, sw.point_m[1] = at.y, sw.point_m[2] = at.z;
+      sw.normal[0] = cw.normal.x, sw.normal[1] = cw.normal.y, sw.normal[2] = cw.normal.z;
+      sw.radius_m = cw.radius;
+      s.walls.push_back(sw);
+    }
+    s.final = final;
+    last_snapshot_step = sys.steps();
     options.on_snapshot(s);
   };
   // Records what is due at the current state; returns the stop reason reached, if any.
@@ -265,7 +278,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
       next_bond = sys.time() + bond_interval;
     }
     if (options.on_snapshot && vtk_interval > 0.0 && t >= next_vtk) {
-      snapshot();
+      snapshot(false);
       next_vtk = sys.time() + vtk_interval;
     }
     if (sc.has_dynamic()) {
@@ -343,6 +356,9 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     const auto& c = result.curve();
     if (c.empty() || c[c.size() - 1].time_s() != sys.time())
       curve.Offer(curve_point(), true, &result);
+  }
+  if (options.on_snapshot && vtk_interval > 0.0 && last_snapshot_step != sys.steps()) {
+    snapshot(true);
   }
   const auto& bs = result.bond_stats();
   if (bs.empty() || bs[bs.size() - 1].time_s() != sys.time()) {

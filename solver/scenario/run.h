@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -34,6 +35,15 @@ struct RunProgress {
   double displacement_m = 0.0;  // compaction only
 };
 
+// A wall at the snapshot's time: a plane (point, unit normal towards the particles) or a
+// vertical cylinder (axis through point.x, point.y; radius).
+struct SnapshotWall {
+  bool cylinder = false;
+  double point_m[3] = {0, 0, 0};
+  double normal[3] = {0, 0, 0};
+  double radius_m = 0.0;
+};
+
 // One snapshot for VTK output: borrowed views, valid only during the callback.
 struct Snapshot {
   std::uint64_t step = 0;
@@ -48,6 +58,8 @@ struct Snapshot {
   const std::uint32_t* bond_ij = nullptr;       // 2 * bond_count particle indices
   const std::uint8_t* bond_state = nullptr;     // bpmcal::v1::BondState values
   const double* bond_normal_stress_pa = nullptr;
+  std::vector<SnapshotWall> walls;  // the scene's walls, moved to time_s
+  bool final = false;               // the state at the stop (taken off the interval)
 };
 
 struct RunOptions {
@@ -56,7 +68,9 @@ struct RunOptions {
   // one thread than a barrier costs; facts.threads reports the count used.)
   std::function<void(const RunProgress&)> on_progress;  // every outputs.progress_interval_steps
   std::function<bool()> cancelled;                       // polled with on_progress
-  std::function<void(const Snapshot&)> on_snapshot;      // every outputs.vtk_interval_s
+  // Every outputs.vtk_interval_s from t = 0, and once more at the stop (final = true) unless
+  // the last interval snapshot fell on it.
+  std::function<void(const Snapshot&)> on_snapshot;
 };
 
 // Checks a spec without running it. OK or INVALID_ARGUMENT naming the field.

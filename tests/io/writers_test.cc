@@ -1,5 +1,7 @@
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
+#include <sstream>
 
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
@@ -134,9 +136,9 @@ TEST(WriteStatesCsv, OneRowPerParticleAndWall) {
   EXPECT_EQ(walls[1], (std::vector<std::string>{"1e-04", "floor", "0", "0", "-1.25"}));
 }
 
-TEST(WriteVtkSnapshot, LegacyPolydataWithCountsAndFields) {
+TEST(WriteVtkSnapshot, XmlPolydataWithCountsFieldsWallsAndTime) {
   TempDir dir;
-  // 3 particles, 2 bonds (0-1 intact, 1-2 quasi-broken in compression).
+  // 3 particles, 2 bonds (0-1 intact, 1-2 quasi-broken in compression), a plate and a die.
   const double x[9] = {0, 0, 0, 1e-3, 0, 0, 2e-3, 0, 0};
   const double v[9] = {0, 0, 0, 0.5, 0, 0, 0, 0, 0};
   const double f[9] = {0, 0, -1, 0, 0, 0, 0, 0, 2};
@@ -158,23 +160,69 @@ TEST(WriteVtkSnapshot, LegacyPolydataWithCountsAndFields) {
   s.bond_ij = ij;
   s.bond_state = state;
   s.bond_normal_stress_pa = stress;
+  SnapshotWall plate;  // z = -5e-4, normal +z
+  plate.point_m[2] = -5e-4;
+  plate.normal[2] = 1.0;
+  SnapshotWall die;
+  die.cylinder = true;
+  die.point_m[0] = 1e-3;
+  die.radius_m = 2e-3;
+  s.walls = {plate, die};
   ASSERT_TRUE(WriteVtkSnapshot(s, dir.path(), 5).ok());
-  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"bonds_000005.vtk", "particles_000005.vtk"}));
-  const std::string p = ReadAll(dir.File("particles_000005.vtk"));
-  EXPECT_THAT(p, ::testing::StartsWith("# vtk DataFile Version 3.0\nbpmcal particles step 42 "));
-  EXPECT_THAT(p, ::testing::HasSubstr("DATASET POLYDATA\nPOINTS 3 double\n0 0 0\n0.001 0 0\n"));
-  EXPECT_THAT(p, ::testing::HasSubstr("VERTICES 3 6\n1 0\n1 1\n1 2\n"));
-  EXPECT_THAT(p, ::testing::HasSubstr("SCALARS radius_m double 1\nLOOKUP_TABLE default\n"
-                                      "5e-04\n5e-04\n4e-04\n"));
-  EXPECT_THAT(p, ::testing::HasSubstr("VECTORS velocity_m_s double\n0 0 0\n0.5 0 0\n0 0 0\n"));
-  EXPECT_THAT(p, ::testing::HasSubstr("VECTORS force_n double\n0 0 -1\n0 0 0\n0 0 2\n"));
-  EXPECT_THAT(p,
-              ::testing::HasSubstr("agglomerate unsigned_int 1\nLOOKUP_TABLE default\n0\n0\n7\n"));
-  const std::string b = ReadAll(dir.File("bonds_000005.vtk"));
-  EXPECT_THAT(b, ::testing::HasSubstr("LINES 2 6\n2 0 1\n2 1 2\nCELL_DATA 2\n"));
-  EXPECT_THAT(b, ::testing::HasSubstr("SCALARS state int 1\nLOOKUP_TABLE default\n0\n1\n"));
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"bonds_000005.vtp", "particles_000005.vtp",
+                                                     "walls_000005.vtp"}));
+  using ::testing::HasSubstr;
+  const std::string p = ReadAll(dir.File("particles_000005.vtp"));
+  EXPECT_THAT(p, ::testing::StartsWith("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\""));
+  EXPECT_THAT(p, HasSubstr("Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">2.1e-06<"));
+  EXPECT_THAT(p, HasSubstr("<Piece NumberOfPoints=\"3\" NumberOfVerts=\"3\" NumberOfLines=\"0\""));
   EXPECT_THAT(
-      b, ::testing::HasSubstr("normal_stress_pa double 1\nLOOKUP_TABLE default\n-150000\n0\n"));
+      p, HasSubstr("NumberOfComponents=\"3\" format=\"ascii\">\n0 0 0\n0.001 0 0\n0.002 0 0\n"));
+  EXPECT_THAT(p, HasSubstr("Name=\"radius_m\" format=\"ascii\">\n5e-04\n5e-04\n4e-04\n"));
+  EXPECT_THAT(p, HasSubstr("Name=\"velocity_m_s\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+                           "0 0 0\n0.5 0 0\n0 0 0\n"));
+  EXPECT_THAT(p, HasSubstr("Name=\"force_n\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+                           "0 0 -1\n0 0 0\n0 0 2\n"));
+  EXPECT_THAT(p, HasSubstr("Name=\"agglomerate\" format=\"ascii\">\n0\n0\n7\n"));
+  EXPECT_THAT(p, HasSubstr("<Verts>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+                           "format=\"ascii\">\n0\n1\n2\n</DataArray>\n<DataArray type=\"Int64\" "
+                           "Name=\"offsets\" format=\"ascii\">\n1\n2\n3\n"));
+  const std::string b = ReadAll(dir.File("bonds_000005.vtp"));
+  EXPECT_THAT(b, HasSubstr("NumberOfPoints=\"3\" NumberOfVerts=\"0\" NumberOfLines=\"2\""));
+  EXPECT_THAT(b, HasSubstr("<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+                           "format=\"ascii\">\n0 1\n1 2\n</DataArray>\n<DataArray type=\"Int64\" "
+                           "Name=\"offsets\" format=\"ascii\">\n2\n4\n"));
+  EXPECT_THAT(b, HasSubstr("Name=\"state\" format=\"ascii\">\n0\n1\n"));
+  EXPECT_THAT(b, HasSubstr("Name=\"normal_stress_pa\" format=\"ascii\">\n-150000\n0\n"));
+  // Walls: the plate is one square (4 points), the die 48 facets (96 points). The particles'
+  // centroid is (1e-3, 0, 0) and their bounding-sphere radius 1e-3 + 5e-4 = 1.5e-3, so the
+  // square's half side is 1.5 x 1.5e-3 = 2.25e-3 around (1e-3, 0, -5e-4).
+  const std::string w = ReadAll(dir.File("walls_000005.vtp"));
+  EXPECT_THAT(w, HasSubstr("NumberOfPoints=\"100\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
+                           "NumberOfStrips=\"0\" NumberOfPolys=\"49\""));
+  std::istringstream corners(w.substr(w.find("format=\"ascii\">\n", w.find("<Points>")) + 16));
+  double min_x = 1, max_x = -1, min_y = 1, max_y = -1;
+  for (int k = 0; k < 4; ++k) {
+    double cx, cy, cz;
+    corners >> cx >> cy >> cz;
+    EXPECT_EQ(cz, -5e-4);
+    min_x = std::min(min_x, cx), max_x = std::max(max_x, cx);
+    min_y = std::min(min_y, cy), max_y = std::max(max_y, cy);
+  }
+  EXPECT_NEAR(min_x, 1e-3 - 2.25e-3, 1e-15);
+  EXPECT_NEAR(max_x, 1e-3 + 2.25e-3, 1e-15);
+  EXPECT_NEAR(min_y, -2.25e-3, 1e-15);
+  EXPECT_NEAR(max_y, 2.25e-3, 1e-15);
+  EXPECT_THAT(w, HasSubstr("Name=\"wall\" format=\"ascii\">\n0\n1\n1\n"));
+
+  ASSERT_TRUE(WriteVtkCollections({0.0, 2.1e-6}, dir.path()).ok());
+  const std::string pvd = ReadAll(dir.File("particles.pvd"));
+  EXPECT_THAT(pvd, HasSubstr("<VTKFile type=\"Collection\""));
+  EXPECT_THAT(pvd, HasSubstr("<DataSet timestep=\"0\" group=\"\" part=\"0\" "
+                             "file=\"particles_000000.vtp\"/>\n<DataSet timestep=\"2.1e-06\" "
+                             "group=\"\" part=\"0\" file=\"particles_000001.vtp\"/>\n"));
+  EXPECT_THAT(ReadAll(dir.File("walls.pvd")), HasSubstr("file=\"walls_000001.vtp\""));
+  EXPECT_THAT(ReadAll(dir.File("bonds.pvd")), HasSubstr("file=\"bonds_000001.vtp\""));
 }
 
 TEST(FormatDouble, NonFiniteAndShortest) {

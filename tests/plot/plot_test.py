@@ -124,6 +124,58 @@ class RunPlots(unittest.TestCase):
         self.assertIn("bpmcal-plot was not found", out.stderr)
 
 
+class VtkFiles(unittest.TestCase):
+    """`bpmcal-sim run --vtk` on examples/bonded-pair: the .pvd collections and every .vtp they
+    name are checked the way a VTK XML reader reads them (counts against array lengths)."""
+
+    def values(self, array):
+        return (array.text or "").split()
+
+    def check_vtp(self, path, time):
+        root = ET.parse(path).getroot()
+        self.assertEqual((root.tag, root.get("type")), ("VTKFile", "PolyData"), path)
+        field = {a.get("Name"): self.values(a) for a in root.find("PolyData/FieldData")}
+        self.assertEqual(float(field["TimeValue"][0]), time, path)
+        piece = root.find("PolyData/Piece")
+        n = int(piece.get("NumberOfPoints"))
+        self.assertEqual(len(self.values(piece.find("Points/DataArray"))), 3 * n, path)
+        for a in piece.find("PointData"):
+            self.assertEqual(len(self.values(a)), n * int(a.get("NumberOfComponents", "1")), path)
+        cells = 0
+        for kind, count in (("Verts", "NumberOfVerts"), ("Lines", "NumberOfLines"),
+                            ("Polys", "NumberOfPolys")):
+            arrays = {a.get("Name"): [int(v) for v in self.values(a)] for a in piece.find(kind)}
+            conn, offsets = arrays["connectivity"], arrays["offsets"]
+            self.assertEqual(len(offsets), int(piece.get(count)), path)
+            self.assertEqual(offsets[-1] if offsets else 0, len(conn), path)
+            self.assertTrue(all(0 <= i < n for i in conn), path)
+            cells += len(offsets)
+        for a in piece.find("CellData"):
+            self.assertEqual(len(self.values(a)), cells, path)
+        return n, cells
+
+    def test_pvd_time_series_with_final_state_and_walls(self):
+        d = os.path.join(ARGS.work, "vtk-run")
+        shutil.rmtree(d, ignore_errors=True)
+        spec = os.path.join(ARGS.source, "examples", "bonded-pair", "spec.json")
+        out = subprocess.run([ARGS.sim, "run", spec, "--out", d, "--vtk-interval", "3e-5",
+                              "--quiet"], capture_output=True, text=True)
+        self.assertEqual(out.returncode, 0, out.stderr)
+        # Interval snapshots at 0, 3e-5, ..., 1.8e-4 s (7), the final one at the end, 2e-4 s.
+        for series, points, cells in (("particles", 2, 2), ("bonds", 2, 1), ("walls", 4, 1)):
+            root = ET.parse(os.path.join(d, "vtk", series + ".pvd")).getroot()
+            self.assertEqual(root.get("type"), "Collection")
+            sets = root.findall("Collection/DataSet")
+            self.assertEqual(len(sets), 8, series)
+            times = [float(s.get("timestep")) for s in sets]
+            self.assertEqual(times, sorted(times))
+            self.assertEqual(times[0], 0.0)
+            self.assertAlmostEqual(times[-1], 2e-4, delta=1e-12)
+            for s, t in zip(sets, times):
+                self.assertEqual(self.check_vtp(os.path.join(d, "vtk", s.get("file")), t),
+                                 (points, cells), s.get("file"))
+
+
 class CampaignPlots(unittest.TestCase):
     def test_campaign_export_folder(self):
         d = os.path.join(ARGS.work, "campaign")
@@ -161,7 +213,7 @@ class CampaignPlots(unittest.TestCase):
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
-    for a in ("--sample", "--tool", "--sim", "--work"):
+    for a in ("--sample", "--tool", "--sim", "--work", "--source"):
         p.add_argument(a, required=True)
     ARGS, rest = p.parse_known_args()
     os.makedirs(ARGS.work, exist_ok=True)

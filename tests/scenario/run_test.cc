@@ -167,6 +167,34 @@ TEST(Snapshots, EveryVtkIntervalWithParticlesAndBonds) {
   for (std::size_t k = 0; k < steps.size(); ++k) EXPECT_EQ(steps[k], 10 * k);
 }
 
+TEST(Snapshots, TheStateAtTheStopIsTheLastSnapshot) {
+  // vtk_interval 30 Δt over 100 steps: interval snapshots at steps 0, 30, 60, 90, then the
+  // final one at the stop, step 100; each lists the scene's wall at its place.
+  v1::SimulationSpec spec;
+  *spec.mutable_scene() = BaseScene();
+  AddParticle(spec.mutable_scene(), 0, 0, 0, 1e-3);
+  v1::Wall* floor = spec.mutable_scene()->add_walls();
+  floor->mutable_plane()->mutable_point_m()->set_z(-2e-3);
+  floor->mutable_plane()->mutable_normal()->set_z(2.0);  // normalised by the solver
+  spec.mutable_scenario()->set_time_step_s(1e-7);
+  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(100 * 1e-7);
+  spec.mutable_scenario()->mutable_outputs()->set_vtk_interval_s(30 * 1e-7);
+  std::vector<std::uint64_t> steps;
+  std::vector<bool> finals;
+  RunOptions opt;
+  opt.on_snapshot = [&](const Snapshot& s) {
+    steps.push_back(s.step);
+    finals.push_back(s.final);
+    ASSERT_EQ(s.walls.size(), 1u);
+    EXPECT_FALSE(s.walls[0].cylinder);
+    EXPECT_EQ(s.walls[0].point_m[2], -2e-3);
+    EXPECT_EQ(s.walls[0].normal[2], 1.0);
+  };
+  ASSERT_TRUE(RunSimulation(spec, opt).ok());
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{0, 30, 60, 90, 100}));
+  EXPECT_EQ(finals, (std::vector<bool>{false, false, false, false, true}));
+}
+
 TEST(Divergence, ParticleLeavingTheDomainAbortsNamingStepAndCause) {
   // A particle at x = 0 moving at 1 m/s in a domain reaching x = 1.0005e-3 m: after n steps
   // x = n × 1e-6 m, so the centre is first outside at step 1001 (x = 1.001e-3 m).
