@@ -14,11 +14,13 @@ namespace bpmcal::experiment {
 std::vector<double> RunningAverage(const std::vector<double>& force, size_t window);
 
 // The start: the smallest index s with m_s < m_{s+1} < ... < m_{s+rise} (the averaged force
-// increases over `rise` consecutive steps from s on), with m = RunningAverage(force, window).
+// increases over `rise` consecutive steps from s on) after which the averaged force never comes
+// back to m_s or below up to its maximum, with m = RunningAverage(force, window). The second
+// condition rejects a run of rising noise before contact, which falls back afterwards.
 // For a record flat up to index k and rising after it, s = k: the trailing average first rises
 // at k + 1, because F_{k+1} > F_{k+1-window}. rise >= 1 (0 is treated as 1).
 // NOT_FOUND when no such index exists (record too short, or never rising steadily).
-// Pure function; thread-safe.
+// Pure function; thread-safe; O(size).
 absl::StatusOr<size_t> DetectStart(const std::vector<double>& force, size_t window, size_t rise);
 
 }  // namespace bpmcal::experiment

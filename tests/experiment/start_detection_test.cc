@@ -28,14 +28,27 @@ TEST(StartDetectionTest, NoiseBeforeContactIsNotAStart) {
   auto s = DetectStart(f, 3, 3);
   ASSERT_TRUE(s.ok()) << s.status();
   EXPECT_EQ(*s, 3u);
-  // rise 1 accepts the first noise rise (m1 = 0 -> m2 = .0333): start 1.
-  EXPECT_EQ(*DetectStart(f, 3, 1), 1u);
+  // rise 1: the first noise rise (m1 = 0 -> m2 = .0333) falls back (m3 = -.0333 <= m1), so it
+  // is no start; the next rise, from m3, never comes back to m3: start 3 again.
+  EXPECT_EQ(*DetectStart(f, 3, 1), 3u);
+}
+
+TEST(StartDetectionTest, ARisingRunThatFallsBackIsNoise) {
+  // window 1, rise 3: 0 1 2 3 rises three times from index 0 but falls back to 0 at index 4;
+  // the rise from index 6 (0 1 2 3 4 5) never does: start 6.
+  std::vector<double> f = {0, 1, 2, 3, 0, 0, 0, 1, 2, 3, 4, 5};
+  auto s = DetectStart(f, 1, 3);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(*s, 6u);
+  // After the peak the force may drop (the bead breaks): that does not disqualify the start.
+  f.push_back(0.0);
+  EXPECT_EQ(*DetectStart(f, 1, 3), 6u);
 }
 
 TEST(StartDetectionTest, ARecordThatNeverRisesSteadilyHasNoStart) {
   auto s = DetectStart({0, 1, 0, 1, 0, 1, 0}, 1, 2);
   EXPECT_TRUE(absl::IsNotFound(s.status()));
-  EXPECT_THAT(s.status().message(), ::testing::HasSubstr("never increases over 2 consecutive"));
+  EXPECT_THAT(s.status().message(), ::testing::HasSubstr("never rises over 2 consecutive"));
   EXPECT_FALSE(DetectStart({}, 5, 5).ok());
 }
 
