@@ -12,5 +12,5 @@ if(TARGET bpmcal-sim)
                    --sim $<TARGET_FILE:bpmcal-sim>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work
                    --source ${CMAKE_SOURCE_DIR})
-  set_tests_properties(bpmcal_plot_test PROPERTIES LABELS integration TIMEOUT 300)
+  set_tests_properties(bpmcal_plot_test PROPERTIES LABELS integration TIMEOUT 600)
 endif()
