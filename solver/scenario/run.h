@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -35,6 +36,15 @@ struct RunProgress {
   double displacement_m = 0.0;  // compaction only
 };
 
+// A wall at the snapshot's time: a plane (point, unit normal towards the particles) or a
+// vertical cylinder (axis through point.x, point.y; radius).
+struct SnapshotWall {
+  bool cylinder = false;
+  double point_m[3] = {0, 0, 0};
+  double normal[3] = {0, 0, 0};
+  double radius_m = 0.0;
+};
+
 // One snapshot for VTK output: borrowed views, valid only during the callback.
 struct Snapshot {
   std::uint64_t step = 0;
@@ -49,6 +59,8 @@ struct Snapshot {
   const std::uint32_t* bond_ij = nullptr;    // 2 * bond_count particle indices
   const std::uint8_t* bond_state = nullptr;  // bpmcal::v1::BondState values
   const double* bond_normal_stress_pa = nullptr;
+  std::vector<SnapshotWall> walls;  // the scene's walls, moved to time_s
+  bool final = false;               // the state at the stop (taken off the interval)
 };
 
 struct RunOptions {
@@ -60,8 +72,10 @@ struct RunOptions {
   // rule, to exercise a team size (determinism tests, scaling benchmarks).
   bool exact_threads = false;
   std::function<void(const RunProgress&)> on_progress;  // every outputs.progress_interval_steps
-  std::function<bool()> cancelled;                      // polled with on_progress
-  std::function<void(const Snapshot&)> on_snapshot;     // every outputs.vtk_interval_s
+  std::function<bool()> cancelled;                       // polled with on_progress
+  // Every outputs.vtk_interval_s from t = 0, and once more at the stop (final = true) unless
+  // the last interval snapshot fell on it.
+  std::function<void(const Snapshot&)> on_snapshot;
 };
 
 // Expands scene.agglomerate (if set) into particles and bonds; returns the scene to simulate
