@@ -88,7 +88,6 @@ absl::StatusOr<TableCounts> BackupDatabase(const std::string& db_path,
     absl::Status s = CopyOnline(src->get(), dst->get());
     if (s.ok()) s = Exec(dst->get(), "PRAGMA journal_mode=DELETE");
     if (s.ok()) {
-      Statement check;
       absl::StatusOr<Statement> st = Statement::Prepare(dst->get(), "PRAGMA integrity_check");
       if (!st.ok()) {
         s = st.status();

@@ -73,7 +73,8 @@ class Cluster:
     def start_worker(self, name, *flags):
         log = os.path.join(self.dir, f"worker-{name}.log")
         p = self._spawn([self.worker_bin, "--server", self.server, "--id", f"test:{name}",
-                         "--threads", "1", "--poll-ms", "200", "--metrics-listen", "127.0.0.1:0",
+                         "--threads", "1", "--poll-ms", "200", "--drain-seconds", "1",
+                         "--metrics-listen", "127.0.0.1:0",
                          *flags], log)
         port = log_port(log, r"event=metrics_listening address=\S+ port=(\d+)")
         return p, port
