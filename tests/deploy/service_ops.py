@@ -107,14 +107,19 @@ class Cluster:
         return str(self.job(job_id).get("state", "")).upper().replace("JOB_STATE_", "")
 
     def close(self):
-        for p in reversed(self.procs):
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in self.procs:
-            try:
-                p.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        # Workers first (they hand their jobs back to a coordinator that still listens: else
+        # each would retry its report for --report-retry-seconds), then the coordinator.
+        workers, coordinator = self.procs[1:], self.procs[:1]
+        for group in (workers, coordinator):
+            for p in group:
+                if p.poll() is None:
+                    p.send_signal(signal.SIGTERM)
+            for p in group:
+                try:
+                    p.wait(timeout=60)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
 
 
 def scrape(port, path="/metrics"):
