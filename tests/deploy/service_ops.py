@@ -73,7 +73,8 @@ class Cluster:
     def start_worker(self, name, *flags):
         log = os.path.join(self.dir, f"worker-{name}.log")
         p = self._spawn([self.worker_bin, "--server", self.server, "--id", f"test:{name}",
-                         "--threads", "1", "--poll-ms", "200", "--metrics-listen", "127.0.0.1:0",
+                         "--threads", "1", "--poll-ms", "200", "--drain-seconds", "1",
+                         "--metrics-listen", "127.0.0.1:0",
                          *flags], log)
         port = log_port(log, r"event=metrics_listening address=\S+ port=(\d+)")
         return p, port
@@ -106,14 +107,19 @@ class Cluster:
         return str(self.job(job_id).get("state", "")).upper().replace("JOB_STATE_", "")
 
     def close(self):
-        for p in reversed(self.procs):
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in self.procs:
-            try:
-                p.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        # Workers first (they hand their jobs back to a coordinator that still listens: else
+        # each would retry its report for --report-retry-seconds), then the coordinator.
+        workers, coordinator = self.procs[1:], self.procs[:1]
+        for group in (workers, coordinator):
+            for p in group:
+                if p.poll() is None:
+                    p.send_signal(signal.SIGTERM)
+            for p in group:
+                try:
+                    p.wait(timeout=60)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
 
 
 def scrape(port, path="/metrics"):
