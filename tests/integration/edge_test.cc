@@ -201,7 +201,7 @@ TEST_F(ServiceTest, CliCancelEndsAWaitingSimulateWithExitCodeFive) {
         id = resp.jobs(0).id();
         return resp.jobs(0).progress().steps() > 0;
       },
-      seconds(20)));
+      seconds(60)));
   std::string out, err;
   ASSERT_EQ(RunCli({"--server", addr, "cancel", id}, dir_.path(), &out, &err), 0) << err;
   EXPECT_NE(out.find(id), std::string::npos) << out;

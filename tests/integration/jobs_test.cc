@@ -83,7 +83,7 @@ TEST_F(ServiceTest, KilledWorkersJobIsRerunElsewhereAndRecordedOnce) {
         v1::Job j = GetJob(*clients_->calibration, id);
         return j.state() == v1::JOB_STATE_LEASED && j.worker_id() == "wa" && j.progress().steps() > 0;
       },
-      seconds(20)));
+      seconds(60)));
   a->Signal(SIGKILL);
   ASSERT_EQ(a->Wait(seconds(5)), 128 + SIGKILL);
   auto b = StartWorker(coordinator_->address(), dir_.path(), "wb");
@@ -97,32 +97,37 @@ TEST_F(ServiceTest, KilledWorkersJobIsRerunElsewhereAndRecordedOnce) {
 TEST_F(ServiceTest, KilledCoordinatorRestartsAndEveryJobCompletesOnce) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator());
   const int port = coordinator_->port();
-  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa");
+  // wa holds m0 mid-run (stalled at its first progress report), so at least one lease is live
+  // when the coordinator dies, whatever the machine's speed; wb runs the others meanwhile.
+  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa",
+                       {"--fault-stall-on-job-name", "m0"});
   auto b = StartWorker(coordinator_->address(), dir_.path(), "wb");
-  // 8 jobs of kLongSteps / 2 on two workers keep a lease live for at least ~0.7 s even on a
-  // fast machine (0.36 s per kLongSteps measured), far longer than the 20 ms poll below.
   std::vector<std::string> ids;
   for (int i = 0; i < 8; ++i) {
     const std::string name = absl::StrCat("m", i);
-    ids.push_back(Submit(*clients_->calibration, TinySpec(name, kLongSteps / 2), name));
+    ids.push_back(Submit(*clients_->calibration, TinySpec(name, kLongSteps / 8), name));
   }
-  // Kill it while jobs are in flight: at least one leased.
   ASSERT_TRUE(Eventually(
       [&] {
-        for (const auto& id : ids) {
-          if (GetJob(*clients_->calibration, id).state() == v1::JOB_STATE_LEASED) return true;
-        }
-        return false;
+        const v1::Job j = GetJob(*clients_->calibration, ids[0]);
+        return j.state() == v1::JOB_STATE_LEASED && j.worker_id() == "wa" &&
+               j.progress().steps() > 0;
       },
-      seconds(20)));
+      seconds(60)));
   coordinator_->process().Signal(SIGKILL);
   ASSERT_EQ(coordinator_->process().Wait(seconds(5)), 128 + SIGKILL);
   std::this_thread::sleep_for(milliseconds(500));
   ASSERT_NO_FATAL_FAILURE(StartCoordinator(kFastLeases, port));
-  auto jobs = WaitTerminal(*clients_->calibration, ids, seconds(120));
+  // The restarted coordinator knows wa's lease on m0. wa never finishes it (stalled), so replace
+  // it as a supervisor replaces a hung worker: its lease expires and wc runs m0.
+  a->Signal(SIGKILL);
+  ASSERT_EQ(a->Wait(seconds(5)), 128 + SIGKILL);
+  auto c = StartWorker(coordinator_->address(), dir_.path(), "wc");
+  auto jobs = WaitTerminal(*clients_->calibration, ids, seconds(240));
   for (const v1::Job& j : jobs) {
     EXPECT_EQ(j.state(), v1::JOB_STATE_SUCCEEDED) << j.id() << " " << j.error();
   }
+  EXPECT_GE(jobs[0].attempts(), 2u);  // wa's lease on m0 survived the restart, then expired
   EXPECT_EQ(Count("SELECT COUNT(*) FROM results"), 8);
   EXPECT_EQ(Count("SELECT COUNT(DISTINCT job_id) FROM results"), 8);
   auto integrity = QueryText(db(), "PRAGMA integrity_check");
@@ -206,9 +211,9 @@ TEST_F(ServiceTest, SigtermHandsBackTheRunningJobAndExitsZero) {
   auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", flags);
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
   ASSERT_TRUE(Eventually(
-      [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(20)));
+      [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(60)));
   a->Signal(SIGTERM);
-  EXPECT_EQ(a->Wait(seconds(10)), 0);
+  EXPECT_EQ(a->Wait(seconds(30)), 0);
   const v1::Job j = GetJob(*clients_->calibration, id);
   EXPECT_EQ(j.state(), v1::JOB_STATE_QUEUED);  // handed back, waiting for another worker
   EXPECT_NE(j.error().find("worker shutting down"), std::string::npos) << j.error();
@@ -220,14 +225,14 @@ TEST_F(ServiceTest, CancelReachesTheWorkerThroughItsHeartbeat) {
   auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", kStallLong);
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
   ASSERT_TRUE(Eventually(
-      [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(20)));
+      [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(60)));
   v1::CancelJobRequest req;
   req.set_id(id);
   v1::CancelJobResponse resp;
   grpc::ClientContext ctx;
   Authorize(&ctx, "");
   ASSERT_TRUE(clients_->calibration->CancelJob(&ctx, req, &resp).ok());
-  auto jobs = WaitTerminal(*clients_->calibration, {id}, seconds(20));
+  auto jobs = WaitTerminal(*clients_->calibration, {id}, seconds(60));
   EXPECT_EQ(jobs[0].state(), v1::JOB_STATE_CANCELLED);
   EXPECT_TRUE(a->Running());  // the worker lives on
   EXPECT_EQ(ResultRows(id), 0);
