@@ -1,4 +1,4 @@
-// The CLI's file side: reading spec files and writing a result folder, through solver/io
+// The CLI's file side: reading spec files and writing a result folder, through common/formats
 // (the same code bpmcal-sim uses, so `bpmcal simulate` and `bpmcal-sim run` write the same
 // files).
 #pragma once
@@ -23,7 +23,7 @@ absl::Status CheckOutputFolder(const std::string& dir, bool overwrite);
 
 // Writes curve.csv, bond_stats.csv, summary.json (and states.csv + walls.csv for a dynamic
 // run with recorded states) into `dir`, built in a hidden sibling and renamed into place
-// (solver/io/staged_dir.h): on error nothing half-written is left and `dir` is unchanged.
+// (common/formats/staged_dir.h): on error nothing half-written is left and `dir` is unchanged.
 // An existing non-empty `dir` is replaced only with `overwrite`.
 absl::Status WriteResultFolder(const v1::SimulationResult& result, const std::string& dir,
                                bool overwrite);

@@ -10,8 +10,7 @@ SELECT j.id, j.seq, j.name,
        j.attempts, j.max_attempts, j.lease_owner AS worker, j.cancel_requested, j.error,
        datetime(j.created_ms / 1000, 'unixepoch') AS created_utc,
        datetime(j.updated_ms / 1000, 'unixepoch') AS updated_utc,
-       CASE WHEN j.state = 2 THEN datetime(j.lease_expires_ms / 1000, 'unixepoch') END
-         AS lease_expires_utc,  -- only a live lease has an expiry
+       datetime(j.lease_expires_ms / 1000, 'unixepoch') AS lease_expires_utc,
        r.steps, r.wall_time_s, r.model_time_s,
        CASE r.stop_reason WHEN 1 THEN 'force' WHEN 2 THEN 'displacement' WHEN 3 THEN 'strain'
                           WHEN 4 THEN 'time' WHEN 5 THEN 'cancelled' ELSE NULL END AS stop_reason

@@ -16,7 +16,8 @@ namespace bpmcal {
 //   "examples/x.json: scene.particles[2].radius_m: must be > 0";
 // unreadable file: NOT_FOUND / PERMISSION_DENIED ("<path>: cannot read: <strerror>");
 // JSON syntax, wrong type or unknown field: INVALID_ARGUMENT with protobuf's reason and the
-// field path; failed validation: ValidateSpec's code (INVALID_ARGUMENT) and message.
+// field path; failed validation: ValidateSpec's code (INVALID_ARGUMENT, or FAILED_PRECONDITION
+// for a time step above the stability limit) and message (common/formats/validate.h).
 // Thread-safe (no shared state).
 absl::StatusOr<v1::SimulationSpec> LoadSpecFile(const std::string& path);
 

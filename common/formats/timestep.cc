@@ -12,6 +12,8 @@
 #include <cmath>
 #include <limits>
 
+#include "absl/strings/str_format.h"
+#include "common/formats/agglomerate_params.h"
 #include "common/formats/validate.h"
 
 namespace bpmcal {
@@ -85,6 +87,61 @@ double StabilityLimit(const v1::Scene& s) {
     osc(rot_i, k_t * 0.25 * l0 * l0);
   }
   return limit;
+}
+
+double SpecStabilityLimit(const v1::SimulationSpec& spec) {
+  const v1::Scene& scene = spec.scene();
+  bool needs_plate = false;
+  if (spec.scenario().has_compaction()) {
+    bool piston = false, bottom = false;
+    for (const v1::Wall& w : scene.walls()) {
+      piston = piston || w.name() == "piston";
+      bottom = bottom || w.name() == "bottom";
+    }
+    needs_plate = !(piston && bottom);  // RunSimulation adds them (run.cc)
+  }
+  if (!scene.has_agglomerate() && !needs_plate) return StabilityLimit(scene);
+  // A probe scene: particle-free scenes (agglomerates) are copied cheaply; an explicit scene is
+  // copied once, which is O(particles) like StabilityLimit itself.
+  v1::Scene probe = scene;
+  if (needs_plate) {
+    v1::Wall* plate = probe.add_walls();
+    plate->set_material(spec.scenario().compaction().piston_material());
+    plate->mutable_plane()->mutable_normal()->set_z(1.0);
+  }
+  if (scene.has_agglomerate()) {
+    absl::StatusOr<AgglomerateParams> a = ResolveAgglomerate(scene.agglomerate());
+    if (!a.ok()) return 0.0;  // callers validate first; 0 refuses any Δt
+    probe.clear_agglomerate();
+    const double r = a->particle_radius_m;
+    // The bond modes are not monotone in L0 (k_nb, bending and twisting fall with it, the
+    // shear-arm coupling k_tb (L0/2)² grows), so both ends of the possible lengths are probed:
+    // the shortest bond of a converged packing and the longest the gap range allows.
+    const double l0_min = 2.0 * r + std::max(a->gap_min_m, -a->overlap_tolerance_m);
+    const double l0_max = 2.0 * r + a->gap_max_m;
+    for (int k = 0; k < 2; ++k) {
+      v1::Particle* p = probe.add_particles();
+      p->set_radius_m(r);
+      p->set_material(0);
+      p->mutable_position_m()->set_x(k * l0_min);
+    }
+    for (double l0 : {l0_min, l0_max}) {
+      v1::Bond* b = probe.add_bonds();
+      b->set_i(0);
+      b->set_j(1);
+      b->set_radius_m(a->bond_radius_m);
+      b->set_initial_length_m(l0);
+    }
+  }
+  return StabilityLimit(probe);
+}
+
+absl::Status CheckTimeStep(double dt, double limit, bool force) {
+  if (dt <= kRefuseFactor * limit || force) return absl::OkStatus();
+  return absl::FailedPreconditionError(absl::StrFormat(
+      "scenario.time_step_s: dt = %.6g s exceeds the stability limit %.6g s (refused above "
+      "%.3g x the limit); recommended dt = %.6g s; set scenario.force_time_step to run anyway",
+      dt, limit, kRefuseFactor, kTimeStepSafety * limit));
 }
 
 }  // namespace internal

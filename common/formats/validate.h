@@ -5,11 +5,26 @@
 
 #include "absl/status/status.h"
 #include "bpmcal/v1/scenario.pb.h"
+#include "google/protobuf/message.h"
 
 namespace bpmcal {
 
-// Checks a spec without running it. OK or INVALID_ARGUMENT naming the field.
+// THE decision whether `spec` may run. Checks, in this order: every enum field holds a value
+// the schema defines; the scene (materials, laws, particles, bonds, walls, domain); an
+// agglomerate by its parameters and the particle count they imply (agglomerate_params.h; it is
+// never generated here); the scenario; and Δt against the stability limit of the scene as
+// RunSimulation will prepare it (agglomerate from its parameters, compaction plates included).
+// Returns OK; INVALID_ARGUMENT "<field path>: <reason>", e.g.
+// "scene.particles[3].radius_m: must be > 0"; or FAILED_PRECONDITION
+// "scenario.time_step_s: dt = ... exceeds the stability limit ..." unless
+// scenario.force_time_step. Cost O(particles + bonds + walls), no allocation beyond a copy of a
+// particle-free scene. Thread-safe (no shared state).
 absl::Status ValidateSpec(const v1::SimulationSpec& spec);
+
+// INVALID_ARGUMENT naming the first enum field of `message` (recursively, in field-number
+// order, path relative to `message`) whose value the schema does not define: proto3 enums are
+// open, so JSON with a number and the wire accept any value. Thread-safe.
+absl::Status CheckKnownEnums(const google::protobuf::Message& message);
 
 // Recommended Δt in s for a prepared scene (physics.md §2.3): safety × min(Rayleigh time,
 // 2 sqrt(m_min / k_max)). Also used for the stability check.
@@ -37,5 +52,20 @@ double StabilityLimit(const v1::Scene& prepared_scene);
 
 // Validates a scene; `expanded` = true checks it as prepared (explicit particles only).
 absl::Status ValidateScene(const v1::Scene& scene, bool needs_walls_law);
+
+// Stability limit [s] of the scene RunSimulation will prepare from a validated `spec`, without
+// preparing it: an explicit scene as is; an agglomerate as two of its particles joined by its
+// bond at both ends of the lengths a converged packing can bond, 2r + max(bond_gap_min_m,
+// −overlap_tolerance_m) and 2r + bond_gap_max_m (the bond modes are not monotone in L0, so
+// these two bound every bond: the limit is never above the prepared scene's); plus, for a
+// compaction, a plate of piston_material when the scene does not name both plates. A packing
+// that did not converge may bond closer; RunSimulation checks the prepared scene again.
+// Thread-safe.
+double SpecStabilityLimit(const v1::SimulationSpec& spec);
+
+// OK when dt <= kRefuseFactor × limit or `force`; else FAILED_PRECONDITION
+// "scenario.time_step_s: dt = <dt> s exceeds the stability limit <limit> s (...); recommended
+// dt = <kTimeStepSafety × limit> s; set scenario.force_time_step to run anyway".
+absl::Status CheckTimeStep(double dt, double limit, bool force);
 
 }  // namespace bpmcal::internal

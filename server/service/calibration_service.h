@@ -1,24 +1,30 @@
-// CalibrationService (CLI -> coordinator): thin handlers that check the client role, validate
-// the request, call the queue/store and translate the answer. No SQL here.
-// Thread-safe; `queue`, `store` and `auth` must outlive the service.
+// CalibrationService (CLI -> coordinator): thin handlers that admit the call (admission.h),
+// validate the request, call the queue / read store and translate the answer. No SQL here:
+// reads go through ReadStore (read_store.h) and writes through the queue or JobStore::Submit, so
+// handlers run against tests/server/memory_store.h as well as SqliteStore.
+// Thread-safe; every pointer must outlive the service.
 #pragma once
 
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "server/queue/job_queue.h"
+#include "server/service/artifact_upload.h"
 #include "server/service/auth.h"
 #include "server/service/inflight.h"
-#include "server/store/sqlite_store.h"
+#include "server/store/job_store.h"
+#include "server/store/read_store.h"
 
 namespace bpmcal::server {
 
-// Largest artifact PutArtifact accepts; SQLite's default SQLITE_MAX_LENGTH is 1e9 bytes.
-inline constexpr size_t kMaxArtifactBytes = 512u << 20;
-
 class CalibrationServiceImpl final : public v1::CalibrationService::Service {
  public:
-  CalibrationServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth,
+  CalibrationServiceImpl(JobQueue* queue, JobStore* writes, ReadStore* reads, const TokenAuth* auth,
                          const Clock* clock, InflightRpcs* inflight)
-      : queue_(queue), store_(store), auth_(auth), clock_(clock), inflight_(inflight) {}
+      : queue_(queue),
+        writes_(writes),
+        reads_(reads),
+        auth_(auth),
+        clock_(clock),
+        inflight_(inflight) {}
 
   grpc::Status SubmitSimulation(grpc::ServerContext* ctx, const v1::SubmitSimulationRequest* req,
                                 v1::SubmitSimulationResponse* resp) override;
@@ -40,7 +46,8 @@ class CalibrationServiceImpl final : public v1::CalibrationService::Service {
   absl::StatusOr<JobRecord> LoadJob(const std::string& id);
 
   JobQueue* const queue_;
-  SqliteStore* const store_;
+  JobStore* const writes_;
+  ReadStore* const reads_;
   const TokenAuth* const auth_;
   const Clock* const clock_;
   InflightRpcs* const inflight_;

@@ -28,7 +28,7 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   s->queue_ = std::move(*queue);
   s->auth_ = std::make_unique<TokenAuth>(options.client_token, options.worker_token);
   s->calibration_ = std::make_unique<CalibrationServiceImpl>(
-      s->queue_.get(), s->store_.get(), s->auth_.get(), s->clock_, &s->inflight_);
+      s->queue_.get(), s->store_.get(), s->store_.get(), s->auth_.get(), s->clock_, &s->inflight_);
   s->worker_ = std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get(),
                                                    &s->inflight_);
 

@@ -1,59 +1,28 @@
 #include "server/service/validate.h"
 
-#include <cmath>
-#include <vector>
-
 #include "absl/strings/str_cat.h"
 #include "common/formats/validate.h"
 
 namespace bpmcal::server {
 namespace {
 
-using google::protobuf::FieldDescriptor;
-using google::protobuf::Message;
-using google::protobuf::Reflection;
-
 absl::Status Invalid(const std::string& field, const std::string& why) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": ", why));
 }
 
-absl::Status CheckEnumsAt(const Message& m, const std::string& path) {
-  const Reflection* r = m.GetReflection();
-  std::vector<const FieldDescriptor*> fields;
-  r->ListFields(m, &fields);
-  for (const FieldDescriptor* f : fields) {
-    const std::string name = path.empty() ? f->name() : absl::StrCat(path, ".", f->name());
-    const bool is_enum = f->cpp_type() == FieldDescriptor::CPPTYPE_ENUM;
-    const bool is_message = f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE;
-    if (!is_enum && !is_message) continue;
-    const int n = f->is_repeated() ? r->FieldSize(m, f) : 1;
-    for (int i = 0; i < n; ++i) {
-      const std::string at = f->is_repeated() ? absl::StrCat(name, "[", i, "]") : name;
-      if (is_enum) {
-        const int v = f->is_repeated() ? r->GetRepeatedEnumValue(m, f, i) : r->GetEnumValue(m, f);
-        if (f->enum_type()->FindValueByNumber(v) == nullptr) {
-          return Invalid(at, absl::StrCat("unknown ", f->enum_type()->name(), " value ", v));
-        }
-      } else {
-        const Message& sub =
-            f->is_repeated() ? r->GetRepeatedMessage(m, f, i) : r->GetMessage(m, f);
-        if (absl::Status s = CheckEnumsAt(sub, at); !s.ok()) return s;
-      }
-    }
-  }
-  return absl::OkStatus();
-}
-
 }  // namespace
 
-absl::Status CheckKnownEnums(const Message& message) { return CheckEnumsAt(message, ""); }
+absl::Status CheckKnownEnums(const google::protobuf::Message& message) {
+  return bpmcal::CheckKnownEnums(message);
+}
 
-// One set of spec rules: the solver's own (solver/scenario/validate.cc), so the coordinator
-// refuses exactly what a worker would refuse, before any worker is bothered.
+// One set of spec rules: THE validator (common/formats/validate.h), the same function the
+// worker runs inside RunSimulation, so the coordinator refuses exactly what a worker would
+// refuse, before any worker is bothered. Every message starts with a field path.
 absl::Status ValidateSimulationSpec(const v1::SimulationSpec& spec, const std::string& prefix) {
   absl::Status s = bpmcal::ValidateSpec(spec);
-  if (s.ok() || s.code() != absl::StatusCode::kInvalidArgument) return s;
-  return absl::InvalidArgumentError(absl::StrCat(prefix, s.message()));
+  if (s.ok()) return s;
+  return absl::Status(s.code(), absl::StrCat(prefix, s.message()));
 }
 
 absl::Status CheckIdentifier(const std::string& value, const std::string& field, bool required) {

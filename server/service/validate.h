@@ -11,12 +11,13 @@
 
 namespace bpmcal::server {
 
-// INVALID_ARGUMENT naming the first enum field (recursively, in field-number order) whose
-// value is not one the schema defines (proto3 enums are open, so the wire accepts any).
+// bpmcal::CheckKnownEnums (common/formats/validate.h) for a whole request: INVALID_ARGUMENT
+// naming the first enum field whose value the schema does not define.
 absl::Status CheckKnownEnums(const google::protobuf::Message& message);
 
-// bpmcal::ValidateSpec (the solver's rules) with `prefix` (e.g. "spec.") before the field
-// path of its INVALID_ARGUMENT message: "spec.scenario.time_step_s: must be > 0".
+// bpmcal::ValidateSpec (THE validator, common/formats/validate.h) with `prefix` (e.g. "spec.")
+// before the field path of its message, code unchanged: INVALID_ARGUMENT
+// "spec.scenario.time_step_s: must be > 0", or FAILED_PRECONDITION for Δt above the limit.
 absl::Status ValidateSimulationSpec(const v1::SimulationSpec& spec, const std::string& prefix);
 
 // "" is allowed; otherwise 1..128 characters of [A-Za-z0-9._:@-] (ids appear in logs, lease

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "absl/strings/str_cat.h"
+#include "server/service/admission.h"
 #include "server/service/status_map.h"
 #include "server/service/validate.h"
 #include "spdlog/spdlog.h"
@@ -32,9 +33,8 @@ absl::Status CheckLeaseId(const std::string& lease_id) {
 grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
                                                const v1::RegisterWorkerRequest* req,
                                                v1::RegisterWorkerResponse* resp) {
-  InflightRpcs::Scope inflight(inflight_);
-  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
+  Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
+  if (!admit.ok()) return admit.status();
   BPMCAL_RETURN_IF_ERROR(CheckKnownEnums(*req));
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", false));
   if (req->hostname().size() > 256) return ToGrpcStatus(Invalid("hostname: longer than 256"));
@@ -61,9 +61,8 @@ grpc::Status WorkerServiceImpl::RegisterWorker(grpc::ServerContext* ctx,
 grpc::Status WorkerServiceImpl::AcquireJob(grpc::ServerContext* ctx,
                                            const v1::AcquireJobRequest* req,
                                            v1::AcquireJobResponse* resp) {
-  InflightRpcs::Scope inflight(inflight_);
-  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
+  Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
+  if (!admit.ok()) return admit.status();
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   int64_t wait_ms = req->wait_ms();
   const auto deadline = ctx->deadline();
@@ -94,9 +93,8 @@ grpc::Status WorkerServiceImpl::AcquireJob(grpc::ServerContext* ctx,
 
 grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx, const v1::HeartbeatRequest* req,
                                           v1::HeartbeatResponse* resp) {
-  InflightRpcs::Scope inflight(inflight_);
-  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
+  Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
+  if (!admit.ok()) return admit.status();
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
   const double f = req->progress().fraction();
@@ -115,9 +113,8 @@ grpc::Status WorkerServiceImpl::Heartbeat(grpc::ServerContext* ctx, const v1::He
 grpc::Status WorkerServiceImpl::CompleteJob(grpc::ServerContext* ctx,
                                             const v1::CompleteJobRequest* req,
                                             v1::CompleteJobResponse* resp) {
-  InflightRpcs::Scope inflight(inflight_);
-  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
+  Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
+  if (!admit.ok()) return admit.status();
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
   if (!req->has_result()) return ToGrpcStatus(Invalid("result: required"));
@@ -132,9 +129,8 @@ grpc::Status WorkerServiceImpl::CompleteJob(grpc::ServerContext* ctx,
 
 grpc::Status WorkerServiceImpl::FailJob(grpc::ServerContext* ctx, const v1::FailJobRequest* req,
                                         v1::FailJobResponse* resp) {
-  InflightRpcs::Scope inflight(inflight_);
-  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
+  Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
+  if (!admit.ok()) return admit.status();
   BPMCAL_RETURN_IF_ERROR(CheckIdentifier(req->worker_id(), "worker_id", true));
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
   if (req->error().empty()) return ToGrpcStatus(Invalid("error: required (say why it failed)"));
@@ -148,11 +144,10 @@ grpc::Status WorkerServiceImpl::FailJob(grpc::ServerContext* ctx, const v1::Fail
 grpc::Status WorkerServiceImpl::FetchArtifact(grpc::ServerContext* ctx,
                                               const v1::FetchArtifactRequest* req,
                                               grpc::ServerWriter<v1::ArtifactChunk>* writer) {
-  InflightRpcs::Scope inflight(inflight_);
-  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kWorker));
+  Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
+  if (!admit.ok()) return admit.status();
   BPMCAL_RETURN_IF_ERROR(CheckSha256(req->sha256(), "sha256"));
-  absl::StatusOr<std::optional<Artifact>> artifact = store_->GetArtifact(req->sha256());
+  absl::StatusOr<std::optional<Artifact>> artifact = reads_->GetArtifact(req->sha256());
   BPMCAL_RETURN_IF_ERROR(artifact.status());
   if (!artifact->has_value()) {
     return ToGrpcStatus(absl::NotFoundError(absl::StrCat("sha256: no artifact ", req->sha256())));

@@ -1,12 +1,12 @@
 // WorkerService (bpmcal-worker -> coordinator): thin handlers over JobQueue; worker role.
-// Thread-safe; `queue`, `store` and `auth` must outlive the service.
+// Thread-safe; `queue`, `reads` and `auth` must outlive the service.
 #pragma once
 
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "server/queue/job_queue.h"
 #include "server/service/auth.h"
 #include "server/service/inflight.h"
-#include "server/store/sqlite_store.h"
+#include "server/store/read_store.h"
 
 namespace bpmcal::server {
 
@@ -15,9 +15,9 @@ inline constexpr size_t kArtifactChunkBytes = 1u << 20;
 
 class WorkerServiceImpl final : public v1::WorkerService::Service {
  public:
-  WorkerServiceImpl(JobQueue* queue, SqliteStore* store, const TokenAuth* auth,
+  WorkerServiceImpl(JobQueue* queue, ReadStore* reads, const TokenAuth* auth,
                     InflightRpcs* inflight)
-      : queue_(queue), store_(store), auth_(auth), inflight_(inflight) {}
+      : queue_(queue), reads_(reads), auth_(auth), inflight_(inflight) {}
 
   grpc::Status RegisterWorker(grpc::ServerContext* ctx, const v1::RegisterWorkerRequest* req,
                               v1::RegisterWorkerResponse* resp) override;
@@ -35,7 +35,7 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
 
  private:
   JobQueue* const queue_;
-  SqliteStore* const store_;
+  ReadStore* const reads_;
   const TokenAuth* const auth_;
   InflightRpcs* const inflight_;
 };

@@ -32,27 +32,12 @@
 
 #include "absl/status/statusor.h"
 #include "server/store/job_store.h"
+#include "server/store/read_store.h"
 #include "server/store/sqlite_util.h"
 
 namespace bpmcal::server {
 
-struct JobFilter {
-  v1::JobState state = v1::JOB_STATE_UNSPECIFIED;  // UNSPECIFIED = any
-  std::string campaign_id;                         // "" = any
-  uint32_t limit = 100;
-};
-
-struct StoredResult {
-  std::string lease_id;
-  std::string result_blob;  // serialized bpmcal.v1.SimulationResult
-};
-
-struct Artifact {
-  std::string kind;
-  std::string bytes;
-};
-
-class SqliteStore final : public JobStore {
+class SqliteStore final : public JobStore, public ReadStore {
  public:
   // Opens (creating if missing) the database at `path`, sets WAL, busy_timeout and applies the
   // embedded migrations. FAILED_PRECONDITION if the schema is newer than this binary's;
@@ -68,11 +53,10 @@ class SqliteStore final : public JobStore {
   absl::StatusOr<std::optional<JobRecord>> FindJobByIdempotencyKey(const std::string& key) override;
   absl::StatusOr<std::string> LoadSpec(const std::string& id) override;
 
-  // Newest first (by seq).
-  absl::StatusOr<std::vector<JobRecord>> ListJobs(const JobFilter& filter);
-  // NOT_FOUND if the job has no recorded result.
-  absl::StatusOr<StoredResult> GetResult(const std::string& job_id);
-  absl::StatusOr<std::optional<Artifact>> GetArtifact(const std::string& sha256);
+  // ReadStore (read_store.h).
+  absl::StatusOr<std::vector<JobRecord>> ListJobs(const JobFilter& filter) override;
+  absl::StatusOr<StoredResult> GetResult(const std::string& job_id) override;
+  absl::StatusOr<std::optional<Artifact>> GetArtifact(const std::string& sha256) override;
   // Number of write groups committed and batches applied (for logs and tests of grouping).
   struct WriteStats {
     uint64_t groups = 0;

@@ -135,12 +135,9 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   const double dt = sc.time_step_s();
   const double limit = internal::StabilityLimit(scene);
   const double recommended = internal::kTimeStepSafety * limit;
-  if (dt > internal::kRefuseFactor * limit && !sc.force_time_step()) {
-    return absl::FailedPreconditionError(absl::StrFormat(
-        "scenario.time_step_s: dt = %.6g s exceeds the stability limit %.6g s (refused above "
-        "%.3g x the limit); recommended dt = %.6g s; set scenario.force_time_step to run anyway",
-        dt, limit, internal::kRefuseFactor, recommended));
-  }
+  // Normally ValidateSpec refused already (same function, bound from the spec); this catches an
+  // agglomerate whose packing did not converge and bonded closer than the validator assumed.
+  if (auto st = internal::CheckTimeStep(dt, limit, sc.force_time_step()); !st.ok()) return st;
 
   // Domain: the scene's box, or the particles' box grown by its size (at least 10 r_max), the
   // distance the fastest particle can travel and the free-fall drop over the expected run.

@@ -74,20 +74,6 @@ int DecodeStatus(int status) {
 
 }  // namespace
 
-TempDir::TempDir() {
-  const char* base = std::getenv("TMPDIR");
-  std::string pattern = absl::StrCat(base != nullptr ? base : "/tmp", "/bpmcal-itest-XXXXXX");
-  char* made = mkdtemp(pattern.data());
-  path_ = made != nullptr ? made : "";
-}
-
-TempDir::~TempDir() {
-  const char* keep = std::getenv("BPMCAL_KEEP_TEST_DIRS");
-  if (keep != nullptr && std::string(keep) == "1") return;
-  std::error_code ec;
-  if (!path_.empty()) std::filesystem::remove_all(path_, ec);
-}
-
 Process::Process(const std::string& binary, const std::vector<std::string>& args,
                  const std::string& log_path, const std::vector<std::string>& extra_env)
     : log_path_(log_path) {

@@ -1,4 +1,4 @@
-// Test harness for the integration tests: temp folders, child processes (fork/exec of the
+// Test harness for the integration tests: child processes (fork/exec of the
 // built binaries, killed when the test ends or the test process dies), a coordinator on a
 // free loopback port, read-only SQLite queries on its database, and tiny specs.
 #pragma once
@@ -12,21 +12,11 @@
 
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bpmcal::itest {
 
-// A fresh folder under $TMPDIR (or /tmp), removed with its contents by the destructor unless
-// the environment has BPMCAL_KEEP_TEST_DIRS=1.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
+using TempDir = test_util::TempDir;  // tests/testing/temp_dir.h
 
 // A child process; stdout and stderr go to `log_path`. The child gets SIGKILL when the test
 // process dies (PR_SET_PDEATHSIG) and when this object is destroyed while it still runs.

@@ -1,4 +1,4 @@
-// Helpers for tests/io: a fresh temporary folder per test and small file utilities.
+// Helpers for tests/io: small file utilities (and the shared TempDir).
 #pragma once
 
 #include <stdlib.h>
@@ -10,41 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "tests/testing/temp_dir.h"
+
 namespace bpmcal::testing_io {
 
-// A new empty folder under $TMPDIR (or /tmp), removed with everything in it on destruction.
-class TempDir {
- public:
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string pattern = std::string(base ? base : "/tmp") + "/bpmcal-io-test-XXXXXX";
-    path_ = ::mkdtemp(pattern.data()) ? pattern : std::string();
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
-  // Writes `text` to `name` inside the folder and returns its path.
-  std::string Write(const std::string& name, const std::string& text) const {
-    std::ofstream(File(name)) << text;
-    return File(name);
-  }
-
-  // Names of the entries in the folder, sorted.
-  std::vector<std::string> Entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : std::filesystem::directory_iterator(path_))
-      names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
- private:
-  std::string path_;
-};
+using TempDir = test_util::TempDir;  // tests/testing/temp_dir.h
 
 inline std::string ReadAll(const std::string& path) {
   std::ifstream in(path);

@@ -14,6 +14,7 @@
 #include "grpcpp/create_channel.h"
 #include "gtest/gtest.h"
 #include "server/store/sqlite_util.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bpmcal::server {
 namespace {
@@ -24,11 +25,7 @@ using std::chrono::milliseconds;
 class CoordinatorProcessTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("bpmcal_process_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = tmp_.path();
     db_ = (dir_ / "c.db").string();
   }
   void TearDown() override {
@@ -37,7 +34,6 @@ class CoordinatorProcessTest : public ::testing::Test {
       waitpid(pid_, nullptr, 0);
     }
     if (HasFailure()) std::fprintf(stderr, "coordinator stderr:\n%s\n", ReadStderr().c_str());
-    fs::remove_all(dir_);
   }
 
   // Starts the coordinator; returns its pid. stderr goes to dir_/stderr.
@@ -98,6 +94,7 @@ class CoordinatorProcessTest : public ::testing::Test {
     return std::string(std::istreambuf_iterator<char>(in), {});
   }
 
+  test_util::TempDir tmp_{"bpmcal-process-test"};  // removed with its files after the test
   fs::path dir_;
   std::string db_;
   pid_t pid_ = -1;

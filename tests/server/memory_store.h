@@ -1,5 +1,6 @@
-// An in-memory JobStore for queue tests: applies each batch synchronously (atomically: a
-// failing batch changes nothing) and can be told to fail the next write.
+// An in-memory JobStore + ReadStore for queue and handler tests: applies each batch
+// synchronously (atomically: a failing batch changes nothing) and can be told to fail the next
+// write.
 #pragma once
 
 #include <map>
@@ -7,10 +8,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/store/job_store.h"
+#include "server/store/read_store.h"
 
 namespace bpmcal::server::testing {
 
-class MemoryStore final : public JobStore {
+class MemoryStore final : public JobStore, public ReadStore {
  public:
   std::shared_future<absl::Status> Submit(WriteBatch batch) override {
     std::promise<absl::Status> p;
@@ -72,6 +74,32 @@ class MemoryStore final : public JobStore {
     return it->second;
   }
 
+  // ---- ReadStore ----
+  absl::StatusOr<std::vector<JobRecord>> ListJobs(const JobFilter& filter) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<JobRecord> out;
+    for (auto it = state_.by_seq.rbegin(); it != state_.by_seq.rend(); ++it) {
+      if (out.size() >= filter.limit) break;
+      const JobRecord& j = state_.jobs.at(it->second);
+      if (filter.state != v1::JOB_STATE_UNSPECIFIED && j.state != filter.state) continue;
+      if (!filter.campaign_id.empty() && j.campaign_id != filter.campaign_id) continue;
+      out.push_back(j);
+    }
+    return out;
+  }
+  absl::StatusOr<StoredResult> GetResult(const std::string& job_id) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = state_.result_blobs.find(job_id);
+    if (it == state_.result_blobs.end()) return absl::NotFoundError(job_id);
+    return it->second;
+  }
+  absl::StatusOr<std::optional<Artifact>> GetArtifact(const std::string& sha256) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = state_.artifacts.find(sha256);
+    if (it == state_.artifacts.end()) return std::optional<Artifact>();
+    return std::optional<Artifact>(it->second);
+  }
+
   // ---- test inspection ----
   void FailNextWrite() {
     std::lock_guard<std::mutex> lock(mu_);
@@ -98,6 +126,8 @@ class MemoryStore final : public JobStore {
     std::map<int64_t, std::string> by_seq;
     std::map<std::string, std::string> specs;
     std::multimap<std::string, std::string> results;  // job id -> lease id
+    std::map<std::string, StoredResult> result_blobs;  // job id -> what GetResult returns
+    std::map<std::string, Artifact> artifacts;         // sha256 -> artifact
     std::map<std::string, WorkerRecord> workers;
     std::vector<AppendEvent> events;
   };
@@ -118,6 +148,7 @@ class MemoryStore final : public JobStore {
     // The real schema has results.job_id UNIQUE; a second insert is an error.
     if (s.results.count(m.job_id)) return absl::AlreadyExistsError(m.job_id);
     s.results.insert({m.job_id, m.lease_id});
+    s.result_blobs[m.job_id] = StoredResult{m.lease_id, m.result_blob};
     return absl::OkStatus();
   }
   static absl::Status Apply(State& s, const UpsertWorker& m) {
@@ -128,7 +159,10 @@ class MemoryStore final : public JobStore {
     s.events.push_back(m);
     return absl::OkStatus();
   }
-  static absl::Status Apply(State&, const InsertArtifact&) { return absl::OkStatus(); }
+  static absl::Status Apply(State& s, const InsertArtifact& m) {
+    s.artifacts.emplace(m.sha256, Artifact{m.kind, m.bytes ? *m.bytes : std::string()});
+    return absl::OkStatus();  // content-addressed: a second insert of the same hash is a no-op
+  }
 
   std::mutex mu_;
   State state_;

@@ -9,6 +9,7 @@
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
 #include "server/service/coordinator_server.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bpmcal::server {
 namespace {
@@ -36,11 +37,7 @@ v1::SimulationSpec ValidSpec() {
 class ServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("bpmcal_service_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = tmp_.path();
     auto store = SqliteStore::Open((dir_ / "c.db").string());
     ASSERT_TRUE(store.ok()) << store.status();
     ServerOptions o;
@@ -58,10 +55,7 @@ class ServiceTest : public ::testing::Test {
     client_ = v1::CalibrationService::NewStub(channel);
     worker_ = v1::WorkerService::NewStub(channel);
   }
-  void TearDown() override {
-    server_.reset();
-    fs::remove_all(dir_);
-  }
+  void TearDown() override { server_.reset(); }
 
   static std::unique_ptr<grpc::ClientContext> Ctx(const std::string& token) {
     auto ctx = std::make_unique<grpc::ClientContext>();
@@ -94,6 +88,7 @@ class ServiceTest : public ::testing::Test {
     EXPECT_EQ(s.error_message().rfind(field + ":", 0), 0u) << s.error_message();
   }
 
+  test_util::TempDir tmp_{"bpmcal-service-test"};  // removed with its files after the test
   fs::path dir_;
   std::unique_ptr<CoordinatorServer> server_;
   std::unique_ptr<v1::CalibrationService::Stub> client_;

@@ -8,6 +8,7 @@
 #include "server/queue/clock.h"
 #include "server/queue/job_queue.h"
 #include "server/store/migrations.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bpmcal::server {
 namespace {
@@ -16,14 +17,7 @@ namespace fs = std::filesystem;
 
 class StoreTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("bpmcal_store_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  void SetUp() override { dir_ = tmp_.path(); }
 
   std::string Path(const std::string& name) { return (dir_ / name).string(); }
 
@@ -44,6 +38,7 @@ class StoreTest : public ::testing::Test {
     return j;
   }
 
+  test_util::TempDir tmp_{"bpmcal-store-test"};  // removed with its files after the test
   fs::path dir_;
 };
 
