@@ -1,4 +1,4 @@
-// The CLI's file side: reading spec files and writing a result folder, through solver/io
+// The CLI's file side: reading spec files and writing a result folder, through common/formats
 // (the same code bpmcal-sim uses, so `bpmcal simulate` and `bpmcal-sim run` write the same
 // files).
 #pragma once
