@@ -253,6 +253,14 @@ int Run(const Args& a) {
               v1::StopReason_Name(f.stop_reason()).c_str(),
               static_cast<unsigned long long>(f.steps()), f.model_time_s(), f.wall_time_s(),
               f.steps_per_s());
+  if (f.overlaps().contacts() > 0) {
+    // Hertz is a small-strain law: say when a result rests on contacts far outside it.
+    std::printf(
+        "warning: %llu contacts exceeded overlap/radius %.3g (largest %.3g, first at t = %.6g s); "
+        "Hertz is not valid there\n",
+        static_cast<unsigned long long>(f.overlaps().contacts()), f.overlaps().threshold_ratio(),
+        f.overlaps().max_ratio(), f.overlaps().first_time_s());
+  }
   std::printf("wrote %s\n", a.out.c_str());
   return kOk;
 }

@@ -113,7 +113,8 @@ inline ContactParams MakeContactParams(double e_i, double nu_i, double e_j, doub
 //   F_n = [(2/3) k_n ξ_n + 2 sqrt(5/6) α sqrt(k_n m*) v_n] n
 //   F_s = −k_t ξ_t,  F_d = 2 sqrt(5/6) α sqrt(k_t m*) v_t
 //   total (default):  f_lim = μ_s max(F_n·n, 0); F_t = F_s + F_d;
-//                     |F_t| > f_lim: F_t = f_lim F_t/|F_t|, ξ_t = −(F_t − F_d)/k_t (⊥ n)
+//                     |F_t| > f_lim: F_t = f_lim F_t/|F_t|, ξ_t = −(F_t − F_d)/k_t (⊥ n),
+//                     or ξ_t = 0 where (F_t − F_d)·F_t ≤ 0 (the dashpot alone is over the cap)
 //   spring_only (MUSEN 1.74): |F_s| ≤ μ_s |F_n·n|: F_t = F_s + F_d;
 //                     else F_t = μ_s |F_n·n| F_s/|F_s|, ξ_t = −F_t/k_t
 //   τ_i = −μ_r r_i |F_n,el| ω_i/|ω_i|  (zero when ω_i = 0), same for j
@@ -165,7 +166,13 @@ BPMCAL_HD BPMCAL_INLINE ContactLoads HertzMindlinContact(const ContactParams& p,
     if (ft2 > f_lim * f_lim) {
       // Sliding: the total force is capped; the spring carries what the dashpot does not.
       f_t = (f_lim / sqrt(ft2)) * f_t;
-      xi = (-1.0 / k_t) * (f_t - f_d);
+      const Vec3 f_spring = f_t - f_d;
+      // Reset to −(F_t − F_d)/k_t, except where that spring force would oppose F_t (the
+      // dashpot alone exceeds the limit: contact onset, the attractive tail): then the spring
+      // is emptied. Kept, such a spring grows with k_t ∝ sqrt(ξ_n) faster than the dashpot
+      // (∝ ξ_n^¼) and turns the friction force along the slip a few steps later (measured:
+      // 10 % of the steps of a 45° impact at C_r = 0.5, tangential impulse 13 % below μ J_n).
+      xi = Dot(f_spring, f_t) > 0.0 ? (-1.0 / k_t) * f_spring : Vec3{};
       xi -= Dot(xi, n) * n;
     }
   } else {

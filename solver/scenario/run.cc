@@ -366,6 +366,12 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   f->set_recommended_time_step_s(recommended);
   f->set_neighbor_rebuilds(sys.rebuilds());
   f->set_threads(sys.threads());
+  const OverlapReport ov = sys.overlap_report();
+  v1::OverlapWarning* w = f->mutable_overlaps();
+  w->set_threshold_ratio(ov.threshold_ratio);
+  w->set_contacts(ov.contacts);
+  w->set_max_ratio(ov.max_ratio);
+  if (ov.contacts > 0) w->set_first_time_s(ov.first_time_s);
   return result;
 }
 

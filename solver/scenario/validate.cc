@@ -166,6 +166,19 @@ absl::Status ValidateScene(const v1::Scene& s, bool needs_wall_law) {
     if (auto st = CheckBondLaw(s.bond_law()); !st.ok()) return st;
   }
   if (!Finite(s.gravity_m_s2())) return Bad("scene.gravity_m_s2", "must be finite");
+  // Law switches (physics.md §2.5): values outside the enums (JSON integers) are refused.
+  if (!v1::Compatibility_IsValid(s.compatibility()))
+    return Bad("scene.compatibility", "unknown value");
+  if (!v1::TangentialLimit_IsValid(s.tangential_limit()))
+    return Bad("scene.tangential_limit", "unknown value");
+  if (!v1::WallContactRule_IsValid(s.wall_contact_rule()))
+    return Bad("scene.wall_contact_rule", "unknown value");
+  if (!v1::ContactArm_IsValid(s.contact_arm())) return Bad("scene.contact_arm", "unknown value");
+  if (!v1::BondedContact_IsValid(s.bonded_contact()))
+    return Bad("scene.bonded_contact", "unknown value");
+  if (!(s.overlap_warning_ratio() >= 0.0) || !std::isfinite(s.overlap_warning_ratio())) {
+    return Bad("scene.overlap_warning_ratio", "must be >= 0 (0 = default 0.5)");
+  }
   const std::uint32_t n = s.particles_size();
   for (std::uint32_t i = 0; i < n; ++i) {
     const v1::Particle& p = s.particles(i);

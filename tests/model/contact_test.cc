@@ -196,10 +196,44 @@ TEST(HertzMindlinCoulomb, TotalRuleCapsSpringPlusDashpotAtOnset) {
   EXPECT_NEAR(l.force_i.x, -cap, 1e-12 * cap);
   EXPECT_EQ(l.force_i.y, 0.0);
   EXPECT_NEAR(l.force_i.z, o.f_n(), 1e-12 * o.f_n());  // v_n = 0: no normal damping
-  const double f_d = o.c_t() * o.u;                    // < 0: the dashpot opposes u
-  const double xi = -(-cap - f_d) / o.k_t();
+  // The dashpot alone is over the cap, so F_t − F_d points against F_t: the spring is
+  // emptied (a spring opposing the friction would turn it along the slip as k_t grows).
+  EXPECT_EQ(Norm(spring), 0.0);
+}
+
+TEST(HertzMindlinCoulomb, TotalRuleResetsTheSpringToCarryWhatTheDashpotDoesNot) {
+  // Later in a slide: a stored spring of 10 µm along −x (pushing i along −x, against the slip
+  // u = 1 mm/s along +x) at ξ_n = 1 µm, C_r = 0.5. Trial F_s + F_d exceeds μ F_n; both parts
+  // oppose the slip, so F_t = −μ F_n x̂ and ξ = −(F_t − F_d)/k_t. 1e-12 relative.
+  Onset o;
+  o.overlap = 1e-6;
+  o.u = 1e-3;
+  const ContactParams p = MakeContactParams(o.e, o.nu, o.e, o.nu, 0.5, o.mu, 0.0);
+  Vec3 spring{10e-6, 0.0, 0.0};
+  const ContactLoads l = HertzMindlinContact(p, o.Kin(), kDt, &spring);
+  const double cap = o.mu * o.f_n();
+  ASSERT_GT(o.k_t() * 10e-6, cap);           // sliding
+  ASSERT_LT(std::fabs(o.c_t() * o.u), cap);  // the dashpot alone is below the cap
+  EXPECT_NEAR(l.force_i.x, -cap, 1e-12 * cap);
+  const double xi = -(-cap - o.c_t() * o.u) / o.k_t();
   EXPECT_NEAR(spring.x, xi, 1e-12 * std::fabs(xi));
-  EXPECT_EQ(spring.z, 0.0);
+}
+
+TEST(HertzMindlinCoulomb, FrictionNeverPushesAlongTheSlipWhileTheOverlapGrows) {
+  // Contact onset with the overlap growing from 1 nm to 1 µm over 2000 steps at a constant
+  // slip u = 1 m/s, C_r = 0.5 (the dashpot dominates at first). At every step the friction
+  // force must oppose the slip and equal μ_s F_n (gross sliding). 1e-12 relative.
+  Onset o;
+  const ContactParams p = MakeContactParams(o.e, o.nu, o.e, o.nu, 0.5, o.mu, 0.0);
+  Vec3 spring;
+  for (int k = 0; k < 2000; ++k) {
+    ContactKinematics c = o.Kin();
+    c.overlap = 1e-9 + k * 0.5e-9;
+    const ContactLoads l = HertzMindlinContact(p, c, kDt, &spring);
+    const double cap = o.mu * l.force_i.z;
+    ASSERT_LT(l.force_i.x, 0.0) << "step " << k;
+    ASSERT_NEAR(l.force_i.x, -cap, 1e-12 * cap) << "step " << k;
+  }
 }
 
 TEST(HertzMindlinCoulomb, SpringOnlyRuleAddsTheDashpotUncapped) {
@@ -220,8 +254,8 @@ TEST(HertzMindlinCoulomb, SpringOnlyRuleAddsTheDashpotUncapped) {
 
 TEST(HertzMindlinCoulomb, NoFrictionInTheAttractiveTail) {
   // Separating fast (v_n = +2 m/s) at small overlap: F_n·n = f_el + c_n v_n < 0 (the unclipped
-  // tail). Total rule: f_lim = μ_s max(F_n·n, 0) = 0, so F_t = 0 and the spring holds
-  // −(0 − F_d)/k_t = F_d/k_t. 1e-12 relative.
+  // tail). Total rule: f_lim = μ_s max(F_n·n, 0) = 0, so F_t = 0, and the spring is emptied
+  // (F_t − F_d = −F_d has no component along F_t = 0).
   const Onset o;
   const ContactParams p = MakeContactParams(o.e, o.nu, o.e, o.nu, 0.5, o.mu, 0.0);
   ContactKinematics c = o.Kin();
@@ -231,8 +265,7 @@ TEST(HertzMindlinCoulomb, NoFrictionInTheAttractiveTail) {
   ASSERT_LT(l.force_i.z, 0.0);
   EXPECT_EQ(l.force_i.x, 0.0);
   EXPECT_EQ(l.force_i.y, 0.0);
-  const double xi = o.c_t() * o.u / o.k_t();
-  EXPECT_NEAR(spring.x, xi, 1e-12 * std::fabs(xi));
+  EXPECT_EQ(Norm(spring), 0.0);
 }
 
 TEST(HertzMindlinCoulomb, TotalRuleSticksBelowTheLimit) {
