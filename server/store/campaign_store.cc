@@ -247,7 +247,7 @@ absl::Status CampaignStore::RecordTrial(const TrialRecord& t, const std::vector<
     CS_ASSIGN(c, Statement::Prepare(db,
                                     "UPDATE campaigns SET running_s = running_s + ?, updated_ms = ?, "
                                     "best_trial_id = (SELECT trial_id FROM best_trials_view WHERE "
-                                    "campaign_id = ?1) WHERE id = ?3"));
+                                    "campaign_id = ?3) WHERE id = ?3"));
     c.Bind(1, add_running_s).Bind(2, now_ms).Bind(3, t.trial.campaign_id());
     return c.Run();
   });
