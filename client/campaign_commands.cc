@@ -12,9 +12,9 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/ascii.h"
 #include "absl/strings/str_join.h"
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "client/connection.h"
@@ -79,8 +79,8 @@ class CampaignCli {
 
  private:
   int Report(const absl::Status& s, const std::string& what) {
-    err_ << "bpmcal: " << what << ": " << s.message() << " ["
-         << absl::StatusCodeToString(s.code()) << "]\n";
+    err_ << "bpmcal: " << what << ": " << s.message() << " [" << absl::StatusCodeToString(s.code())
+         << "]\n";
     return ExitCodeFor(s);
   }
   int Usage(const std::string& m) {
@@ -127,15 +127,15 @@ class CampaignCli {
       v1::Experiment* x = spec.mutable_experiments(e)->mutable_experiment();
       if (x->curve().x_size() > 0) continue;
       if (x->source().files_size() == 0) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            path, ": spec.experiments[", e, "].experiment: needs a curve or a source"));
+        return absl::InvalidArgumentError(absl::StrCat(path, ": spec.experiments[", e,
+                                                       "].experiment: needs a curve or a source"));
       }
 #ifdef BPMCAL_HAVE_EXPERIMENT_IMPORT
       absl::StatusOr<v1::Experiment> imported = ImportExperiment(*x, base);
       if (!imported.ok()) {
         return absl::Status(imported.status().code(),
-                            absl::StrCat(path, ": spec.experiments[", e, "].experiment.source: ",
-                                         imported.status().message()));
+                            absl::StrCat(path, ": spec.experiments[", e,
+                                         "].experiment.source: ", imported.status().message()));
       }
       *x = std::move(*imported);
 #else
@@ -178,11 +178,12 @@ class CampaignCli {
       out_ << ToJson(resp);
       return kExitOk;
     }
-    out_ << absl::StrFormat("%-14s  %-10s  %9s  %-12s  %s\n", "ID", "STATE", "TRIALS", "BEST", "NAME");
+    out_ << absl::StrFormat("%-14s  %-10s  %9s  %-12s  %s\n", "ID", "STATE", "TRIALS", "BEST",
+                            "NAME");
     for (const v1::Campaign& c : resp.campaigns()) {
-      out_ << absl::StrFormat("%-14s  %-10s  %4u/%-4u  %-12s  %s\n", c.id(), StateOf(c.state()),
-                              c.trials(), c.max_trials(),
-                              c.best_trial_id().empty() ? "-" : Short(c.best_objective()), c.name());
+      out_ << absl::StrFormat(
+          "%-14s  %-10s  %4u/%-4u  %-12s  %s\n", c.id(), StateOf(c.state()), c.trials(),
+          c.max_trials(), c.best_trial_id().empty() ? "-" : Short(c.best_objective()), c.name());
     }
     return kExitOk;
   }
@@ -195,9 +196,10 @@ class CampaignCli {
          << c.failed_trials() << " penalised)\n";
     out_ << "mean_job_wall_s: " << Short(c.mean_job_wall_s()) << "\n";
     if (!c.best_trial_id().empty()) {
-      out_ << "best_trial: " << c.best_trial_id() << "\nbest_objective: " << Exact(c.best_objective())
-           << "\n";
-      for (const v1::ParameterValue& p : c.best()) out_ << "  " << p.name() << " = " << Exact(p.value()) << "\n";
+      out_ << "best_trial: " << c.best_trial_id()
+           << "\nbest_objective: " << Exact(c.best_objective()) << "\n";
+      for (const v1::ParameterValue& p : c.best())
+        out_ << "  " << p.name() << " = " << Exact(p.value()) << "\n";
     }
   }
 
@@ -224,7 +226,8 @@ class CampaignCli {
       return kExitOk;
     }
     out_ << "trial " << c->best_trial_id() << " objective " << Exact(c->best_objective()) << "\n";
-    for (const v1::ParameterValue& p : c->best()) out_ << p.name() << " = " << Exact(p.value()) << "\n";
+    for (const v1::ParameterValue& p : c->best())
+      out_ << p.name() << " = " << Exact(p.value()) << "\n";
     return kExitOk;
   }
 
@@ -258,17 +261,23 @@ class CampaignCli {
   }
 
   std::string TrialLine(const v1::Trial& t) {
-    std::string line = absl::StrFormat("%5u  %-9s  %-12s", t.seq(), TrialStateOf(t.state()), Short(t.objective()));
-    for (const v1::ParameterValue& p : t.params()) absl::StrAppend(&line, "  ", absl::StrFormat("%-12s", Short(p.value())));
+    std::string line =
+        absl::StrFormat("%5u  %-9s  %-12s", t.seq(), TrialStateOf(t.state()), Short(t.objective()));
+    for (const v1::ParameterValue& p : t.params())
+      absl::StrAppend(&line, "  ", absl::StrFormat("%-12s", Short(p.value())));
     for (const v1::ExperimentScore& s : t.scores()) {
-      absl::StrAppend(&line, "  ", s.penalised() ? std::string("penalised") : absl::StrFormat("%-10s", Short(s.r2())));
+      absl::StrAppend(
+          &line, "  ",
+          s.penalised() ? std::string("penalised") : absl::StrFormat("%-10s", Short(s.r2())));
     }
     return line;
   }
   std::string TrialHeader(const v1::Trial& t) {
     std::string line = absl::StrFormat("%5s  %-9s  %-12s", "SEQ", "STATE", "OBJECTIVE");
-    for (const v1::ParameterValue& p : t.params()) absl::StrAppend(&line, "  ", absl::StrFormat("%-12s", p.name()));
-    for (const v1::ExperimentScore& s : t.scores()) absl::StrAppend(&line, "  ", absl::StrFormat("%-10s", "R2_" + s.experiment_id()));
+    for (const v1::ParameterValue& p : t.params())
+      absl::StrAppend(&line, "  ", absl::StrFormat("%-12s", p.name()));
+    for (const v1::ExperimentScore& s : t.scores())
+      absl::StrAppend(&line, "  ", absl::StrFormat("%-10s", "R2_" + s.experiment_id()));
     return line;
   }
 
@@ -285,9 +294,11 @@ class CampaignCli {
         csv += "\n";
         header = true;
       }
-      absl::StrAppend(&csv, t.seq(), ",", absl::AsciiStrToLower(TrialStateOf(t.state())), ",", Exact(t.objective()));
+      absl::StrAppend(&csv, t.seq(), ",", absl::AsciiStrToLower(TrialStateOf(t.state())), ",",
+                      Exact(t.objective()));
       for (const auto& p : t.params()) absl::StrAppend(&csv, ",", Exact(p.value()));
-      for (const auto& s : t.scores()) absl::StrAppend(&csv, ",", std::isfinite(s.r2()) ? Exact(s.r2()) : "");
+      for (const auto& s : t.scores())
+        absl::StrAppend(&csv, ",", std::isfinite(s.r2()) ? Exact(s.r2()) : "");
       csv += "\n";
     }
     return csv;
@@ -322,7 +333,8 @@ class CampaignCli {
       PrepareContext(&ctx, args_.token, std::chrono::hours(24 * 365));
       v1::WatchCampaignRequest req;
       req.set_id(id_);
-      std::unique_ptr<grpc::ClientReader<v1::CampaignEvent>> reader = stub_->WatchCampaign(&ctx, req);
+      std::unique_ptr<grpc::ClientReader<v1::CampaignEvent>> reader =
+          stub_->WatchCampaign(&ctx, req);
       v1::CampaignEvent ev;
       while (reader->Read(&ev)) {
         lost_since = std::chrono::steady_clock::time_point::min();
@@ -353,7 +365,8 @@ class CampaignCli {
           out_ << "campaign " << c.id() << " " << StateOf(c.state())
                << (c.stop_reason().empty() ? "" : " (" + c.stop_reason() + ")")
                << (c.error().empty() ? "" : ": " + c.error()) << "\n";
-          for (const v1::ParameterValue& p : c.best()) out_ << "  " << p.name() << " = " << Exact(p.value()) << "\n";
+          for (const v1::ParameterValue& p : c.best())
+            out_ << "  " << p.name() << " = " << Exact(p.value()) << "\n";
           return ExitForState(c.state());
         }
       }

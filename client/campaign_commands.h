@@ -4,8 +4,8 @@
 #include <memory>
 #include <ostream>
 
-#include "client/cli_args.h"
 #include <grpcpp/grpcpp.h>
+#include "client/cli_args.h"
 
 namespace bpmcal::client {
 

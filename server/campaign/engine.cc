@@ -54,8 +54,7 @@ struct CampaignEngine::Run {
 namespace {
 
 bool Terminal(v1::JobState s) {
-  return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED ||
-         s == v1::JOB_STATE_CANCELLED;
+  return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED || s == v1::JOB_STATE_CANCELLED;
 }
 
 }  // namespace
@@ -154,8 +153,8 @@ absl::StatusOr<std::string> CampaignEngine::Create(const v1::CampaignSpec& spec,
   rec.created_ms = rec.updated_ms = clock_->NowMs();
   if (absl::Status s = campaigns_.CreateCampaign(rec, space->names()); !s.ok()) return s;
   ++next_number_;
-  spdlog::info("campaign {} created: {} parameters, {} experiments", rec.id,
-               spec.parameters_size(), spec.experiments_size());
+  spdlog::info("campaign {} created: {} parameters, {} experiments", rec.id, spec.parameters_size(),
+               spec.experiments_size());
   const std::string id = rec.id;
   StartLocked(std::move(rec));
   return id;
@@ -204,7 +203,8 @@ void CampaignEngine::RunLoop(Run* run) {
     stop = *reason;
   }
   absl::Status s = campaigns_.UpdateState(id, state, stop, error, clock_->NowMs());
-  if (!s.ok()) spdlog::error("campaign {}: cannot record its end: {}", id, std::string(s.message()));
+  if (!s.ok())
+    spdlog::error("campaign {}: cannot record its end: {}", id, std::string(s.message()));
   spdlog::info("campaign {} ended: {} {} {}", id, v1::CampaignState_Name(state), stop, error);
   Bump(id);
 }
@@ -412,7 +412,8 @@ absl::StatusOr<v1::Campaign> CampaignEngine::ToProto(const CampaignRecord& rec, 
 absl::StatusOr<v1::Campaign> CampaignEngine::Get(const std::string& id, bool with_spec) {
   absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(id);
   if (!rec.ok()) return rec.status();
-  if (!rec->has_value()) return absl::NotFoundError(absl::StrCat("id: campaign '", id, "' not found"));
+  if (!rec->has_value())
+    return absl::NotFoundError(absl::StrCat("id: campaign '", id, "' not found"));
   return ToProto(**rec, with_spec);
 }
 
@@ -436,18 +437,19 @@ absl::StatusOr<v1::Campaign> CampaignEngine::SetState(const std::string& id,
     std::lock_guard<std::mutex> lock(mu_);
     absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(id);
     if (!rec.ok()) return rec.status();
-    if (!rec->has_value()) return absl::NotFoundError(absl::StrCat("id: campaign '", id, "' not found"));
+    if (!rec->has_value())
+      return absl::NotFoundError(absl::StrCat("id: campaign '", id, "' not found"));
     const v1::CampaignState cur = (*rec)->state;
     const bool final = cur == v1::CAMPAIGN_STATE_SUCCEEDED || cur == v1::CAMPAIGN_STATE_FAILED ||
                        cur == v1::CAMPAIGN_STATE_CANCELLED;
     if (final) {
       if (to != v1::CAMPAIGN_STATE_CANCELLED) {
-        return absl::FailedPreconditionError(absl::StrCat(
-            "id: campaign '", id, "' has ended (", v1::CampaignState_Name(cur), ")"));
+        return absl::FailedPreconditionError(
+            absl::StrCat("id: campaign '", id, "' has ended (", v1::CampaignState_Name(cur), ")"));
       }
     } else if (cur == from_a || cur == from_b) {
-      absl::Status s = campaigns_.UpdateState(id, to, to == v1::CAMPAIGN_STATE_CANCELLED ? "cancelled" : "",
-                                              "", clock_->NowMs());
+      absl::Status s = campaigns_.UpdateState(
+          id, to, to == v1::CAMPAIGN_STATE_CANCELLED ? "cancelled" : "", "", clock_->NowMs());
       if (!s.ok()) return s;
       if (auto it = runs_.find(id); it != runs_.end()) {
         it->second->paused = to == v1::CAMPAIGN_STATE_PAUSED;
@@ -490,7 +492,8 @@ absl::StatusOr<std::vector<v1::Trial>> CampaignEngine::ListTrials(const std::str
 absl::StatusOr<v1::Trial> CampaignEngine::GetTrial(const std::string& trial_id) {
   absl::StatusOr<std::optional<TrialRecord>> t = campaigns_.GetTrial(trial_id);
   if (!t.ok()) return t.status();
-  if (!t->has_value()) return absl::NotFoundError(absl::StrCat("id: trial '", trial_id, "' not found"));
+  if (!t->has_value())
+    return absl::NotFoundError(absl::StrCat("id: trial '", trial_id, "' not found"));
   v1::Trial trial = (*t)->trial;
   absl::StatusOr<std::optional<CampaignRecord>> rec = campaigns_.GetCampaign(trial.campaign_id());
   if (!rec.ok()) return rec.status();

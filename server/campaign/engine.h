@@ -105,7 +105,7 @@ class CampaignEngine {
   std::condition_variable cv_;  // control flags, versions, shutdown
   bool shutdown_ = false;
   bool resumed_ = false;
-  int64_t next_number_ = 0;                     // guarded by mu_; 0 = not loaded
+  int64_t next_number_ = 0;  // guarded by mu_; 0 = not loaded
   std::map<std::string, std::unique_ptr<Run>> runs_;
   std::map<std::string, uint64_t> versions_;
 };

@@ -28,14 +28,16 @@ absl::StatusOr<std::vector<Segment>> Split(const std::string& path) {
     if (open == absl::string_view::npos) {
       seg.name = std::string(part);
     } else {
-      if (part.back() != ']') return absl::InvalidArgumentError(absl::StrCat("bad segment '", part, "'"));
+      if (part.back() != ']')
+        return absl::InvalidArgumentError(absl::StrCat("bad segment '", part, "'"));
       seg.name = std::string(part.substr(0, open));
       absl::string_view idx = part.substr(open + 1, part.size() - open - 2);
       if (!absl::SimpleAtoi(idx, &seg.index) || seg.index < 0) {
         return absl::InvalidArgumentError(absl::StrCat("bad index in '", part, "'"));
       }
     }
-    if (seg.name.empty()) return absl::InvalidArgumentError(absl::StrCat("empty segment in '", path, "'"));
+    if (seg.name.empty())
+      return absl::InvalidArgumentError(absl::StrCat("empty segment in '", path, "'"));
     out.push_back(std::move(seg));
   }
   return out;
@@ -71,7 +73,8 @@ absl::StatusOr<const FieldDescriptor*> Walk(const Message& root, Message* mutabl
                                             const std::string& path, FieldKind kind,
                                             Message** leaf_owner) {
   absl::StatusOr<std::vector<Segment>> segs = Split(path);
-  if (!segs.ok()) return absl::InvalidArgumentError(absl::StrCat("'", path, "': ", segs.status().message()));
+  if (!segs.ok())
+    return absl::InvalidArgumentError(absl::StrCat("'", path, "': ", segs.status().message()));
   const Message* cur = &root;
   Message* mcur = mutable_root;
   for (size_t i = 0; i < segs->size(); ++i) {

@@ -55,7 +55,8 @@ v1::SimulatedCurve AverageOnGrid(const std::vector<Curve>& replicates,
 
 absl::StatusOr<double> RSquared(const std::vector<double>& y, const std::vector<double>& s) {
   if (y.empty() || y.size() != s.size()) {
-    return absl::InvalidArgumentError("R²: experimental and simulated points must match and be non-empty");
+    return absl::InvalidArgumentError(
+        "R²: experimental and simulated points must match and be non-empty");
   }
   double mean = 0;
   for (double v : y) mean += v;
@@ -71,7 +72,8 @@ absl::StatusOr<double> RSquared(const std::vector<double>& y, const std::vector<
 
 absl::StatusOr<double> Rmse(const std::vector<double>& y, const std::vector<double>& s) {
   if (y.empty() || y.size() != s.size()) {
-    return absl::InvalidArgumentError("RMSE: experimental and simulated points must match and be non-empty");
+    return absl::InvalidArgumentError(
+        "RMSE: experimental and simulated points must match and be non-empty");
   }
   double ss = 0;
   for (size_t k = 0; k < y.size(); ++k) ss += (y[k] - s[k]) * (y[k] - s[k]);

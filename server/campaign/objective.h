@@ -32,7 +32,8 @@ Curve SimulatedCurve(const v1::SimulationResult& result, v1::ExperimentKind kind
 
 // Mean and (population) standard deviation of the replicate curves, each interpolated at `x`.
 // `replicates` must not be empty and each must have at least one point.
-v1::SimulatedCurve AverageOnGrid(const std::vector<Curve>& replicates, const std::vector<double>& x);
+v1::SimulatedCurve AverageOnGrid(const std::vector<Curve>& replicates,
+                                 const std::vector<double>& x);
 
 // R² = 1 - sum_k (y_k - s_k)² / sum_k (y_k - ȳ)² over the experimental points (x, y) with
 // s_k = the simulated mean at x_k (same length as y). INVALID_ARGUMENT for empty or mismatched
@@ -44,8 +45,8 @@ absl::StatusOr<double> Rmse(const std::vector<double>& y, const std::vector<doub
 
 // One experiment's contribution.
 struct Term {
-  double r2 = 0;         // NaN when penalised
-  double value = 0;      // 1 - R², RMSE, or the penalty
+  double r2 = 0;     // NaN when penalised
+  double value = 0;  // 1 - R², RMSE, or the penalty
   bool penalised = false;
 };
 

@@ -32,17 +32,20 @@ double NloptObjective(unsigned n, const double* x, double* /*grad*/, void* data)
 
 nlopt_algorithm ToNlopt(v1::Algorithm a) {
   switch (a) {
-    case v1::ALGORITHM_SBPLX: return NLOPT_LN_SBPLX;
-    case v1::ALGORITHM_BOBYQA: return NLOPT_LN_BOBYQA;
-    case v1::ALGORITHM_COBYLA: return NLOPT_LN_COBYLA;
-    default: return NLOPT_LN_NELDERMEAD;
+    case v1::ALGORITHM_SBPLX:
+      return NLOPT_LN_SBPLX;
+    case v1::ALGORITHM_BOBYQA:
+      return NLOPT_LN_BOBYQA;
+    case v1::ALGORITHM_COBYLA:
+      return NLOPT_LN_COBYLA;
+    default:
+      return NLOPT_LN_NELDERMEAD;
   }
 }
 
 // One local NLopt run from `start`. Returns the stop reason.
 absl::StatusOr<std::string> RunLocal(v1::Algorithm algorithm, const v1::Optimizer& o,
-                                     const Box& box, std::vector<double> x,
-                                     const ObjectiveFn& fn) {
+                                     const Box& box, std::vector<double> x, const ObjectiveFn& fn) {
   const unsigned n = static_cast<unsigned>(x.size());
   nlopt_opt opt = nlopt_create(ToNlopt(algorithm), n);
   if (opt == nullptr) return absl::InternalError("nlopt_create failed");
@@ -61,12 +64,17 @@ absl::StatusOr<std::string> RunLocal(v1::Algorithm algorithm, const v1::Optimize
   nlopt_destroy(opt);
   if (cb.stopped || r == NLOPT_FORCED_STOP) return std::string("stopped");
   switch (r) {
-    case NLOPT_XTOL_REACHED: return std::string("xtol");
-    case NLOPT_FTOL_REACHED: return std::string("ftol");
+    case NLOPT_XTOL_REACHED:
+      return std::string("xtol");
+    case NLOPT_FTOL_REACHED:
+      return std::string("ftol");
     case NLOPT_SUCCESS:
-    case NLOPT_STOPVAL_REACHED: return std::string("converged");
-    case NLOPT_ROUNDOFF_LIMITED: return std::string("roundoff_limited");
-    default: return absl::InternalError(absl::StrCat("NLopt failed with code ", static_cast<int>(r)));
+    case NLOPT_STOPVAL_REACHED:
+      return std::string("converged");
+    case NLOPT_ROUNDOFF_LIMITED:
+      return std::string("roundoff_limited");
+    default:
+      return absl::InternalError(absl::StrCat("NLopt failed with code ", static_cast<int>(r)));
   }
 }
 

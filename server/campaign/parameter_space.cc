@@ -34,7 +34,8 @@ absl::StatusOr<ParameterSpace> ParameterSpace::Create(const v1::CampaignSpec& sp
     }
     if (p.path().empty()) return bad("path", "required");
     for (int e = 0; e < spec.experiments_size(); ++e) {
-      absl::Status s = CheckFieldPath(spec.experiments(e).scenario(), p.path(), FieldKind::kFloating);
+      absl::Status s =
+          CheckFieldPath(spec.experiments(e).scenario(), p.path(), FieldKind::kFloating);
       if (!s.ok()) {
         return bad("path", absl::StrCat(s.message(), " (in experiments[", e, "].scenario)"));
       }
@@ -59,7 +60,8 @@ absl::StatusOr<ParameterSpace> ParameterSpace::Create(const v1::CampaignSpec& sp
       return bad("upper", absl::StrCat("must be > lower (", p.lower(), "), got ", p.upper()));
     }
     if (p.start() < p.lower() || p.start() > p.upper()) {
-      return bad("start", absl::StrCat(p.start(), " is outside [", p.lower(), ", ", p.upper(), "]"));
+      return bad("start",
+                 absl::StrCat(p.start(), " is outside [", p.lower(), ", ", p.upper(), "]"));
     }
     if (param.log && !(p.lower() > 0)) return bad("lower", "must be > 0 for a log-scale parameter");
     param.free_index = static_cast<int>(ps.free_.size());

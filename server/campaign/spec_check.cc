@@ -66,8 +66,10 @@ absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec) {
     const v1::CampaignExperiment& ce = spec.experiments(e);
     const std::string at = absl::StrCat("spec.experiments[", e, "].");
     const v1::Experiment& x = ce.experiment();
-    if (!ValidId(x.id())) return Bad(at + "experiment.id", "1..64 characters of [A-Za-z0-9_.-] required");
-    if (!ids.insert(x.id()).second) return Bad(at + "experiment.id", absl::StrCat("'", x.id(), "' is used twice"));
+    if (!ValidId(x.id()))
+      return Bad(at + "experiment.id", "1..64 characters of [A-Za-z0-9_.-] required");
+    if (!ids.insert(x.id()).second)
+      return Bad(at + "experiment.id", absl::StrCat("'", x.id(), "' is used twice"));
     if (!std::isfinite(x.weight()) || x.weight() < 0) {
       return Bad(at + "experiment.weight", "must be a finite number >= 0 (0 means 1)");
     }
@@ -78,7 +80,8 @@ absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec) {
     }
     const v1::Replicates& r = ce.replicates();
     if (!r.seed_path().empty()) {
-      if (r.seeds_size() == 0) return Bad(at + "replicates.seeds", "at least one seed for seed_path");
+      if (r.seeds_size() == 0)
+        return Bad(at + "replicates.seeds", "at least one seed for seed_path");
       absl::Status s = CheckFieldPath(ce.scenario(), r.seed_path(), FieldKind::kInteger);
       if (!s.ok()) return Bad(at + "replicates.seed_path", std::string(s.message()));
     } else if (r.seeds_size() != 0) {
@@ -93,10 +96,12 @@ absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec) {
   }
   const v1::Optimizer& opt = spec.optimizer();
   if (!std::isfinite(opt.tol_x())) return Bad("spec.optimizer.tol_x", "must be a finite number");
-  if (!std::isfinite(opt.tol_fun())) return Bad("spec.optimizer.tol_fun", "must be a finite number");
+  if (!std::isfinite(opt.tol_fun()))
+    return Bad("spec.optimizer.tol_fun", "must be a finite number");
   if (opt.algorithm() == v1::ALGORITHM_GRID) {
     if (opt.grid_points() < 2) return Bad("spec.optimizer.grid_points", "must be >= 2 for GRID");
-    double n = std::pow(static_cast<double>(opt.grid_points()), static_cast<double>(space->free_count()));
+    double n =
+        std::pow(static_cast<double>(opt.grid_points()), static_cast<double>(space->free_count()));
     if (n > 1e6) return Bad("spec.optimizer.grid_points", "the grid has more than 1e6 points");
   }
   if ((opt.algorithm() == v1::ALGORITHM_LHS || opt.algorithm() == v1::ALGORITHM_MULTI_START) &&
@@ -112,13 +117,13 @@ absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec) {
 
 absl::StatusOr<v1::SimulationSpec> BuildScenario(const v1::CampaignExperiment& experiment,
                                                  const ParameterSpace& space,
-                                                 const std::vector<double>& values,
-                                                 int replicate) {
+                                                 const std::vector<double>& values, int replicate) {
   v1::SimulationSpec spec = experiment.scenario();
   if (absl::Status s = space.Apply(values, &spec); !s.ok()) return s;
   const v1::Replicates& r = experiment.replicates();
   if (!r.seed_path().empty() && replicate < r.seeds_size()) {
-    if (absl::Status s = SetIntegerField(&spec, r.seed_path(), r.seeds(replicate)); !s.ok()) return s;
+    if (absl::Status s = SetIntegerField(&spec, r.seed_path(), r.seeds(replicate)); !s.ok())
+      return s;
   }
   return spec;
 }

@@ -26,8 +26,7 @@ int ReplicateCount(const v1::CampaignExperiment& experiment);
 // (ParameterSpace::Values order). Errors only for a spec that ValidateCampaignSpec refused.
 absl::StatusOr<v1::SimulationSpec> BuildScenario(const v1::CampaignExperiment& experiment,
                                                  const ParameterSpace& space,
-                                                 const std::vector<double>& values,
-                                                 int replicate);
+                                                 const std::vector<double>& values, int replicate);
 
 // The evaluation budget: stop.max_evaluations, or 200 x free parameters when 0 (fminsearch's
 // default MaxFunEvals).

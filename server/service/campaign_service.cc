@@ -40,12 +40,12 @@ absl::Status ValidateScenarios(const v1::CampaignSpec& spec) {
 
 }  // namespace
 
-#define BPMCAL_CAMPAIGN_PREAMBLE()                                                        \
-  InflightRpcs::Scope inflight(inflight_);                                                \
+#define BPMCAL_CAMPAIGN_PREAMBLE()                                                               \
+  InflightRpcs::Scope inflight(inflight_);                                                       \
   if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down"); \
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));                              \
-  if (campaigns_ == nullptr) {                                                            \
-    return ToGrpcStatus(absl::UnavailableError("campaigns are not enabled"));            \
+  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));                                     \
+  if (campaigns_ == nullptr) {                                                                   \
+    return ToGrpcStatus(absl::UnavailableError("campaigns are not enabled"));                    \
   }
 
 grpc::Status CalibrationServiceImpl::CreateCampaign(grpc::ServerContext* ctx,

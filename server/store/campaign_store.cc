@@ -10,22 +10,27 @@
 namespace bpmcal::server {
 namespace {
 
-#define CS_ASSIGN(var, expr)                 \
-  auto var##_or = (expr);                    \
+#define CS_ASSIGN(var, expr)                    \
+  auto var##_or = (expr);                       \
   if (!var##_or.ok()) return var##_or.status(); \
   auto& var = *var##_or
-#define CS_RETURN_IF_ERROR(expr)                    \
-  do {                                              \
+#define CS_RETURN_IF_ERROR(expr)                       \
+  do {                                                 \
     if (absl::Status s_ = (expr); !s_.ok()) return s_; \
   } while (0)
 
 const char* CampaignStateText(v1::CampaignState s) {
   switch (s) {
-    case v1::CAMPAIGN_STATE_PAUSED: return "paused";
-    case v1::CAMPAIGN_STATE_SUCCEEDED: return "succeeded";
-    case v1::CAMPAIGN_STATE_FAILED: return "failed";
-    case v1::CAMPAIGN_STATE_CANCELLED: return "cancelled";
-    default: return "running";
+    case v1::CAMPAIGN_STATE_PAUSED:
+      return "paused";
+    case v1::CAMPAIGN_STATE_SUCCEEDED:
+      return "succeeded";
+    case v1::CAMPAIGN_STATE_FAILED:
+      return "failed";
+    case v1::CAMPAIGN_STATE_CANCELLED:
+      return "cancelled";
+    default:
+      return "running";
   }
 }
 v1::CampaignState CampaignStateFromText(const std::string& s) {
@@ -37,9 +42,12 @@ v1::CampaignState CampaignStateFromText(const std::string& s) {
 }
 const char* TrialStateText(v1::TrialState s) {
   switch (s) {
-    case v1::TRIAL_STATE_SUCCEEDED: return "succeeded";
-    case v1::TRIAL_STATE_PENALISED: return "penalised";
-    default: return "running";
+    case v1::TRIAL_STATE_SUCCEEDED:
+      return "succeeded";
+    case v1::TRIAL_STATE_PENALISED:
+      return "penalised";
+    default:
+      return "running";
   }
 }
 
@@ -52,7 +60,8 @@ std::string JsonNumber(double v) {
 std::string ParamsJson(const v1::Trial& t) {
   std::string out = "{";
   for (int i = 0; i < t.params_size(); ++i) {
-    absl::StrAppend(&out, i ? "," : "", "\"", t.params(i).name(), "\":", JsonNumber(t.params(i).value()));
+    absl::StrAppend(&out, i ? "," : "", "\"", t.params(i).name(),
+                    "\":", JsonNumber(t.params(i).value()));
   }
   return out + "}";
 }
@@ -70,7 +79,8 @@ const char* kTrialColumns = "trial, params_hash";
 
 absl::StatusOr<TrialRecord> TrialFromRow(const Statement& st) {
   TrialRecord r;
-  if (!r.trial.ParseFromString(st.ColumnBlob(0))) return absl::DataLossError("trial blob does not parse");
+  if (!r.trial.ParseFromString(st.ColumnBlob(0)))
+    return absl::DataLossError("trial blob does not parse");
   r.hash = st.ColumnText(1);
   return r;
 }
@@ -144,10 +154,9 @@ absl::Status CampaignStore::CreateCampaign(const CampaignRecord& c,
                        db,
                        "INSERT INTO experiments (id, campaign_id, name, curve, created_ms, kind, "
                        "weight, content_hash, experiment) VALUES (?,?,?,?,?,?,?,?,?)"));
-    CS_ASSIGN(pt, Statement::Prepare(
-                      db, "INSERT INTO experiment_points VALUES (?,?,?,?,?)"));
-    CS_ASSIGN(raw, Statement::Prepare(
-                       db, "INSERT INTO experiment_raw_points VALUES (?,?,?,?,?,?)"));
+    CS_ASSIGN(pt, Statement::Prepare(db, "INSERT INTO experiment_points VALUES (?,?,?,?,?)"));
+    CS_ASSIGN(raw,
+              Statement::Prepare(db, "INSERT INTO experiment_raw_points VALUES (?,?,?,?,?,?)"));
     for (const v1::CampaignExperiment& ce : c.spec.experiments()) {
       const v1::Experiment& e = ce.experiment();
       const std::string key = absl::StrCat(c.id, "/", e.id());
@@ -174,8 +183,8 @@ absl::Status CampaignStore::CreateCampaign(const CampaignRecord& c,
       }
     }
     // One column per parameter, read from the params JSON.
-    std::string view = absl::StrCat("CREATE VIEW ", TrialsViewName(c.id),
-                                    " AS SELECT seq, status, objective");
+    std::string view =
+        absl::StrCat("CREATE VIEW ", TrialsViewName(c.id), " AS SELECT seq, status, objective");
     for (const std::string& n : param_names) {
       absl::StrAppend(&view, ", json_extract(params, '$.", n, "') AS ", QuoteIdent(n));
     }
@@ -206,10 +215,11 @@ absl::Status CampaignStore::UpdateState(const std::string& id, v1::CampaignState
 absl::Status CampaignStore::InsertTrial(const TrialRecord& t, const std::vector<std::string>&,
                                         int64_t now_ms) {
   return Write([&](sqlite3* db) -> absl::Status {
-    CS_ASSIGN(st, Statement::Prepare(
-                      db,
-                      "INSERT INTO trials (id, campaign_id, seq, params, params_hash, objective, "
-                      "r2, status, created_ms, updated_ms, trial) VALUES (?,?,?,?,?,NULL,NULL,?,?,?,?)"));
+    CS_ASSIGN(
+        st, Statement::Prepare(
+                db,
+                "INSERT INTO trials (id, campaign_id, seq, params, params_hash, objective, "
+                "r2, status, created_ms, updated_ms, trial) VALUES (?,?,?,?,?,NULL,NULL,?,?,?,?)"));
     st.Bind(1, t.trial.id()).Bind(2, t.trial.campaign_id()).Bind(3, int64_t{t.trial.seq()});
     st.Bind(4, ParamsJson(t.trial)).Bind(5, t.hash);
     st.Bind(6, std::string_view(TrialStateText(t.trial.state()))).Bind(7, now_ms).Bind(8, now_ms);
@@ -222,7 +232,8 @@ absl::Status CampaignStore::LinkJobs(const std::string& trial_id,
                                      const std::vector<JobLink>& links) {
   return Write([&](sqlite3* db) -> absl::Status {
     CS_ASSIGN(st, Statement::Prepare(db, "INSERT OR IGNORE INTO trial_jobs VALUES (?,?,?,?)"));
-    CS_ASSIGN(job, Statement::Prepare(db, "UPDATE jobs SET trial_id = ?, replicate = ? WHERE id = ?"));
+    CS_ASSIGN(job,
+              Statement::Prepare(db, "UPDATE jobs SET trial_id = ?, replicate = ? WHERE id = ?"));
     for (const JobLink& l : links) {
       st.Bind(1, trial_id).Bind(2, l.experiment_id).Bind(3, int64_t{l.replicate}).Bind(4, l.job_id);
       CS_RETURN_IF_ERROR(st.Run());
@@ -244,10 +255,11 @@ absl::Status CampaignStore::RecordTrial(const TrialRecord& t, const std::vector<
     st.BindBlob(5, t.trial.SerializeAsString()).Bind(6, t.trial.id());
     CS_RETURN_IF_ERROR(st.Run());
     if (sqlite3_changes(db) != 1) return absl::NotFoundError(absl::StrCat("trial ", t.trial.id()));
-    CS_ASSIGN(c, Statement::Prepare(db,
-                                    "UPDATE campaigns SET running_s = running_s + ?, updated_ms = ?, "
-                                    "best_trial_id = (SELECT trial_id FROM best_trials_view WHERE "
-                                    "campaign_id = ?3) WHERE id = ?3"));
+    CS_ASSIGN(c,
+              Statement::Prepare(db,
+                                 "UPDATE campaigns SET running_s = running_s + ?, updated_ms = ?, "
+                                 "best_trial_id = (SELECT trial_id FROM best_trials_view WHERE "
+                                 "campaign_id = ?3) WHERE id = ?3"));
     c.Bind(1, add_running_s).Bind(2, now_ms).Bind(3, t.trial.campaign_id());
     return c.Run();
   });
@@ -256,9 +268,10 @@ absl::Status CampaignStore::RecordTrial(const TrialRecord& t, const std::vector<
 absl::StatusOr<std::optional<CampaignRecord>> CampaignStore::GetCampaign(const std::string& id) {
   std::optional<CampaignRecord> out;
   absl::Status s = store_->Read([&](sqlite3* db) -> absl::Status {
-    CS_ASSIGN(st, Statement::Prepare(
-                      db, absl::StrCat("SELECT ", kCampaignColumns, " FROM campaigns WHERE id = ?")
-                              .c_str()));
+    CS_ASSIGN(
+        st,
+        Statement::Prepare(
+            db, absl::StrCat("SELECT ", kCampaignColumns, " FROM campaigns WHERE id = ?").c_str()));
     st.Bind(1, id);
     CS_ASSIGN(row, st.Step());
     if (!row) return absl::OkStatus();
@@ -344,8 +357,9 @@ absl::StatusOr<std::vector<TrialRecord>> CampaignStore::ListTrials(const std::st
 absl::StatusOr<std::optional<TrialRecord>> CampaignStore::GetTrial(const std::string& trial_id) {
   std::optional<TrialRecord> out;
   absl::Status s = store_->Read([&](sqlite3* db) -> absl::Status {
-    CS_ASSIGN(st, Statement::Prepare(
-                      db, absl::StrCat("SELECT ", kTrialColumns, " FROM trials WHERE id = ?").c_str()));
+    CS_ASSIGN(st,
+              Statement::Prepare(
+                  db, absl::StrCat("SELECT ", kTrialColumns, " FROM trials WHERE id = ?").c_str()));
     st.Bind(1, trial_id);
     CS_ASSIGN(row, st.Step());
     if (!row) return absl::OkStatus();
@@ -368,7 +382,8 @@ absl::StatusOr<std::vector<CampaignStore::JobLink>> CampaignStore::TrialJobs(
     while (true) {
       CS_ASSIGN(row, st.Step());
       if (!row) break;
-      out.push_back(JobLink{st.ColumnText(0), static_cast<uint32_t>(st.ColumnInt(1)), st.ColumnText(2)});
+      out.push_back(
+          JobLink{st.ColumnText(0), static_cast<uint32_t>(st.ColumnInt(1)), st.ColumnText(2)});
     }
     return absl::OkStatus();
   });
@@ -380,9 +395,10 @@ absl::StatusOr<CampaignSummary> CampaignStore::Summarize(const std::string& camp
   CampaignSummary out;
   absl::Status s = store_->Read([&](sqlite3* db) -> absl::Status {
     {
-      CS_ASSIGN(st, Statement::Prepare(db,
-                                       "SELECT count(*), coalesce(sum(status = 'penalised'), 0) "
-                                       "FROM trials WHERE campaign_id = ? AND status <> 'running'"));
+      CS_ASSIGN(st,
+                Statement::Prepare(db,
+                                   "SELECT count(*), coalesce(sum(status = 'penalised'), 0) "
+                                   "FROM trials WHERE campaign_id = ? AND status <> 'running'"));
       st.Bind(1, campaign_id);
       CS_ASSIGN(row, st.Step());
       if (row) {
@@ -391,9 +407,10 @@ absl::StatusOr<CampaignSummary> CampaignStore::Summarize(const std::string& camp
       }
     }
     {
-      CS_ASSIGN(st, Statement::Prepare(db,
-                                       "SELECT t.trial, t.params_hash FROM best_trials_view b "
-                                       "JOIN trials t ON t.id = b.trial_id WHERE b.campaign_id = ?"));
+      CS_ASSIGN(st,
+                Statement::Prepare(db,
+                                   "SELECT t.trial, t.params_hash FROM best_trials_view b "
+                                   "JOIN trials t ON t.id = b.trial_id WHERE b.campaign_id = ?"));
       st.Bind(1, campaign_id);
       CS_ASSIGN(row, st.Step());
       if (row) {

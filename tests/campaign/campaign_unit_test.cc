@@ -19,11 +19,11 @@ namespace {
 
 TEST(Interpolate, LinearInsideHeldAtTheEnds) {
   const Curve c{{0, 1, 2}, {0, 10, 30}};
-  EXPECT_DOUBLE_EQ(Interpolate(c, 0.5), 5);    // halfway 0..10
-  EXPECT_DOUBLE_EQ(Interpolate(c, 1.5), 20);   // halfway 10..30
-  EXPECT_DOUBLE_EQ(Interpolate(c, 1.0), 10);   // on a point
-  EXPECT_DOUBLE_EQ(Interpolate(c, 3.0), 30);   // past the end: the last value
-  EXPECT_DOUBLE_EQ(Interpolate(c, -1.0), 0);   // before the start: the first value
+  EXPECT_DOUBLE_EQ(Interpolate(c, 0.5), 5);   // halfway 0..10
+  EXPECT_DOUBLE_EQ(Interpolate(c, 1.5), 20);  // halfway 10..30
+  EXPECT_DOUBLE_EQ(Interpolate(c, 1.0), 10);  // on a point
+  EXPECT_DOUBLE_EQ(Interpolate(c, 3.0), 30);  // past the end: the last value
+  EXPECT_DOUBLE_EQ(Interpolate(c, -1.0), 0);  // before the start: the first value
 }
 
 TEST(RSquared, HandComputed) {
@@ -37,9 +37,7 @@ TEST(RSquared, HandComputed) {
   EXPECT_FALSE(RSquared({}, {}).ok());
 }
 
-TEST(Rmse, HandComputed) {
-  EXPECT_DOUBLE_EQ(*Rmse({1, 2, 3}, {1, 2, 4}), std::sqrt(1.0 / 3.0));
-}
+TEST(Rmse, HandComputed) { EXPECT_DOUBLE_EQ(*Rmse({1, 2, 3}, {1, 2, 4}), std::sqrt(1.0 / 3.0)); }
 
 TEST(ExperimentTerm, PointsPastTheSimulatedEndCountWithItsLastValue) {
   // Experiment y = x at x = 0..3 (mean 1.5, SS_tot = 2.25+0.25+0.25+2.25 = 5). The simulation
@@ -97,7 +95,8 @@ TEST(Penalty, FailedOrUnscorableExperiments) {
   v1::SimulatedCurve s = AverageOnGrid({Curve{{0, 1}, {1, 1}}}, {0, 1});
   EXPECT_TRUE(ExperimentTerm(v1::Objective(), flat, &s).penalised);
   // Weighted: penalty 5 with weight 2 plus a perfect experiment = 10.
-  EXPECT_DOUBLE_EQ(WeightedSum({ExperimentTerm(custom, e, nullptr), Term{1, 0, false}}, {2, 1}), 10);
+  EXPECT_DOUBLE_EQ(WeightedSum({ExperimentTerm(custom, e, nullptr), Term{1, 0, false}}, {2, 1}),
+                   10);
 }
 
 TEST(FminsearchSimplex, StepsFollowTheRule) {
@@ -320,7 +319,8 @@ TEST(Validation, BadSpecsNameTheField) {
       {[&](auto* s) { s->mutable_parameters(0)->set_lower(nan); }, "spec.parameters[0].lower: "},
       {[](auto* s) { s->mutable_parameters(0)->set_start(2e7); }, "spec.parameters[0].start: "},
       {[](auto* s) { s->mutable_parameters(0)->set_lower(-1); }, "spec.parameters[0].lower: "},
-      {[](auto* s) { s->mutable_parameters(1)->set_tied_to("E_x"); }, "spec.parameters[1].tied_to: "},
+      {[](auto* s) { s->mutable_parameters(1)->set_tied_to("E_x"); },
+       "spec.parameters[1].tied_to: "},
       {[](auto* s) { s->mutable_parameters(1)->set_name("E_b"); }, "spec.parameters[1].name: "},
       {[](auto* s) { s->mutable_experiments(0)->mutable_experiment()->clear_curve(); },
        "spec.experiments[0].experiment.curve.x: "},

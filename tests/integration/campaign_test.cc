@@ -158,8 +158,9 @@ struct Site {
   std::string Sequence() {
     std::string csv;
     EXPECT_EQ(Cli({"campaign", "trials", "campaign-1", "--csv"}, &csv), 0);
-    return csv + Text("SELECT group_concat(params_hash, ' ') FROM "
-                      "(SELECT params_hash FROM trials ORDER BY seq)");
+    return csv + Text(
+                     "SELECT group_concat(params_hash, ' ') FROM "
+                     "(SELECT params_hash FROM trials ORDER BY seq)");
   }
 };
 
@@ -171,7 +172,8 @@ class CampaignTest : public ::testing::Test {
     ref.Start();
     auto w = StartWorker(ref.coordinator->address(), ref.dir.path(), "ref-w");
     std::string out;
-    EXPECT_EQ(ref.Cli({"campaign", "submit", WriteJson(ref.dir.File("c.json"), spec), "--wait"}, &out), 0)
+    EXPECT_EQ(
+        ref.Cli({"campaign", "submit", WriteJson(ref.dir.File("c.json"), spec), "--wait"}, &out), 0)
         << out;
     EXPECT_TRUE(ref.Ended());
     const std::string seq = ref.Sequence();
@@ -194,10 +196,10 @@ TEST_F(CampaignTest, NelderMeadRecoversTheModulusAndExports) {
   ASSERT_NO_FATAL_FAILURE(s.Start());
   auto w = StartWorker(s.coordinator->address(), s.dir.path(), "w1");
   std::string out, err;
-  ASSERT_EQ(s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), Campaign(curve, 40)),
-                   "--wait"},
-                  &out, &err),
-            0)
+  ASSERT_EQ(
+      s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), Campaign(curve, 40)), "--wait"},
+            &out, &err),
+      0)
       << out << err;
   EXPECT_NE(out.find("campaign campaign-1 SUCCEEDED"), std::string::npos) << out;
   ASSERT_EQ(s.Cli({"campaign", "best", "campaign-1"}, &out), 0);
@@ -215,7 +217,8 @@ TEST_F(CampaignTest, NelderMeadRecoversTheModulusAndExports) {
   EXPECT_EQ(s.Count("SELECT count(*) FROM trials"), trials);
   EXPECT_EQ(s.Count("SELECT count(*) FROM jobs WHERE campaign_id = 'campaign-1'"), trials);
   EXPECT_EQ(s.Count("SELECT count(*) FROM trial_jobs"), trials);
-  EXPECT_EQ(s.Count("SELECT count(*) FROM results r JOIN trial_jobs t ON t.job_id = r.job_id"), trials);
+  EXPECT_EQ(s.Count("SELECT count(*) FROM results r JOIN trial_jobs t ON t.job_id = r.job_id"),
+            trials);
   EXPECT_EQ(s.Count("SELECT count(*) FROM trials_campaign_1"), trials);
   EXPECT_EQ(s.Count("SELECT count(*) FROM experiment_points_view"), curve.x_size());
   EXPECT_EQ(s.Text("SELECT trial_id FROM best_trials_view"),
@@ -245,7 +248,8 @@ TEST_F(CampaignTest, KillNineCoordinatorRepeatedlyKeepsTheTrialSequence) {
   std::string out;
   ASSERT_EQ(s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), spec)}, &out), 0) << out;
   for (int64_t kill_at : {3, 7, 11}) {
-    ASSERT_TRUE(Eventually([&] { return s.FinishedTrials() >= kill_at || s.Ended(); }, seconds(90)));
+    ASSERT_TRUE(
+        Eventually([&] { return s.FinishedTrials() >= kill_at || s.Ended(); }, seconds(90)));
     ASSERT_FALSE(s.Ended()) << "the campaign ended before kill " << kill_at;
     ASSERT_NO_FATAL_FAILURE(s.Kill9());
     ASSERT_NO_FATAL_FAILURE(s.Start(port));
@@ -276,8 +280,9 @@ TEST_F(CampaignTest, KillNineWorkerMidTrialKeepsTheTrialSequence) {
   ASSERT_EQ(s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), spec)}, &out), 0) << out;
   ASSERT_TRUE(Eventually(
       [&] {
-        return s.Count("SELECT count(*) FROM jobs WHERE name = 'campaign-1/t4/target/0' AND "
-                       "state = 2") == 1;
+        return s.Count(
+                   "SELECT count(*) FROM jobs WHERE name = 'campaign-1/t4/target/0' AND "
+                   "state = 2") == 1;
       },
       seconds(90)));
   stalling->Signal(SIGKILL);
@@ -301,7 +306,8 @@ TEST_F(CampaignTest, PauseResumeAndCancel) {
   ASSERT_NO_FATAL_FAILURE(s.Start());
   std::string out;
   // No worker yet: the first trial waits in the queue, so pause lands before trial 2.
-  ASSERT_EQ(s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), Campaign(curve, 50))}, &out), 0);
+  ASSERT_EQ(
+      s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), Campaign(curve, 50))}, &out), 0);
   ASSERT_EQ(s.Cli({"campaign", "pause", "campaign-1"}, &out), 0);
   EXPECT_EQ(out, "campaign-1 PAUSED\n");
   // The worker holds trial 3's job (at its first progress report) until it is cancelled.
@@ -318,7 +324,8 @@ TEST_F(CampaignTest, PauseResumeAndCancel) {
   EXPECT_EQ(s.Count("SELECT count(*) FROM trials"), 1);
   ASSERT_EQ(s.Cli({"campaign", "resume", "campaign-1"}, &out), 0);
   EXPECT_EQ(out, "campaign-1 RUNNING\n");
-  const std::string t3 = "SELECT coalesce(max(state), 0) FROM jobs WHERE name = 'campaign-1/t3/target/0'";
+  const std::string t3 =
+      "SELECT coalesce(max(state), 0) FROM jobs WHERE name = 'campaign-1/t3/target/0'";
   ASSERT_TRUE(Eventually([&] { return s.Count(t3) == 2; }, seconds(60)));  // LEASED
   std::string err;
   ASSERT_EQ(s.Cli({"campaign", "cancel", "campaign-1"}, &out, &err), 0) << err;
@@ -351,12 +358,12 @@ TEST_F(CampaignTest, BadCampaignFilesAreRefusedWithTheFieldAndNothingIsWritten) 
        "spec.parameters[0].path: "},
       {"inverted-bounds", [](auto* s) { s->mutable_parameters(0)->set_upper(1e5); },
        "spec.parameters[0].upper: "},
-      {"nan-start",
-       [](auto* s) { s->mutable_parameters(0)->set_start(std::nan("")); },
+      {"nan-start", [](auto* s) { s->mutable_parameters(0)->set_start(std::nan("")); },
        "spec.parameters[0].start: "},
       {"start-outside", [](auto* s) { s->mutable_parameters(0)->set_start(9e7); },
        "spec.parameters[0].start: "},
-      {"empty-curve", [](auto* s) { s->mutable_experiments(0)->mutable_experiment()->clear_curve(); },
+      {"empty-curve",
+       [](auto* s) { s->mutable_experiments(0)->mutable_experiment()->clear_curve(); },
        "spec.experiments[0].experiment"},
       {"bad-physics-at-a-bound",
        [](auto* s) {
@@ -375,7 +382,8 @@ TEST_F(CampaignTest, BadCampaignFilesAreRefusedWithTheFieldAndNothingIsWritten) 
     v1::CampaignSpec spec = good;
     c.edit(&spec);
     std::string out, err;
-    EXPECT_EQ(s.Cli({"campaign", "submit", WriteJson(s.dir.File(c.name + ".json"), spec)}, &out, &err), 3)
+    EXPECT_EQ(
+        s.Cli({"campaign", "submit", WriteJson(s.dir.File(c.name + ".json"), spec)}, &out, &err), 3)
         << c.name << ": " << err;
     EXPECT_NE(err.find(c.expect), std::string::npos) << c.name << ": " << err;
   }
