@@ -13,8 +13,8 @@ Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   simulate SPEC.json [--scenario SCENARIO.json] --out DIR [--name N] [--json] [--overwrite]
   simulate SPEC.json [--scenario SCENARIO.json] --no-wait [--name N] [--json]
       Submit a one-off simulation. SPEC.json is a SimulationSpec (scene + scenario), or a
-      scene when --scenario is given. The job's name is --name, else scenario.name, else the
-      file's stem (its folder's name for a file called spec.json). Waits (progress bar on a
+      scene when --scenario is given. The job's name is --name, else the file's stem (its
+      folder's name for a file called spec.json). Waits (progress bar on a
       terminal, plain lines otherwise), then writes curve.csv, bond_stats.csv, summary.json
       and spec.json into DIR (which must not be a non-empty folder, unless --overwrite).
       --no-wait prints the job id and returns at once (no --out: fetch the result later).

@@ -206,11 +206,10 @@ TEST(FormatTest, ResultSummaryHasStopReasonStepsWallTimeAndPeakForce) {
 }
 
 TEST(SpecIoTest, DefaultJobNamesAreNotAllSpec) {
-  v1::SimulationSpec spec;
-  EXPECT_EQ(DefaultJobName("examples/coarse-aerogel/spec.json", spec), "coarse-aerogel");
-  EXPECT_EQ(DefaultJobName("/data/runs/bead-07.json", spec), "bead-07");
-  spec.mutable_scenario()->set_name("paper-fig6");
-  EXPECT_EQ(DefaultJobName("examples/coarse-aerogel/spec.json", spec), "paper-fig6");
+  EXPECT_EQ(DefaultJobName("examples/coarse-aerogel/spec.json"), "coarse-aerogel");
+  EXPECT_EQ(DefaultJobName("/data/runs/bead-07.json"), "bead-07");
+  EXPECT_EQ(DefaultJobName("runs/./spec.json"), "runs");
+  EXPECT_EQ(DefaultJobName("scene.json"), "scene");
 }
 
 }  // namespace

@@ -222,7 +222,7 @@ class Cli {
     }
     v1::SubmitSimulationRequest request;
     *request.mutable_spec() = *std::move(spec);
-    request.set_name(args_.Value("--name", DefaultJobName(spec_path, request.spec())));
+    request.set_name(args_.Value("--name", DefaultJobName(spec_path)));
     request.set_idempotency_key(RandomKey());
     v1::SubmitSimulationResponse response;
     grpc::Status s;

@@ -14,8 +14,7 @@ absl::StatusOr<v1::SimulationSpec> LoadSpec(const std::string& spec_path,
   return LoadSceneAndScenario(spec_path, scenario_path);
 }
 
-std::string DefaultJobName(const std::string& spec_path, const v1::SimulationSpec& spec) {
-  if (!spec.scenario().name().empty()) return spec.scenario().name();
+std::string DefaultJobName(const std::string& spec_path) {
   const std::filesystem::path path(spec_path);
   const std::string stem = path.stem().string();
   if (stem == "spec") {

@@ -29,9 +29,10 @@ absl::Status CheckOutputFolder(const std::string& dir, bool overwrite);
 absl::Status WriteResultFolder(const v1::SimulationResult& result, const v1::SimulationSpec* spec,
                                const std::string& dir, bool overwrite);
 
-// The job name `simulate` submits without --name: scenario.name if set, else the file's stem,
-// or its folder's name when the stem is "spec" (examples/coarse-aerogel/spec.json ->
-// "coarse-aerogel"), so that jobs are not all called "spec". Pure.
-std::string DefaultJobName(const std::string& spec_path, const v1::SimulationSpec& spec);
+// The job name `simulate` submits without --name: the file's stem, or its folder's name when
+// the stem is "spec" (examples/coarse-aerogel/spec.json -> "coarse-aerogel"), so that jobs
+// are not all called "spec". (scenario.name is a description, often a sentence: too long for
+// a name column.) Pure.
+std::string DefaultJobName(const std::string& spec_path);
 
 }  // namespace bpmcal::client

@@ -165,7 +165,8 @@ TEST_F(ServiceTest, ACleanlyStoppedWorkerIsShownStoppedAtOnce) {
   ASSERT_EQ(w->Wait(milliseconds(30000)), 0);
   // Within the 1.5 s lease it would still count as alive by silence; the goodbye says stopped.
   ASSERT_EQ(RunCli({"--server", addr, "workers", "--json"}, dir_.path(), &out, &err), 0) << err;
-  const auto& workers = ParseJsonObject(out).fields().at("workers").list_value();
+  const google::protobuf::Struct listed = ParseJsonObject(out);
+  const auto& workers = listed.fields().at("workers").list_value();
   ASSERT_EQ(workers.values_size(), 1);
   const auto& fields = workers.values(0).struct_value().fields();
   EXPECT_FALSE(fields.at("alive").bool_value());
