@@ -66,13 +66,29 @@ absl::StatusOr<std::string> NormalizeServerAddress(const std::string& address) {
 
 absl::Status WaitUntilReachable(grpc::Channel& channel, const std::string& address,
                                 std::chrono::milliseconds timeout) {
-  if (channel.WaitForConnected(std::chrono::system_clock::now() + timeout)) {
-    return absl::OkStatus();
+  // A refused connection shows as TRANSIENT_FAILURE at once and is reported after `timeout`.
+  // A connection still CONNECTING may be a slow handshake on a loaded host (gRPC allows 20 s),
+  // or a silent firewall; it gets up to kSlowConnect before it is reported.
+  constexpr auto kSlowConnect = std::chrono::seconds(15);
+  const auto start = std::chrono::steady_clock::now();
+  grpc_connectivity_state state = channel.GetState(/*try_to_connect=*/true);
+  for (;;) {
+    if (state == GRPC_CHANNEL_READY) return absl::OkStatus();
+    const auto elapsed = std::chrono::steady_clock::now() - start;
+    if ((elapsed >= timeout && state != GRPC_CHANNEL_CONNECTING) || elapsed >= kSlowConnect) {
+      break;
+    }
+    const auto step = state == GRPC_CHANNEL_CONNECTING ? std::chrono::milliseconds(200)
+                                                       : std::chrono::milliseconds(50);
+    channel.WaitForStateChange(state, std::chrono::system_clock::now() + step);
+    state = channel.GetState(/*try_to_connect=*/true);
   }
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return absl::UnavailableError(absl::StrFormat(
       "cannot reach the coordinator at %s within %.1f s: is bpmcal-coordinator running on %s? "
       "(set --server or BPMCAL_SERVER; with TLS, --tls-ca)",
-      address, timeout.count() / 1000.0, address));
+      address, std::max(waited, timeout.count() / 1000.0), address));
 }
 
 }  // namespace bpmcal::net

@@ -20,10 +20,11 @@ inline constexpr int kDefaultPort = 7400;
 // host before a port with text after it, or a port that is not an integer in [1, 65535]. Pure.
 absl::StatusOr<std::string> NormalizeServerAddress(const std::string& address);
 
-// Waits up to `timeout` for `channel` to connect. OK once connected; otherwise UNAVAILABLE
-// with one line: "cannot reach the coordinator at ADDR within N s: is bpmcal-coordinator
-// running on ADDR? (set --server or BPMCAL_SERVER; with TLS, --tls-ca)". Blocking;
-// thread-safe (the channel is).
+// Waits for `channel` to connect. OK once connected; otherwise UNAVAILABLE with one line:
+// "cannot reach the coordinator at ADDR within N s: is bpmcal-coordinator running on ADDR?
+// (set --server or BPMCAL_SERVER; with TLS, --tls-ca)". A refused connection is reported after
+// `timeout`; one still being set up (a slow handshake on a loaded host, or a firewall that
+// drops packets) after at most 15 s. Blocking; thread-safe (the channel is).
 absl::Status WaitUntilReachable(grpc::Channel& channel, const std::string& address,
                                 std::chrono::milliseconds timeout);
 
