@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "gtest/gtest.h"
-#include "solver/backend/scene_laws.h"
+#include "common/formats/scene_laws.h"
 #include "solver/scenario/run.h"
 #include "tests/physics/physics_testing.h"
 
