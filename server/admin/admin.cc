@@ -217,7 +217,7 @@ int RunAdminCommand(int argc, char** argv) {
         "bpmcal-coordinator %s: %s\nusage: bpmcal-coordinator backup --db PATH --out FILE\n"
         "       bpmcal-coordinator prune --db PATH --retain-days N [--dry-run]\n",
         command.c_str(), why.c_str());
-    return 1;
+    return 2;  // usage error: the same code in every bpmcal program
   };
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i], value;
@@ -252,7 +252,7 @@ int RunAdminCommand(int argc, char** argv) {
     if (!c.ok()) {
       std::fprintf(stderr, "bpmcal-coordinator backup: %s\n",
                    std::string(c.status().message()).c_str());
-      return c.status().code() == absl::StatusCode::kFailedPrecondition ? 1 : 2;
+      return c.status().code() == absl::StatusCode::kFailedPrecondition ? 1 : 3;
     }
     std::printf("backup %s: integrity ok, %s\n", out.c_str(), CountsText(*c).c_str());
     return 0;
@@ -265,7 +265,7 @@ int RunAdminCommand(int argc, char** argv) {
   if (!r.ok()) {
     std::fprintf(stderr, "bpmcal-coordinator prune: %s\n",
                  std::string(r.status().message()).c_str());
-    return 2;
+    return 3;
   }
   std::printf("prune %s: %s older than %d days: %s\n", db.c_str(),
               dry_run ? "would delete" : "deleted", retain_days, CountsText(r->deleted).c_str());

@@ -126,7 +126,7 @@ def main():
         assert rows(db, "SELECT COUNT(*) FROM jobs")[0][0] == total_jobs
         out = run([coordinator, "prune", "--db", db, "--retain-days", "30"], 0)
         assert f"deleted older than 30 days: {want}" in out, out
-        run([coordinator, "prune", "--db", db, "--retain-days", "0"], 1)
+        run([coordinator, "prune", "--db", db, "--retain-days", "0"], 2)
         kept = {r[0] for r in rows(db, "SELECT id FROM jobs")}
         assert not kept & set(old), kept
         assert set(recent) <= kept and set(live) <= kept
