@@ -83,12 +83,14 @@ absl::Status WaitUntilReachable(grpc::Channel& channel, const std::string& addre
     channel.WaitForStateChange(state, std::chrono::system_clock::now() + step);
     state = channel.GetState(/*try_to_connect=*/true);
   }
-  const double waited =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The bound that applied: `timeout` for a refused connection, kSlowConnect for a stuck one.
+  const double waited = state == GRPC_CHANNEL_CONNECTING
+                            ? std::chrono::duration<double>(kSlowConnect).count()
+                            : timeout.count() / 1000.0;
   return absl::UnavailableError(absl::StrFormat(
       "cannot reach the coordinator at %s within %.1f s: is bpmcal-coordinator running on %s? "
       "(set --server or BPMCAL_SERVER; with TLS, --tls-ca)",
-      address, std::max(waited, timeout.count() / 1000.0), address));
+      address, waited, address));
 }
 
 }  // namespace bpmcal::client
