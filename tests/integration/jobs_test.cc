@@ -81,7 +81,8 @@ TEST_F(ServiceTest, KilledWorkersJobIsRerunElsewhereAndRecordedOnce) {
   ASSERT_TRUE(Eventually(
       [&] {
         v1::Job j = GetJob(*clients_->calibration, id);
-        return j.state() == v1::JOB_STATE_LEASED && j.worker_id() == "wa" && j.progress().steps() > 0;
+        return j.state() == v1::JOB_STATE_LEASED && j.worker_id() == "wa" &&
+               j.progress().steps() > 0;
       },
       seconds(60)));
   a->Signal(SIGKILL);
@@ -99,9 +100,10 @@ TEST_F(ServiceTest, KilledCoordinatorRestartsAndEveryJobCompletesOnce) {
   const int port = coordinator_->port();
   // wa holds m0 mid-run (stalled at its first progress report), so at least one lease is live
   // when the coordinator dies, whatever the machine's speed; wb runs the others meanwhile.
-  auto a = StartWorker(coordinator_->address(), dir_.path(), "wa",
-                       {"--fault-stall-on-job-name", "m0"});
-  auto b = StartWorker(coordinator_->address(), dir_.path(), "wb");
+  // wb starts only once wa holds m0: started together, whichever registers first takes m0
+  // (process start order decides nothing on a loaded machine).
+  auto a =
+      StartWorker(coordinator_->address(), dir_.path(), "wa", {"--fault-stall-on-job-name", "m0"});
   std::vector<std::string> ids;
   for (int i = 0; i < 8; ++i) {
     const std::string name = absl::StrCat("m", i);
@@ -114,6 +116,7 @@ TEST_F(ServiceTest, KilledCoordinatorRestartsAndEveryJobCompletesOnce) {
                j.progress().steps() > 0;
       },
       seconds(60)));
+  auto b = StartWorker(coordinator_->address(), dir_.path(), "wb");
   coordinator_->process().Signal(SIGKILL);
   ASSERT_EQ(coordinator_->process().Wait(seconds(5)), 128 + SIGKILL);
   std::this_thread::sleep_for(milliseconds(500));
@@ -180,7 +183,8 @@ TEST_F(ServiceTest, DuplicateCompleteJobIsRecordedOnce) {
 TEST_F(ServiceTest, PoisonJobEndsFailedAfterMaxAttemptsAndOthersStillRun) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator({"--lease-seconds", "1", "--heartbeat-ms", "200",
                                             "--max-wait-ms", "1000", "--max-attempts", "3"}));
-  const std::string poison = Submit(*clients_->calibration, TinySpec("poison", kShortSteps), "poison");
+  const std::string poison =
+      Submit(*clients_->calibration, TinySpec("poison", kShortSteps), "poison");
   const std::string fine = Submit(*clients_->calibration, TinySpec("fine", kShortSteps), "fine");
   // Supervisor: restart the worker whenever it dies (as systemd/Slurm would).
   std::unique_ptr<Process> w;
@@ -194,7 +198,8 @@ TEST_F(ServiceTest, PoisonJobEndsFailedAfterMaxAttemptsAndOthersStillRun) {
           ++starts;
         }
         jobs = {GetJob(*clients_->calibration, poison), GetJob(*clients_->calibration, fine)};
-        return jobs[0].state() == v1::JOB_STATE_FAILED && jobs[1].state() == v1::JOB_STATE_SUCCEEDED;
+        return jobs[0].state() == v1::JOB_STATE_FAILED &&
+               jobs[1].state() == v1::JOB_STATE_SUCCEEDED;
       },
       seconds(60)));
   EXPECT_EQ(jobs[0].attempts(), 3u);
@@ -210,8 +215,8 @@ TEST_F(ServiceTest, SigtermHandsBackTheRunningJobAndExitsZero) {
   flags.insert(flags.end(), {"--drain-seconds", "0.3"});
   auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", flags);
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
-  ASSERT_TRUE(Eventually(
-      [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(60)));
+  ASSERT_TRUE(Eventually([&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; },
+                         seconds(60)));
   a->Signal(SIGTERM);
   EXPECT_EQ(a->Wait(seconds(30)), 0);
   const v1::Job j = GetJob(*clients_->calibration, id);
@@ -224,8 +229,8 @@ TEST_F(ServiceTest, CancelReachesTheWorkerThroughItsHeartbeat) {
   ASSERT_NO_FATAL_FAILURE(StartCoordinator());
   auto a = StartWorker(coordinator_->address(), dir_.path(), "wa", kStallLong);
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
-  ASSERT_TRUE(Eventually(
-      [&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; }, seconds(60)));
+  ASSERT_TRUE(Eventually([&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; },
+                         seconds(60)));
   v1::CancelJobRequest req;
   req.set_id(id);
   v1::CancelJobResponse resp;
