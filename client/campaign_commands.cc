@@ -439,7 +439,7 @@ class CampaignCli {
   int Plot() {
     const std::string dir = args_.Value("--out");
     if (int rc = Export(dir); rc != kExitOk) return rc;
-    std::string tool = EnvOr("BPMCAL_PLOT", "tools/bpmcal-plot");
+    std::string tool = net::EnvOr("BPMCAL_PLOT", "tools/bpmcal-plot");
     if (!std::filesystem::exists(tool)) {
       err_ << "bpmcal: campaign plot: " << tool
            << " not found (set BPMCAL_PLOT to the bpmcal-plot script); CSV files are in " << dir
