@@ -6,7 +6,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "solver/io/progress.h"
+#include "common/base/progress_bar.h"
 
 namespace bpmcal::client {
 namespace {

@@ -20,7 +20,7 @@ bool ParseState(const std::string& text, v1::JobState* state);
 // One progress line: a bar of `bar_width` cells filled by progress.fraction (clamped to
 // [0, 1]), the percentage, the state, model time and steps/s, e.g.
 // "[#####-----]  50.0% RUNNING t=1.000e-03 s 2.0e+04 steps/s" (the bar is ProgressBar of
-// solver/io/progress.h, the style bpmcal-sim shows too).
+// common/base/progress_bar.h, the style bpmcal-sim shows too).
 std::string ProgressLine(const v1::Job& job, int bar_width);
 
 // Tables with a header line; columns separated by two spaces, each as wide as its longest

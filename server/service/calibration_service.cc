@@ -100,7 +100,7 @@ grpc::Status CalibrationServiceImpl::GetJobResult(grpc::ServerContext* ctx,
     return ToGrpcStatus(
         absl::DataLossError(absl::StrCat("stored result of ", job->id, " does not parse")));
   }
-  absl::StatusOr<std::string> spec = store_->LoadSpec(job->id);
+  absl::StatusOr<std::string> spec = writes_->LoadSpec(job->id);
   BPMCAL_RETURN_IF_ERROR(spec.status());
   if (!resp->mutable_spec()->ParseFromString(*spec)) {
     return ToGrpcStatus(

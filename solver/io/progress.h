@@ -6,13 +6,10 @@
 #include <cstdio>
 #include <string>
 
+#include "common/base/progress_bar.h"
 #include "solver/scenario/run.h"
 
 namespace bpmcal {
-
-// The one progress-bar style of every bpmcal tool: "[####------]", `width` cells filled by
-// `fraction` (clamped to [0, 1], rounded down). Used by bpmcal-sim and the bpmcal CLI. Pure.
-std::string ProgressBar(double fraction, int width);
 
 class ProgressPrinter {
  public:
