@@ -14,6 +14,7 @@
 #include "client/format.h"
 #include "common/experiment/import.h"
 #include "common/formats/text_file.h"
+#include "common/formats/spec_file.h"
 
 namespace bpmcal::client {
 namespace {
@@ -180,7 +181,7 @@ int Import(const Parsed& p, std::ostream& out, std::ostream& err) {
     err << "bpmcal experiment import: " << experiment.status().message() << "\n";
     return ExitCodeFor(experiment.status());
   }
-  if (absl::Status w = WriteTextFile(out_file.string(), ToJson(*experiment)); !w.ok()) {
+  if (absl::Status w = WriteTextFile(out_file.string(), bpmcal::ToJson(*experiment)); !w.ok()) {
     err << "bpmcal experiment import: " << w.message() << "\n";
     return kExitOutput;
   }

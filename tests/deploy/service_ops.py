@@ -63,7 +63,7 @@ class Cluster:
         wait_for("coordinator port file",
                  lambda: os.path.exists(port_file) and open(port_file).read().strip())
         self.server = "127.0.0.1:" + open(port_file).read().strip()
-        self.metrics_port = log_port(self.log, r"metrics on http://\S+ \(port (\d+)\)")
+        self.metrics_port = log_port(self.log, r"event=metrics_serving url=http://\S+ port=(\d+)")
 
     def _spawn(self, argv, log):
         p = subprocess.Popen(argv, stdout=open(log, "ab"), stderr=subprocess.STDOUT)
@@ -103,8 +103,10 @@ class Cluster:
         return reply.get("job", reply)
 
     def state(self, job_id):
-        """QUEUED, LEASED, SUCCEEDED, ... whether the CLI prints the proto enum name or not."""
-        return str(self.job(job_id).get("state", "")).upper().replace("JOB_STATE_", "")
+        """QUEUED, LEASED, SUCCEEDED, ... whether the CLI prints the proto enum name or its own
+        word (the CLI shows a leased job as "running")."""
+        s = str(self.job(job_id).get("state", "")).upper().replace("JOB_STATE_", "")
+        return "LEASED" if s == "RUNNING" else s
 
     def close(self):
         # Workers first (they hand their jobs back to a coordinator that still listens: else

@@ -29,6 +29,7 @@ const std::map<std::string, std::string> kReleased = {
     {"0002_views.sql", "d6c7b93de6979868889eee442880fadbc84e7a8ead63532d40f313b11424ffdb"},
     {"0003_jobs_view_lease_expiry.sql",
      "a5473a5a6002e377bf165f2c4b5db7b902d848f7ae052ae51ad0912d3f5d1975"},
+    {"0004_campaigns.sql", "f5363bcfbbbd13ecf4820c41a8c509bcee40e00c542fb60c64d676ca8ecee66d"},
 };
 
 std::string Sha256Hex(const std::string& bytes) {
