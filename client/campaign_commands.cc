@@ -17,9 +17,9 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "bpmcal/v1/service.grpc.pb.h"
-#include "common/net/connection.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
+#include "common/net/connection.h"
 #include "google/protobuf/util/json_util.h"
 #ifdef BPMCAL_HAVE_EXPERIMENT_IMPORT
 #include "common/experiment/import.h"
@@ -28,9 +28,9 @@
 namespace bpmcal::client {
 namespace {
 
-using std::chrono::milliseconds;
 using net::PrepareContext;
 using net::ToAbsl;
+using std::chrono::milliseconds;
 constexpr milliseconds kRpcTimeout(30000);
 // watch keeps re-attaching through an unreachable coordinator (a restart) this long.
 constexpr milliseconds kUnreachableBudget(120000);

@@ -1,7 +1,7 @@
 #include "client/cli_context.h"
 
-#include "common/net/connection.h"
 #include "client/exit_codes.h"
+#include "common/net/connection.h"
 
 namespace bpmcal::client {
 

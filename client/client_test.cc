@@ -7,8 +7,8 @@
 #include "client/exit_codes.h"
 #include "client/format.h"
 #include "client/json_out.h"
-#include "common/net/server_address.h"
 #include "client/spec_io.h"
+#include "common/net/server_address.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 

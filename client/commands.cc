@@ -11,12 +11,12 @@
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "client/campaign_commands.h"
 #include "client/cli_context.h"
-#include "common/net/connection.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
 #include "client/job_commands.h"
-#include "common/net/server_address.h"
 #include "client/spec_io.h"
+#include "common/net/connection.h"
+#include "common/net/server_address.h"
 
 namespace bpmcal::client {
 namespace {
@@ -25,9 +25,9 @@ using std::chrono::milliseconds;
 using Stub = v1::CalibrationService::Stub;
 using net::ConnectionOptions;
 using net::MakeChannel;
+using net::NormalizeServerAddress;
 using net::PrepareContext;
 using net::ToAbsl;
-using net::NormalizeServerAddress;
 using net::WaitUntilReachable;
 
 // How long the first call waits for a connection before saying the coordinator is
@@ -86,8 +86,8 @@ class Cli {
 
  private:
   static bool IsCommand(const std::string& c) {
-    for (const char* known : {"simulate", "watch", "fetch", "jobs", "job", "workers", "cancel",
-                              "campaign"}) {
+    for (const char* known :
+         {"simulate", "watch", "fetch", "jobs", "job", "workers", "cancel", "campaign"}) {
       if (c == known) return true;
     }
     return false;

@@ -13,8 +13,8 @@
 #include "client/exit_codes.h"
 #include "client/format.h"
 #include "common/experiment/import.h"
-#include "common/formats/text_file.h"
 #include "common/formats/spec_file.h"
+#include "common/formats/text_file.h"
 
 namespace bpmcal::client {
 namespace {

@@ -8,16 +8,16 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "common/net/connection.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
 #include "client/spec_io.h"
+#include "common/net/connection.h"
 
 namespace bpmcal::client {
 namespace {
 
-using std::chrono::milliseconds;
 using net::ToAbsl;
+using std::chrono::milliseconds;
 
 // How long waiting keeps polling through an unreachable coordinator (it may be restarting)
 // before giving up with exit code 6.

@@ -15,10 +15,12 @@ packages=(
   libssl-dev openssl
   python3-matplotlib
 )
-# Test-only: tests/deploy (systemd-analyze, a one-node Slurm, manifest and metrics checks).
+# Test-only: tests/deploy (systemd-analyze, a one-node Slurm, manifest and metrics checks) and
+# the format check (clang-format 14, scripts/check-format.sh).
 test_packages=(
   systemd slurm-wlm slurmctld slurmd slurm-client munge
   python3-yaml python3-kubernetes python3-prometheus-client
+  clang-format
 )
 ((build_only)) || packages+=("${test_packages[@]}")
 

@@ -10,12 +10,12 @@
 
 #include "absl/synchronization/mutex.h"
 #include "common/base/logging.h"
+#include "common/base/version.h"
 #include "common/metrics/http_server.h"
 #include "server/admin/admin.h"
 #include "server/flags.h"
 #include "server/metrics/coordinator_metrics.h"
 #include "server/service/coordinator_server.h"
-#include "common/base/version.h"
 #include "spdlog/spdlog.h"
 
 namespace {

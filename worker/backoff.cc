@@ -7,8 +7,11 @@ namespace bpmcal::worker {
 
 Backoff::Backoff(std::chrono::milliseconds initial, std::chrono::milliseconds max,
                  double jitter_fraction, uint64_t seed)
-    : initial_(initial), max_(std::max(max, initial)), current_(initial),
-      jitter_fraction_(std::clamp(jitter_fraction, 0.0, 1.0)), state_(seed) {}
+    : initial_(initial),
+      max_(std::max(max, initial)),
+      current_(initial),
+      jitter_fraction_(std::clamp(jitter_fraction, 0.0, 1.0)),
+      state_(seed) {}
 
 double Backoff::NextUnit() {
   // splitmix64 (Steele, Lea, Flood 2014); the top 53 bits give a double in [0, 1).

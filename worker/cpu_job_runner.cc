@@ -6,9 +6,9 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "common/base/version.h"
 #include "solver/scenario/run.h"
 #include "solver/scenario/threads.h"
-#include "common/base/version.h"
 #include "worker/job_runner.h"
 
 namespace bpmcal::worker {

@@ -10,7 +10,9 @@ namespace bpmcal::worker {
 
 Heartbeater::Heartbeater(v1::WorkerService::StubInterface* stub, std::string worker_id,
                          std::string token, std::chrono::milliseconds interval)
-    : stub_(stub), worker_id_(std::move(worker_id)), token_(std::move(token)),
+    : stub_(stub),
+      worker_id_(std::move(worker_id)),
+      token_(std::move(token)),
       interval_(std::max(interval, std::chrono::milliseconds(20))),
       thread_([this] { Loop(); }) {}
 

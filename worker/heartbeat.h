@@ -22,7 +22,7 @@ struct LeaseState {
   std::atomic<bool> cancel{false};   // HeartbeatResponse.cancel: stop, FailJob non-retryable
   std::atomic<bool> invalid{false};  // lease expired/superseded (lease_valid=false, NOT_FOUND)
   std::mutex mu;
-  v1::JobProgress progress;          // guarded by mu
+  v1::JobProgress progress;  // guarded by mu
   void SetProgress(const v1::JobProgress& p) {
     std::lock_guard<std::mutex> lock(mu);
     progress = p;
@@ -55,7 +55,7 @@ class Heartbeater {
   const std::chrono::milliseconds interval_;
   std::mutex mu_;
   std::condition_variable cv_;
-  bool stop_ = false;                                         // guarded by mu_
+  bool stop_ = false;                                          // guarded by mu_
   std::map<std::string, std::shared_ptr<LeaseState>> leases_;  // guarded by mu_
   std::thread thread_;
 };

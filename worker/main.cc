@@ -72,8 +72,8 @@ int Main(int argc, char** argv) {
                                 std::move(runner));
   std::unique_ptr<bpmcal::metrics::HttpServer> metrics;
   if (!flags->metrics_listen.empty()) {
-    auto started = bpmcal::metrics::HttpServer::Start(
-        flags->metrics_listen, [&run_stats, &worker, caps] {
+    auto started =
+        bpmcal::metrics::HttpServer::Start(flags->metrics_listen, [&run_stats, &worker, caps] {
           return bpmcal::worker::RenderWorkerMetrics(run_stats, worker.counters(), caps);
         });
     if (!started.ok()) {

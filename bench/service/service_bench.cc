@@ -87,17 +87,27 @@ class CoordinatorProcess {
  public:
   CoordinatorProcess(const std::string& binary, const std::string& dir) {
     port_file_ = dir + "/port";
-    std::vector<std::string> args = {binary,        "--db",       dir + "/bench.db",
-                                     "--listen",    "127.0.0.1:0", "--port-file",
-                                     port_file_,    "--lease-seconds", "60",
-                                     "--max-wait-ms", "1000", "--log-level", "warn"};
+    std::vector<std::string> args = {binary,
+                                     "--db",
+                                     dir + "/bench.db",
+                                     "--listen",
+                                     "127.0.0.1:0",
+                                     "--port-file",
+                                     port_file_,
+                                     "--lease-seconds",
+                                     "60",
+                                     "--max-wait-ms",
+                                     "1000",
+                                     "--log-level",
+                                     "warn"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     const std::string log = dir + "/coordinator.log";
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
     if (posix_spawn(&pid_, binary.c_str(), &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&fa);
@@ -115,7 +125,8 @@ class CoordinatorProcess {
       std::ifstream in(port_file_);
       std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       int port = 0;
-      if (!text.empty() && text.back() == '\n' && absl::SimpleAtoi(text.substr(0, text.size() - 1), &port)) {
+      if (!text.empty() && text.back() == '\n' &&
+          absl::SimpleAtoi(text.substr(0, text.size() - 1), &port)) {
         return absl::StrCat("127.0.0.1:", port);
       }
       std::this_thread::sleep_for(milliseconds(10));
@@ -265,7 +276,8 @@ int main(int argc, char** argv) {
       opt.coordinator = argv[++i];
     } else if (a == "--dir" && has_value) {
       opt.dir = argv[++i];
-    } else if (a == "--jobs" && has_value && absl::SimpleAtoi(argv[i + 1], &opt.jobs) && opt.jobs > 0) {
+    } else if (a == "--jobs" && has_value && absl::SimpleAtoi(argv[i + 1], &opt.jobs) &&
+               opt.jobs > 0) {
       ++i;
     } else if (a == "--workers" && has_value) {
       opt.workers.clear();
@@ -278,14 +290,18 @@ int main(int argc, char** argv) {
         opt.workers.push_back(n);
       }
     } else {
-      std::fprintf(stderr, "usage: %s [--coordinator PATH] [--jobs N] [--workers 1,8,32] [--dir DIR]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--coordinator PATH] [--jobs N] [--workers 1,8,32] [--dir DIR]\n",
+                   argv[0]);
       return 2;
     }
   }
   std::printf("bpmcal job service benchmark: %d pre-queued jobs per level, durable commits\n",
               opt.jobs);
   std::printf("machine: %s; databases under %s\n\n", Machine().c_str(), opt.dir.c_str());
-  std::printf("| workers | cycles | seconds | cycles/s | acquire p50 ms | acquire p99 ms | complete p50 ms | complete p99 ms |\n");
+  std::printf(
+      "| workers | cycles | seconds | cycles/s | acquire p50 ms | acquire p99 ms | complete p50 ms "
+      "| complete p99 ms |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   int rc = 0;
   for (int w : opt.workers) {

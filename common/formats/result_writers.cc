@@ -8,8 +8,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "google/protobuf/util/json_util.h"
 #include "common/formats/text_file.h"
+#include "google/protobuf/util/json_util.h"
 
 namespace bpmcal {
 namespace {

@@ -14,9 +14,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
-#include "google/protobuf/util/json_util.h"
 #include "common/formats/json_syntax.h"
 #include "common/formats/validate.h"
+#include "google/protobuf/util/json_util.h"
 
 namespace bpmcal {
 namespace {

@@ -13,17 +13,17 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "solver/io/musen_import.h"
-#include "solver/cli/plot_command.h"
-#include "solver/io/progress.h"
+#include "common/base/version.h"
 #include "common/formats/result_writers.h"
 #include "common/formats/spec_file.h"
 #include "common/formats/staged_dir.h"
+#include "solver/cli/plot_command.h"
+#include "solver/io/musen_import.h"
+#include "solver/io/progress.h"
 #include "solver/io/vtk_writer.h"
 #include "solver/scenario/rate_check.h"
 #include "solver/scenario/run.h"
 #include "solver/structure/agglomerate.h"
-#include "common/base/version.h"
 
 namespace bpmcal {
 namespace {

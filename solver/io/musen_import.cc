@@ -19,8 +19,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
-#include "solver/io/musen_text.h"
 #include "common/formats/spec_file.h"
+#include "solver/io/musen_text.h"
 #include "solver/model/vec3.h"
 #include "solver/scenario/run.h"
 

@@ -10,13 +10,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "solver/backend/cpu/system.h"
+#include "common/base/version.h"
 #include "common/formats/validate.h"
+#include "solver/backend/cpu/system.h"
 #include "solver/scenario/outputs.h"
 #include "solver/scenario/quasistatic.h"
 #include "solver/scenario/threads.h"
 #include "solver/structure/agglomerate.h"
-#include "common/base/version.h"
 
 namespace bpmcal {
 namespace {

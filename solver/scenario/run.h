@@ -72,7 +72,7 @@ struct RunOptions {
   // rule, to exercise a team size (determinism tests, scaling benchmarks).
   bool exact_threads = false;
   std::function<void(const RunProgress&)> on_progress;  // every outputs.progress_interval_steps
-  std::function<bool()> cancelled;                       // polled with on_progress
+  std::function<bool()> cancelled;                      // polled with on_progress
   // Every outputs.vtk_interval_s from t = 0, and once more at the stop (final = true) unless
   // the last interval snapshot fell on it.
   std::function<void(const Snapshot&)> on_snapshot;

@@ -55,7 +55,8 @@ class CellGrid {
     for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
     sorted_.resize(n);
     std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      sorted_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
 
   // Calls f(j, distance) for every j > i with |x_i - x_j| <= cutoff, in ascending j.
@@ -92,8 +93,8 @@ class CellGrid {
   void ForEachPair(F&& f) const {
     std::vector<std::uint32_t> scratch;
     for (std::size_t i = 0; i < n_; ++i)
-      ForEachNeighborAbove(i, [&](std::uint32_t j, double d) { f(static_cast<std::uint32_t>(i), j, d); },
-                           scratch);
+      ForEachNeighborAbove(
+          i, [&](std::uint32_t j, double d) { f(static_cast<std::uint32_t>(i), j, d); }, scratch);
   }
 
   std::size_t size() const { return n_; }
@@ -109,8 +110,8 @@ class CellGrid {
   std::uint32_t CellIndex(Vec3 p) const {
     int c[3];
     CellCoords(p, c);
-    return static_cast<std::uint32_t>((static_cast<std::size_t>(c[2]) * dims_[1] + c[1]) * dims_[0] +
-                                      c[0]);
+    return static_cast<std::uint32_t>(
+        (static_cast<std::size_t>(c[2]) * dims_[1] + c[1]) * dims_[0] + c[0]);
   }
 
   const Vec3* positions_ = nullptr;

@@ -40,9 +40,8 @@ TEST(CudaLawAgreement, ContactLawSameBitsAsCpu) {
     springs_cpu[k] = springs_gpu[k] = RandomVec(rng, 1e-7);
   }
   std::vector<ContactLoads> loads_gpu(n);
-  ASSERT_EQ(cuda::EvaluateContacts(params, kin.data(), springs_gpu.data(), loads_gpu.data(), n,
-                                   5e-8),
-            0);
+  ASSERT_EQ(
+      cuda::EvaluateContacts(params, kin.data(), springs_gpu.data(), loads_gpu.data(), n, 5e-8), 0);
   for (std::size_t k = 0; k < n; ++k) {
     const ContactLoads cpu = HertzMindlinContact(params, kin[k], 5e-8, &springs_cpu[k]);
     ASSERT_TRUE(SameBits(cpu.force_i, loads_gpu[k].force_i)) << "contact " << k;

@@ -16,8 +16,8 @@ namespace bpmcal::itest {
 
 // Lease 1.5 s, heartbeat every 200 ms, long poll capped at 1 s: expiries happen within
 // seconds so the suite stays fast.
-inline const std::vector<std::string> kFastLeases = {"--lease-seconds", "1.5", "--heartbeat-ms",
-                                                     "200", "--max-wait-ms", "1000"};
+inline const std::vector<std::string> kFastLeases = {
+    "--lease-seconds", "1.5", "--heartbeat-ms", "200", "--max-wait-ms", "1000"};
 
 class ServiceTest : public ::testing::Test {
  protected:

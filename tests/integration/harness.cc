@@ -121,10 +121,11 @@ std::string ReadFile(const std::string& path) {
 
 Coordinator::Coordinator(const std::string& db, const std::string& dir,
                          std::vector<std::string> flags, int port)
-    : port_file_(absl::StrCat(dir, "/coordinator-", std::chrono::steady_clock::now()
-                                                        .time_since_epoch().count(), ".port")) {
-  std::vector<std::string> args = {"--db", db, "--listen", absl::StrCat("127.0.0.1:", port),
-                                   "--port-file", port_file_};
+    : port_file_(absl::StrCat(dir, "/coordinator-",
+                              std::chrono::steady_clock::now().time_since_epoch().count(),
+                              ".port")) {
+  std::vector<std::string> args = {
+      "--db", db, "--listen", absl::StrCat("127.0.0.1:", port), "--port-file", port_file_};
   args.insert(args.end(), flags.begin(), flags.end());
   process_ = std::make_unique<Process>(BPMCAL_COORDINATOR_BIN, args, dir + "/coordinator.log");
 }
@@ -145,8 +146,10 @@ bool Coordinator::WaitReady(std::string* why) {
 
 std::unique_ptr<Process> StartWorker(const std::string& address, const std::string& dir,
                                      const std::string& id, std::vector<std::string> flags) {
-  std::vector<std::string> args = {"--server", address, "--id", id, "--poll-ms", "300",
-                                   "--threads", "1", "--report-retry-seconds", "30"};
+  std::vector<std::string> args = {"--server",  address,     "--id",
+                                   id,          "--poll-ms", "300",
+                                   "--threads", "1",         "--report-retry-seconds",
+                                   "30"};
   args.insert(args.end(), flags.begin(), flags.end());
   std::string file_id = id;  // ids may hold characters a file name cannot (tests of bad ids)
   std::replace(file_id.begin(), file_id.end(), '/', '_');
@@ -274,7 +277,8 @@ std::string Submit(v1::CalibrationService::Stub& stub, const v1::SimulationSpec&
   return resp.job().id();
 }
 
-v1::Job GetJob(v1::CalibrationService::Stub& stub, const std::string& id, const std::string& token) {
+v1::Job GetJob(v1::CalibrationService::Stub& stub, const std::string& id,
+               const std::string& token) {
   v1::GetJobRequest req;
   req.set_id(id);
   v1::GetJobResponse resp;

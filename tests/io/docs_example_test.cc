@@ -3,8 +3,8 @@
 #include <string>
 #include <vector>
 
-#include "gtest/gtest.h"
 #include "common/formats/spec_file.h"
+#include "gtest/gtest.h"
 #include "tests/io/test_files.h"
 
 namespace bpmcal {

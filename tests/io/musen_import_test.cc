@@ -12,9 +12,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "common/formats/spec_file.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "common/formats/spec_file.h"
 #include "solver/scenario/run.h"
 #include "tests/io/test_files.h"
 

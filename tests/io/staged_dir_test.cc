@@ -2,8 +2,8 @@
 
 #include <filesystem>
 
-#include "gtest/gtest.h"
 #include "common/formats/spec_file.h"
+#include "gtest/gtest.h"
 #include "tests/io/test_files.h"
 
 namespace bpmcal {

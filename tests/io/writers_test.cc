@@ -1,13 +1,13 @@
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
+#include "common/formats/result_writers.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
-#include "common/formats/result_writers.h"
 #include "solver/io/vtk_writer.h"
 #include "tests/io/test_files.h"
 

@@ -7,3 +7,11 @@ add_test(NAME layering.check
 add_test(NAME layering.checker_test
          COMMAND ${BPMCAL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_layering_test.py)
 set_tests_properties(layering.check layering.checker_test PROPERTIES LABELS unit TIMEOUT 60)
+
+# Every tracked C++/CUDA file follows .clang-format (issue 9: checked in CI, not by hand).
+find_program(BPMCAL_GIT git)
+find_program(BPMCAL_CLANG_FORMAT clang-format)
+if(BPMCAL_GIT AND BPMCAL_CLANG_FORMAT AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
+  add_test(NAME format.check COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-format.sh)
+  set_tests_properties(format.check PROPERTIES LABELS unit TIMEOUT 120)
+endif()

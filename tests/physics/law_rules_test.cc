@@ -4,8 +4,8 @@
 // oblique_impact_test.cc (Coulomb rule in impacts) and below (bonded contact).
 #include <cmath>
 
-#include "gtest/gtest.h"
 #include "common/formats/scene_laws.h"
+#include "gtest/gtest.h"
 #include "solver/scenario/run.h"
 #include "tests/physics/physics_testing.h"
 

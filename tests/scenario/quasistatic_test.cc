@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include "common/formats/spec_file.h"
 #include "gtest/gtest.h"
 #include "solver/backend/cpu/system.h"
-#include "common/formats/spec_file.h"
 #include "solver/scenario/rate_check.h"
 #include "solver/scenario/run.h"
 #include "tests/scenario/scenario_testing.h"

@@ -125,7 +125,7 @@ class MemoryStore final : public JobStore, public ReadStore {
     std::map<std::string, JobRecord> jobs;
     std::map<int64_t, std::string> by_seq;
     std::map<std::string, std::string> specs;
-    std::multimap<std::string, std::string> results;  // job id -> lease id
+    std::multimap<std::string, std::string> results;   // job id -> lease id
     std::map<std::string, StoredResult> result_blobs;  // job id -> what GetResult returns
     std::map<std::string, Artifact> artifacts;         // sha256 -> artifact
     std::map<std::string, WorkerRecord> workers;

@@ -191,8 +191,9 @@ TEST_F(OneValidatorTest, AgglomerateTimeStepIsCheckedFromItsParameters) {
   // 1/6 longer than any real one, and T ∝ L0^-1/2 in that mode: bound > sqrt(300/350) actual.
   EXPECT_GT(bound, std::sqrt(300.0 / 350.0) * actual);
   spec.mutable_scenario()->set_time_step_s(2.0 * bound);
-  ExpectEverywhere(spec, {absl::StatusCode::kFailedPrecondition,
-                          std::string(internal::CheckTimeStep(2.0 * bound, bound, false).message())});
+  ExpectEverywhere(spec,
+                   {absl::StatusCode::kFailedPrecondition,
+                    std::string(internal::CheckTimeStep(2.0 * bound, bound, false).message())});
 }
 
 TEST_F(OneValidatorTest, BadAgglomerateParametersAreRefusedEverywhere) {

@@ -24,14 +24,22 @@ __global__ void BondKernel(BondParams params, const BondInput* in, BondHistory* 
 template <class T>
 class DeviceArray {
  public:
-  explicit DeviceArray(std::size_t n) : n_(n) { status_ = cudaMalloc(&ptr_, sizeof(T) * (n ? n : 1)); }
-  ~DeviceArray() { if (ptr_) cudaFree(ptr_); }
+  explicit DeviceArray(std::size_t n) : n_(n) {
+    status_ = cudaMalloc(&ptr_, sizeof(T) * (n ? n : 1));
+  }
+  ~DeviceArray() {
+    if (ptr_) cudaFree(ptr_);
+  }
   DeviceArray(const DeviceArray&) = delete;
   DeviceArray& operator=(const DeviceArray&) = delete;
   cudaError_t status() const { return status_; }
   T* get() { return ptr_; }
-  cudaError_t Upload(const T* host) { return cudaMemcpy(ptr_, host, sizeof(T) * n_, cudaMemcpyHostToDevice); }
-  cudaError_t Download(T* host) const { return cudaMemcpy(host, ptr_, sizeof(T) * n_, cudaMemcpyDeviceToHost); }
+  cudaError_t Upload(const T* host) {
+    return cudaMemcpy(ptr_, host, sizeof(T) * n_, cudaMemcpyHostToDevice);
+  }
+  cudaError_t Download(T* host) const {
+    return cudaMemcpy(host, ptr_, sizeof(T) * n_, cudaMemcpyDeviceToHost);
+  }
 
  private:
   T* ptr_ = nullptr;
@@ -39,10 +47,10 @@ class DeviceArray {
   cudaError_t status_;
 };
 
-#define BPMCAL_CUDA_TRY(expr)            \
-  do {                                   \
-    const cudaError_t e_ = (expr);       \
-    if (e_ != cudaSuccess) return e_;    \
+#define BPMCAL_CUDA_TRY(expr)         \
+  do {                                \
+    const cudaError_t e_ = (expr);    \
+    if (e_ != cudaSuccess) return e_; \
   } while (0)
 
 constexpr int kBlock = 128;
