@@ -31,11 +31,14 @@ WorkerService (workers) over gRPC, with grpc.health.v1 health checking and refle
   --tls-cert FILE        PEM certificate chain (with --tls-key: serve TLS)
   --tls-key FILE         PEM private key
   --log-level L          debug | info | warn (default info)
+  --db-check C           start-up check of --db: quick (PRAGMA quick_check, default),
+                         full (PRAGMA integrity_check: reads every page) or none; a
+                         read-only or damaged file is refused either way (exit 2)
   --help                 this text
 
 Exit status: 0 after a clean shutdown (SIGTERM/SIGINT), 1 on a start-up error (bad flags,
-port in use, unreadable certificate), 2 when the database cannot be opened or migrated
-(including a schema newer than this binary).
+port in use, unreadable certificate), 2 when the database cannot be opened, written, checked
+or migrated (a read-only or immutable file, a damaged page, a schema newer than this binary).
 )";
 
 bool IsLoopbackAddress(const std::string& listen) {
@@ -115,6 +118,9 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
     } else if (name == "--log-level") {
       if (*v != "debug" && *v != "info" && *v != "warn") return bad("must be debug, info or warn");
       f.log_level = *v;
+    } else if (name == "--db-check") {
+      if (*v != "none" && *v != "quick" && *v != "full") return bad("must be none, quick or full");
+      f.db_check = *v;
     } else {
       return absl::InvalidArgumentError(absl::StrCat("unknown flag ", name, " (see --help)"));
     }

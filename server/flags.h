@@ -20,6 +20,7 @@ struct CoordinatorFlags {
   std::string tls_cert;
   std::string tls_key;
   std::string log_level = "info";
+  std::string db_check = "quick";  // none | quick | full (PRAGMA quick_check / integrity_check)
   bool help = false;
 };
 

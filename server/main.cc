@@ -91,7 +91,12 @@ int main(int argc, char** argv) {
     }
   }
 
-  auto store = bpmcal::server::SqliteStore::Open(flags->db);
+  using bpmcal::server::DbCheck;
+  bpmcal::server::StoreOptions store_options;
+  store_options.check = flags->db_check == "full"   ? DbCheck::kFull
+                        : flags->db_check == "none" ? DbCheck::kNone
+                                                    : DbCheck::kQuick;
+  auto store = bpmcal::server::SqliteStore::Open(flags->db, store_options);
   if (!store.ok()) {
     spdlog::critical("{}", std::string(store.status().message()));
     return 2;

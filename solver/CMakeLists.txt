@@ -13,13 +13,21 @@ file(GLOB BPMCAL_SOLVER_SRCS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cc)
 list(FILTER BPMCAL_SOLVER_SRCS EXCLUDE REGEX "_test\\.cc$")
+# Resource limits and result checks are proto-only (no backend): the worker library and the
+# coordinator link them without the solver.
+set(BPMCAL_SPEC_LIMITS_SRCS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/limits.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/scenario/result_checks.cc)
+list(REMOVE_ITEM BPMCAL_SOLVER_SRCS ${BPMCAL_SPEC_LIMITS_SRCS})
+add_library(bpmcal_spec_limits STATIC ${BPMCAL_SPEC_LIMITS_SRCS})
+target_include_directories(bpmcal_spec_limits PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(bpmcal_spec_limits PUBLIC bpmcal_proto absl::status absl::strings)
 
 add_library(bpmcal_model INTERFACE)
 target_include_directories(bpmcal_model INTERFACE ${CMAKE_SOURCE_DIR})
 
 add_library(bpmcal_solver STATIC ${BPMCAL_SOLVER_SRCS})
 target_include_directories(bpmcal_solver PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto absl::status absl::statusor
+target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto bpmcal_spec_limits absl::status absl::statusor
                       absl::strings OpenMP::OpenMP_CXX)
 target_compile_definitions(bpmcal_solver PRIVATE BPMCAL_CODE_VERSION="${BPMCAL_CODE_VERSION}")
 

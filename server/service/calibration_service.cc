@@ -137,12 +137,28 @@ grpc::Status CalibrationServiceImpl::ListWorkers(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+namespace {
+
+// Answering before the client has sent its whole stream makes gRPC reset the stream under the
+// client's writes: it sees a failed Write and often CANCELLED instead of the reason (issue 7
+// item 9). So a refused upload is read to its end (discarding the data, at most
+// kMaxArtifactBytes more), then answered with the status.
+grpc::Status RefuseUpload(grpc::ServerReader<v1::PutArtifactChunk>* reader,
+                          const absl::Status& status) {
+  v1::PutArtifactChunk chunk;
+  size_t drained = 0;
+  while (drained <= kMaxArtifactBytes && reader->Read(&chunk)) drained += chunk.ByteSizeLong();
+  return ToGrpcStatus(status);
+}
+
+}  // namespace
+
 grpc::Status CalibrationServiceImpl::PutArtifact(grpc::ServerContext* ctx,
                                                  grpc::ServerReader<v1::PutArtifactChunk>* reader,
                                                  v1::PutArtifactResponse* resp) {
   InflightRpcs::Scope inflight(inflight_);
   if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down");
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));
+  if (absl::Status a = auth_->Check(*ctx, Role::kClient); !a.ok()) return RefuseUpload(reader, a);
   std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> sha(EVP_MD_CTX_new(), EVP_MD_CTX_free);
   if (!sha || EVP_DigestInit_ex(sha.get(), EVP_sha256(), nullptr) != 1) {
     return ToGrpcStatus(absl::InternalError("SHA-256 unavailable"));
@@ -156,10 +172,13 @@ grpc::Status CalibrationServiceImpl::PutArtifact(grpc::ServerContext* ctx,
       kind = chunk.kind();
       expected = chunk.sha256();
       first = false;
+      if (absl::Status k = CheckIdentifier(kind, "kind", true); !k.ok()) {
+        return RefuseUpload(reader, k);
+      }
     }
     if (bytes->size() + chunk.data().size() > kMaxArtifactBytes) {
-      return ToGrpcStatus(absl::ResourceExhaustedError(
-          absl::StrCat("data: artifact larger than ", kMaxArtifactBytes, " bytes")));
+      return RefuseUpload(reader, absl::ResourceExhaustedError(absl::StrCat(
+                                      "data: artifact larger than ", kMaxArtifactBytes, " bytes")));
     }
     EVP_DigestUpdate(sha.get(), chunk.data().data(), chunk.data().size());
     bytes->append(chunk.data());

@@ -82,7 +82,19 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   if (auto st = ValidateSpec(spec); !st.ok()) return st;
   const v1::Scenario& sc = spec.scenario();
   v1::SimulationResult result;
-  absl::StatusOr<v1::Scene> prepared = PrepareScene(spec.scene(), result.mutable_structure());
+  // Generation is polled for cancel and reports progress (fraction 0, packing sweeps).
+  ExpandControl expand;
+  expand.cancelled = options.cancelled;
+  if (options.on_progress) {
+    expand.on_sweep = [&options](std::uint32_t sweeps, std::uint32_t max_sweeps, double) {
+      RunProgress p;
+      p.packing_sweeps = sweeps;
+      p.packing_max_sweeps = max_sweeps;
+      options.on_progress(p);
+    };
+  }
+  absl::StatusOr<v1::Scene> prepared =
+      ExpandAgglomerate(spec.scene(), result.mutable_structure(), expand);
   if (!prepared.ok()) return prepared.status();
   v1::Scene scene = *std::move(prepared);
   if (auto st = internal::ValidateScene(scene, sc.has_compaction()); !st.ok()) return st;

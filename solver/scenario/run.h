@@ -32,6 +32,9 @@ struct RunProgress {
   double steps_per_s = 0.0;
   double piston_force_n = 0.0;  // compaction only
   double displacement_m = 0.0;  // compaction only
+  // While an agglomerate is generated (before step 0): packing sweeps done and the limit.
+  std::uint32_t packing_sweeps = 0;
+  std::uint32_t packing_max_sweeps = 0;
 };
 
 // One snapshot for VTK output: borrowed views, valid only during the callback.
@@ -55,7 +58,7 @@ struct RunOptions {
   // (0 caps the team at one thread per ~2000 particles + bonds: a tiny scene runs faster on
   // one thread than a barrier costs; facts.threads reports the count used.)
   std::function<void(const RunProgress&)> on_progress;  // every outputs.progress_interval_steps
-  std::function<bool()> cancelled;                       // polled with on_progress
+  std::function<bool()> cancelled;  // polled with on_progress and during agglomerate packing
   std::function<void(const Snapshot&)> on_snapshot;      // every outputs.vtk_interval_s
 };
 

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "solver/scenario/internal.h"
+#include "solver/scenario/limits.h"
 #include "solver/scenario/run.h"
 
 namespace bpmcal {
@@ -245,6 +246,7 @@ absl::Status ValidateScene(const v1::Scene& s, bool needs_wall_law) {
 }  // namespace internal
 
 absl::Status ValidateSpec(const v1::SimulationSpec& spec) {
+  if (auto st = CheckResourceLimits(spec); !st.ok()) return st;
   const bool compaction = spec.scenario().protocol_case() == v1::Scenario::kCompaction;
   if (auto st = internal::ValidateScene(spec.scene(), compaction); !st.ok()) return st;
   if (compaction && spec.scenario().compaction().piston_material() >=

@@ -4,6 +4,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "solver/model/agglomerate_defaults.h"
 #include "solver/structure/bonds.h"
 #include "solver/structure/packing.h"
 #include "solver/structure/spatial_order.h"
@@ -13,9 +14,9 @@ namespace bpmcal {
 namespace {
 
 // Defaults of scene.proto's AgglomerateSpec comments (the paper's bead, physics.md §1).
-constexpr double kDefaultDiameterM = 3.28e-3;
-constexpr double kDefaultParticleRadiusM = 152.5e-6;
-constexpr double kDefaultSolidFraction = 0.555;
+constexpr double kDefaultDiameterM = kAgglomerateDefaultDiameterM;
+constexpr double kDefaultParticleRadiusM = kAgglomerateDefaultParticleRadiusM;
+constexpr double kDefaultSolidFraction = kAgglomerateDefaultSolidFraction;
 constexpr double kDefaultToleranceM = 1e-7;
 constexpr std::uint32_t kDefaultMaxIterations = 100000;
 constexpr double kDefaultGapMinM = -1e-7;
@@ -25,8 +26,9 @@ constexpr double kDefaultBondRadiusM = 122.5e-6;
 // below (random close packing ~0.64, less in a small container), so requests at or above this
 // can never converge and are refused up front.
 constexpr double kMaxSolidFraction = 0.7405;
-// Guard against requests that would exhaust memory (a packed bed is ~10^5 particles).
-constexpr std::uint32_t kMaxParticles = 10'000'000;
+// Generation is bounded (agglomerate_defaults.h): the validator refuses larger requests
+// before anything is generated, this guards direct callers.
+constexpr std::uint64_t kMaxParticles = kMaxAgglomerateParticles;
 
 struct Resolved {
   PackingParams packing;
@@ -70,7 +72,7 @@ absl::StatusOr<Resolved> Resolve(const v1::AgglomerateSpec& spec) {
                              : kDefaultSolidFraction;
       if (!(phi > 0.0) || !(phi < kMaxSolidFraction))
         return Bad("solid_fraction", "must be > 0 and < 0.7405 (densest sphere packing)");
-      count = std::round(phi * ratio3);  // physics.md §1: N = round(phi (D_a / 2r)^3)
+      count = AgglomerateCountFromFraction(phi, diameter, r);
       if (count < 1) return Bad("solid_fraction", "gives fewer than 1 particle");
       break;
     }
@@ -111,6 +113,11 @@ absl::StatusOr<Resolved> Resolve(const v1::AgglomerateSpec& spec) {
 }  // namespace
 
 absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::StructureStats* stats) {
+  return ExpandAgglomerate(scene, stats, ExpandControl{});
+}
+
+absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::StructureStats* stats,
+                                            const ExpandControl& control) {
   if (!scene.has_agglomerate()) {
     if (stats != nullptr) *stats = StatsOfParticles(scene);
     return scene;
@@ -124,7 +131,19 @@ absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::Structur
   absl::StatusOr<Resolved> resolved = Resolve(scene.agglomerate());
   if (!resolved.ok()) return resolved.status();
 
-  PackingResult packed = PackSpheresInSphere(resolved->packing);
+  PackingParams packing = resolved->packing;
+  packing.cancelled = control.cancelled;
+  if (control.on_sweep) {
+    packing.on_sweep = [&control, max = packing.max_iterations](std::uint32_t sweeps,
+                                                                 double overlap) {
+      control.on_sweep(sweeps, max, overlap);
+    };
+  }
+  PackingResult packed = PackSpheresInSphere(packing);
+  if (packed.cancelled) {
+    return absl::CancelledError(absl::StrCat("scene.agglomerate: generation cancelled after ",
+                                             packed.iterations, " sweeps"));
+  }
   const double r = resolved->packing.particle_radius_m;
   // Store the particles in Z-order (cells of one diameter): see spatial_order.h for why.
   {

@@ -171,6 +171,11 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
   EXPECT_EQ(RunCli({"--server", addr, "frobnicate"}, dir_.path(), &out, &err), 2);
   EXPECT_EQ(RunCli({"--server", addr, "jobs", "--bogus"}, dir_.path(), &out, &err), 2);
   EXPECT_EQ(RunCli({"--server", "127.0.0.1:1", "jobs"}, dir_.path(), &out, &err), 6);
+  // Issue 7 item 9: simulate retries an unreachable coordinator 5 times and exits 6 after the
+  // last attempt (it used to sleep another 3.2 s first); the message says it tried 5 times.
+  EXPECT_EQ(RunCli({"--server", "127.0.0.1:1", "simulate", spec_path, "--out", dir_.File("o3")},
+                   dir_.path(), &out, &err), 6) << err;
+  EXPECT_NE(err.find("simulate (5 attempts)"), std::string::npos) << err;
   EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs"), 1);
 }
 

@@ -2,6 +2,7 @@
 // with client/worker tokens configured.
 #include <openssl/sha.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "bpmcal/v1/service.grpc.pb.h"
@@ -191,6 +192,79 @@ TEST_F(ServiceTest, OversizedMessageIsRefusedNotFatal) {
   EXPECT_EQ(Submit(req, &resp).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   req.set_name("ok");
   EXPECT_TRUE(Submit(req, &resp).ok());  // the server lives on
+}
+
+// Issue 7 item 2: a small spec asking for a huge resource is refused at submission naming the
+// field and the limit (10k materials took 4.7 GB through the n² contact table on a worker).
+TEST_F(ServiceTest, SpecOverAResourceLimitIsRefusedAtSubmission) {
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = ValidSpec();
+  for (int m = 0; m < 10000; ++m) *req.mutable_spec()->mutable_scene()->add_materials() =
+      req.spec().scene().materials(0);
+  v1::SubmitSimulationResponse resp;
+  grpc::Status s = Submit(req, &resp);
+  ExpectInvalid(s, "spec.scene.materials");
+  EXPECT_NE(s.error_message().find("10001 materials, more than the limit 256"), std::string::npos)
+      << s.error_message();
+  *req.mutable_spec() = ValidSpec();
+  for (int k = 0; k < 100000; ++k) req.mutable_spec()->mutable_scenario()->mutable_dynamic()->add_output_times_s(1e-9 * k);
+  ExpectInvalid(Submit(req, &resp), "spec.scenario.dynamic.output_times_s");
+}
+
+// Issue 7 item 9: a refused upload is answered with its status after the client's last
+// chunk, not by resetting the stream under its writes: every Write of an 8 MB upload with a
+// bad kind (refused at the first chunk) or without a token succeeds, and Finish carries the
+// reason.
+TEST_F(ServiceTest, RefusedArtifactUploadEndsWithItsStatusNotAReset) {
+  for (const std::string token : {std::string(kClientToken), std::string()}) {
+    v1::PutArtifactResponse resp;
+    auto ctx = Ctx(token);
+    auto writer = client_->PutArtifact(ctx.get(), &resp);
+    for (int k = 0; k < 8; ++k) {
+      v1::PutArtifactChunk c;
+      if (k == 0) c.set_kind("not a kind!");
+      c.set_data(std::string(1'000'000, 'a'));
+      ASSERT_TRUE(writer->Write(c)) << "chunk " << k << " with token '" << token << "'";
+    }
+    writer->WritesDone();
+    const grpc::Status s = writer->Finish();
+    if (token.empty()) {
+      EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAUTHENTICATED) << s.error_message();
+    } else {
+      ExpectInvalid(s, "kind");
+    }
+  }
+}
+
+// Issue 7 item 5: a result with a non-finite number is not stored as SUCCEEDED: CompleteJob
+// answers INVALID_ARGUMENT naming the field and the job is FAILED with that reason.
+TEST_F(ServiceTest, NonFiniteResultFailsTheJobNamingTheField) {
+  const std::string w = RegisterCpuWorker("host:cpu0");
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = ValidSpec();
+  v1::SubmitSimulationResponse sub;
+  ASSERT_TRUE(Submit(req, &sub).ok());
+  v1::AcquireJobRequest acq;
+  acq.set_worker_id(w);
+  acq.set_wait_ms(1000);
+  v1::AcquireJobResponse leases;
+  ASSERT_TRUE(worker_->AcquireJob(Ctx(kWorkerToken).get(), acq, &leases).ok());
+  ASSERT_EQ(leases.leases_size(), 1);
+  v1::CompleteJobRequest done;
+  done.set_worker_id(w);
+  done.set_lease_id(leases.leases(0).lease_id());
+  done.mutable_result()->add_histogram_edges_pa(0.0);
+  done.mutable_result()->add_histogram_edges_pa(std::nan(""));
+  v1::CompleteJobResponse done_resp;
+  grpc::Status s = worker_->CompleteJob(Ctx(kWorkerToken).get(), done, &done_resp);
+  ExpectInvalid(s, "result.histogram_edges_pa[1]");
+  v1::GetJobRequest get;
+  get.set_id(sub.job().id());
+  v1::GetJobResponse got;
+  ASSERT_TRUE(client_->GetJob(Ctx(kClientToken).get(), get, &got).ok());
+  EXPECT_EQ(got.job().state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(got.job().error().rfind("result.histogram_edges_pa[1]: not finite", 0), 0u)
+      << got.job().error();
 }
 
 TEST_F(ServiceTest, FullCycleRecordsOnceAndCancelReachesHeartbeat) {
