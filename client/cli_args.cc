@@ -1,8 +1,11 @@
 #include "client/cli_args.h"
 
+#include <unistd.h>
+
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "proto/default_address.h"
 
 namespace bpmcal::client {
 
@@ -24,7 +27,9 @@ Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   cancel ID [--json]
 
 Global flags:
-  --server ADDR   coordinator host:port (env BPMCAL_SERVER; default 127.0.0.1:7400)
+  --server ADDR   coordinator host:port or unix:PATH (env BPMCAL_SERVER; default the
+                  per-user socket unix:$XDG_RUNTIME_DIR/bpmcal.sock, or
+                  unix:/tmp/bpmcal-$UID/bpmcal.sock without XDG_RUNTIME_DIR)
   --token T       client-role token (env BPMCAL_TOKEN)
   --tls-ca FILE   PEM CA bundle: connect with TLS
   --json          print protobuf JSON instead of a table (read commands)
@@ -83,7 +88,9 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
     const char* v = getenv(name);
     return std::string((v != nullptr && v[0] != '\0') ? v : fallback);
   };
-  out.server = out.Value("--server", env("BPMCAL_SERVER", "127.0.0.1:7400"));
+  out.server = out.Value(
+      "--server",
+      env("BPMCAL_SERVER", DefaultLocalAddress(getenv("XDG_RUNTIME_DIR"), getuid()).c_str()));
   out.token = out.Value("--token", env("BPMCAL_TOKEN", ""));
   out.tls_ca = out.Value("--tls-ca");
   return out;

@@ -19,7 +19,7 @@ struct CliArgs {
   bool overwrite = false;                   // --overwrite (simulate: replace a non-empty --out)
   bool help = false;                        // --help / -h / `help`
   // Resolved globals: flag, else environment, else default.
-  std::string server;                       // --server / BPMCAL_SERVER / 127.0.0.1:7400
+  std::string server;                       // --server / BPMCAL_SERVER / DefaultLocalAddress()
   std::string token;                        // --token / BPMCAL_TOKEN
   std::string tls_ca;                       // --tls-ca
   std::string Value(const std::string& flag, const std::string& fallback = "") const {

@@ -11,10 +11,12 @@
 #include "absl/status/statusor.h"
 #include <grpcpp/grpcpp.h>
 
+#include "proto/default_address.h"
+
 namespace bpmcal::client {
 
 struct ConnectionOptions {
-  std::string server = "127.0.0.1:7400";  // host:port
+  std::string server = DefaultLocalAddress();  // host:port or unix:PATH
   std::string token;                      // sent as "authorization: Bearer <token>"; empty = none
   std::string tls_ca_file;                // PEM roots; empty = plaintext
   // Reconnect backoff of the channel, ms. gRPC's default grows to 120 s; a worker must notice

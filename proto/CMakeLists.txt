@@ -35,8 +35,11 @@ if(BPMCAL_SERVICE)
             --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN} ${PROTO_DIR}/bpmcal/v1/service.proto
     DEPENDS ${PROTO_DIR}/bpmcal/v1/service.proto
     COMMENT "grpc_cpp_plugin service.proto")
-  add_library(bpmcal_grpc STATIC ${SERVICE_SRCS} ${grpc_cc})
-  target_include_directories(bpmcal_grpc PUBLIC ${GEN_DIR})
+  # default_address.cc: the service's default (per-user Unix socket) address, part of the
+  # wire contract every side of it shares.
+  add_library(bpmcal_grpc STATIC ${SERVICE_SRCS} ${grpc_cc}
+              ${CMAKE_CURRENT_SOURCE_DIR}/default_address.cc)
+  target_include_directories(bpmcal_grpc PUBLIC ${GEN_DIR} ${CMAKE_SOURCE_DIR})
   target_link_libraries(bpmcal_grpc PUBLIC bpmcal_proto PkgConfig::GRPCPP)
   target_compile_options(bpmcal_grpc PRIVATE -w)
 endif()

@@ -9,6 +9,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "proto/default_address.h"
 
 namespace bpmcal::server {
 
@@ -18,7 +19,11 @@ Owns the bpmcal SQLite database and job queue; serves CalibrationService (client
 WorkerService (workers) over gRPC, with grpc.health.v1 health checking and reflection.
 
   --db PATH              SQLite database (created and migrated if needed)        [required]
-  --listen ADDR          host:port to listen on (default 127.0.0.1:7400; port 0 picks one)
+  --listen ADDR          unix:PATH or host:port to listen on (port 0 picks one). Default:
+                         the per-user socket unix:$XDG_RUNTIME_DIR/bpmcal.sock, or
+                         unix:/tmp/bpmcal-$UID/bpmcal.sock (created 0600 in a 0700
+                         directory: only this user can connect). A loopback port is
+                         open to every local user: give it tokens on a shared host.
   --port-file PATH       write the bound port and a newline there once serving
   --lease-seconds N      lease period, fractional allowed (default 30)
   --heartbeat-ms N       heartbeat interval suggested to workers (default lease/4)
@@ -26,7 +31,7 @@ WorkerService (workers) over gRPC, with grpc.health.v1 health checking and refle
   --max-wait-ms N        cap of AcquireJob's long poll (default 30000)
   --client-token T       token of the client role  (or env BPMCAL_CLIENT_TOKEN)
   --worker-token T       token of the worker role  (or env BPMCAL_WORKER_TOKEN)
-                         Both are required when --listen is not a loopback address.
+                         Both are required when --listen is a non-loopback port.
                          Calls send "authorization: Bearer <token>".
   --tls-cert FILE        PEM certificate chain (with --tls-key: serve TLS)
   --tls-key FILE         PEM private key
@@ -135,7 +140,9 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
   if (f.tls_cert.empty() != f.tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }
-  if (!IsLoopbackAddress(f.listen) && (f.client_token.empty() || f.worker_token.empty())) {
+  if (f.listen.empty()) f.listen = DefaultLocalAddress();
+  if (!IsUnixAddress(f.listen, nullptr) && !IsLoopbackAddress(f.listen) &&
+      (f.client_token.empty() || f.worker_token.empty())) {
     return absl::InvalidArgumentError(
         absl::StrCat("--listen ", f.listen,
                      " is not a loopback address: --client-token and --worker-token "

@@ -9,7 +9,8 @@ namespace bpmcal::server {
 
 struct CoordinatorFlags {
   std::string db;                         // required
-  std::string listen = "127.0.0.1:7400";  // port 0 = pick a free one
+  std::string listen;  // host:port (port 0 = pick a free one) or unix:PATH; default
+                       // DefaultLocalAddress() (proto/default_address.h)
   std::string port_file;                  // written with "<port>\n" once serving
   double lease_seconds = 30.0;
   int64_t heartbeat_ms = -1;  // -1 -> lease / 4
@@ -27,8 +28,8 @@ struct CoordinatorFlags {
 extern const char kCoordinatorUsage[];
 
 // Parses argv (both "--flag value" and "--flag=value"). INVALID_ARGUMENT naming the flag for
-// unknown flags, missing values, bad numbers, a missing --db, or a non-loopback --listen
-// without both tokens. Reads the token environment variables when the flags are absent.
+// unknown flags, missing values, bad numbers, a missing --db, or a TCP --listen that is not
+// loopback without both tokens (a unix: socket needs none: its mode 0600 is the control). Reads the token environment variables when the flags are absent.
 absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv);
 
 // True for a literal address in 127.0.0.0/8, ::1, or "localhost" (the host part of

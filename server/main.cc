@@ -1,6 +1,7 @@
 // bpmcal-coordinator: see server/flags.cc for the command line and exit codes.
 #include <pthread.h>
 #include <signal.h>
+#include <sys/stat.h>
 
 #include <chrono>
 #include <cstdio>
@@ -47,6 +48,8 @@ bool WritePortFile(const std::string& path, int port) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Everything this process creates (database, WAL, socket, port file) is its user's alone.
+  umask(077);
   absl::StatusOr<CoordinatorFlags> flags = bpmcal::server::ParseCoordinatorFlags(argc, argv);
   if (!flags.ok()) {
     std::fprintf(stderr, "bpmcal-coordinator: %s\n", std::string(flags.status().message()).c_str());

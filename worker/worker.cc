@@ -23,11 +23,13 @@ bool IsAuthError(grpc::StatusCode code) {
 }
 
 // Codes after which the same request may succeed later: the coordinator is away, restarting
-// or its store is busy. Not RESOURCE_EXHAUSTED: a message over the size limit stays over it
-// (issue 7: retrying one for 120 s lost the real cause), nor UNKNOWN.
+// or its store is busy (UNKNOWN included: a connection the coordinator's death cut mid-call
+// can end as "UNKNOWN: Stream removed"). Not RESOURCE_EXHAUSTED: a message over the size
+// limit stays over it (issue 7: retrying one for 120 s lost the real cause).
 bool IsTransient(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED ||
-         code == grpc::StatusCode::ABORTED || code == grpc::StatusCode::INTERNAL;
+         code == grpc::StatusCode::ABORTED || code == grpc::StatusCode::INTERNAL ||
+         code == grpc::StatusCode::UNKNOWN;
 }
 
 // Solver outcomes that re-running cannot change: the same spec gives the same bits.

@@ -25,7 +25,7 @@ struct PackingParams {
 };
 
 // How often PackSpheresInSphere polls cancelled / reports on_sweep: one sweep is O(N), so a
-// 200k-particle packing (~50 ms per sweep on the dev VM) reacts to a cancel within ~1 s.
+// cancel waits for at most 16 sweeps of the largest allowed packing, not for all of them.
 inline constexpr std::uint32_t kPackingPollSweeps = 16;
 
 struct PackingResult {

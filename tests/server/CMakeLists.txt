@@ -18,7 +18,7 @@ gtest_discover_tests(coordinator_process_test PROPERTIES LABELS unit DISCOVERY_T
 
 # Start-up checks of the database file (read-only, damaged, created 0600).
 add_executable(db_checks_test db_checks_test.cc)
-target_link_libraries(db_checks_test PRIVATE bpmcal_server_store GTest::gtest_main)
+target_link_libraries(db_checks_test PRIVATE bpmcal_server_service GTest::gtest_main)
 target_compile_definitions(db_checks_test PRIVATE
   BPMCAL_COORDINATOR_PATH="$<TARGET_FILE:bpmcal-coordinator>")
 add_dependencies(db_checks_test bpmcal-coordinator)

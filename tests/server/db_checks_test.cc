@@ -1,6 +1,7 @@
-// Start-up checks of the database (server/store/db_checks.h, issue 7 items 6 and 8): a file
-// that cannot be written and a file with a damaged page are refused (the coordinator exits 2
-// with a clear message), and a new database is created 0600.
+// Start-up checks of the coordinator (issue 7 items 6 and 8): a database file that cannot be
+// written and one with a damaged page are refused (server/store/db_checks.h: exit 2 with a
+// clear message); a new database is created 0600; the default per-user Unix socket is 0600
+// in a directory no other user controls (server/service/local_socket.h).
 //
 // Tests run as root, which ignores file modes, so "read-only" is made real with the immutable
 // attribute (chattr +i, refused even to root) or, where the filesystem lacks it, a read-only
@@ -16,8 +17,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
 
+#include "bpmcal/v1/service.grpc.pb.h"
+#include "grpcpp/create_channel.h"
 #include "gtest/gtest.h"
 #include "server/store/sqlite_store.h"
 #include "server/store/sqlite_util.h"
@@ -51,7 +55,11 @@ class DbChecksTest : public ::testing::Test {
   }
 
   // Runs the coordinator on db; returns its exit status (-1: timeout) and fills stderr_.
-  int RunCoordinator(const std::string& db, std::vector<std::string> extra = {}) {
+  // `serving`, if set, is called once `ready_file` exists (then the coordinator is stopped
+  // with SIGTERM).
+  int RunCoordinator(const std::string& db, std::vector<std::string> extra = {},
+                     const std::string& ready_file = "",
+                     const std::function<void()>& serving = nullptr) {
     std::vector<std::string> args = {BPMCAL_COORDINATOR_PATH, "--db", db, "--listen",
                                      "127.0.0.1:0"};
     args.insert(args.end(), extra.begin(), extra.end());
@@ -67,7 +75,13 @@ class DbChecksTest : public ::testing::Test {
     }
     int status = -1;
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    bool signalled = false;
     while (std::chrono::steady_clock::now() < end) {
+      if (!signalled && !ready_file.empty() && fs::exists(ready_file)) {
+        if (serving) serving();
+        kill(pid, SIGTERM);
+        signalled = true;
+      }
       if (waitpid(pid, &status, WNOHANG) == pid) {
         std::ifstream in(err);
         stderr_ = std::string(std::istreambuf_iterator<char>(in), {});
@@ -160,6 +174,42 @@ TEST_F(DbChecksTest, NewDatabaseAndItsWalAreCreatedPrivate) {
   EXPECT_EQ(st.st_mode & 0777, 0600u);
   ASSERT_EQ(stat((db_ + "-wal").c_str(), &st), 0) << "WAL file expected while open";
   EXPECT_EQ(st.st_mode & 0777, 0600u);
+}
+
+// Item 8: the default address is a per-user Unix socket; connect(2) needs write permission on
+// it, so mode 0600 in a 0700 directory keeps every other user out (root aside).
+TEST_F(DbChecksTest, UnixSocketIsPrivateAndServes) {
+  const std::string sock = (dir_ / "run" / "bpmcal.sock").string();
+  bool served = false;
+  const int rc = RunCoordinator(db_, {"--listen", "unix:" + sock}, sock, [&] {
+    struct stat st;
+    ASSERT_EQ(stat(sock.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISSOCK(st.st_mode));
+    EXPECT_EQ(st.st_mode & 0777, 0600u);
+    ASSERT_EQ(stat((dir_ / "run").c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0700u);
+    auto stub = v1::CalibrationService::NewStub(
+        grpc::CreateChannel("unix:" + sock, grpc::InsecureChannelCredentials()));
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    v1::ListJobsResponse jobs;
+    const grpc::Status s = stub->ListJobs(&ctx, {}, &jobs);
+    EXPECT_TRUE(s.ok()) << s.error_message();  // the owner needs no token
+    served = true;
+  });
+  EXPECT_EQ(rc, 0) << stderr_;
+  EXPECT_TRUE(served) << stderr_;
+}
+
+// A socket directory another user owns could hold their socket instead of ours: refused.
+TEST_F(DbChecksTest, SocketDirectoryOfAnotherUserIsRefused) {
+  const fs::path other = dir_ / "other";
+  fs::create_directories(other);
+  if (geteuid() != 0 || chown(other.c_str(), 65534, 65534) != 0) {
+    GTEST_SKIP() << "needs root to give a directory to another user";
+  }
+  EXPECT_EQ(RunCoordinator(db_, {"--listen", "unix:" + (other / "s.sock").string()}), 1) << stderr_;
+  EXPECT_NE(stderr_.find("belongs to another user"), std::string::npos) << stderr_;
 }
 
 }  // namespace

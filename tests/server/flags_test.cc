@@ -1,5 +1,6 @@
 // The coordinator's command line (server/flags.h): the contract tests and deployments use.
 #include "server/flags.h"
+#include "proto/default_address.h"
 
 #include <cstdlib>
 #include <vector>
@@ -27,7 +28,7 @@ class FlagsTest : public ::testing::Test {
 TEST_F(FlagsTest, DefaultsFollowTheDocumentedCommandLine) {
   auto f = Parse({"--db", "x.db"});
   ASSERT_TRUE(f.ok()) << f.status();
-  EXPECT_EQ(f->listen, "127.0.0.1:7400");
+  EXPECT_EQ(f->listen, DefaultLocalAddress());  // the per-user socket: no tokens needed
   EXPECT_EQ(f->lease_seconds, 30.0);
   EXPECT_EQ(f->heartbeat_ms, 7500);  // lease / 4 = 30 s / 4
   EXPECT_EQ(f->max_attempts, 3u);
