@@ -17,6 +17,7 @@
 #include "solver/io/spec_file.h"
 #include "solver/io/staged_dir.h"
 #include "solver/io/vtk_writer.h"
+#include "solver/scenario/limits.h"
 #include "solver/scenario/run.h"
 #include "solver/structure/agglomerate.h"
 #include "solver/version.h"
@@ -191,6 +192,12 @@ int Run(const Args& a) {
   if (a.vtk && !(outputs->vtk_interval_s() > 0))
     return Usage("--vtk needs scenario.outputs.vtk_interval_s > 0 or --vtk-interval SECONDS");
   if (!a.vtk) outputs->set_vtk_interval_s(0.0);  // snapshots only on request
+  if (const ResourceEstimate e = EstimateResources(*spec); e.snapshots > kMaxSnapshots) {
+    return Fail(absl::InvalidArgumentError(
+                    absl::StrCat("scenario.outputs.vtk_interval_s: ", e.snapshots,
+                                 " VTK snapshots, more than the limit ", kMaxSnapshots)),
+                kBadInput);
+  }
 
   absl::StatusOr<StagedDir> dir = StagedDir::Create(a.out, a.overwrite);
   if (!dir.ok()) return Fail(dir.status(), kOutputError);

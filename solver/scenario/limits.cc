@@ -199,9 +199,6 @@ absl::Status CheckResourceLimits(const v1::SimulationSpec& spec) {
     return TooMany("scenario.outputs.bond_histogram.bins", Mul(e.bond_stats_samples, bins),
                    "histogram counts (samples x bins)", kMaxHistogramCounts);
   }
-  if (e.snapshots > kMaxSnapshots) {
-    return TooMany("scenario.outputs.vtk_interval_s", e.snapshots, "VTK snapshots", kMaxSnapshots);
-  }
   if (out.max_curve_points() > kMaxCurvePoints) {
     return TooMany("scenario.outputs.max_curve_points", out.max_curve_points(), "curve points",
                    kMaxCurvePoints);

@@ -3,9 +3,9 @@
 // Every resource a spec can ask for has a limit here, checked by ValidateSpec before anything
 // is allocated or generated, so a small spec file cannot make a worker allocate gigabytes:
 // materials (the n² contact table), walls, particles (explicit or generated), bonds, output
-// times, recorded particle states, bond-statistics samples, histogram bins, VTK snapshots,
-// curve points, and the estimated size of the result message. docs/scene-format.md "Limits"
-// lists the same numbers.
+// times, recorded particle states, bond-statistics samples, histogram bins, curve points and
+// the estimated size of the result message (VTK snapshots: see kMaxSnapshots).
+// docs/scene-format.md "Limits" lists the same numbers.
 //
 // Proto-only: depends on bpmcal_proto and Abseil, not on the solver backend, so the
 // coordinator, the worker and the CLI can all call it. Cost: O(particles) (one pass over the
@@ -32,6 +32,8 @@ inline constexpr std::uint64_t kMaxRecordedStates = 200'000;
 inline constexpr std::uint64_t kMaxBondStatsSamples = 100'000;
 inline constexpr std::uint32_t kMaxHistogramBins = 10'000;
 inline constexpr std::uint64_t kMaxHistogramCounts = 10'000'000;  // samples × bins
+// VTK snapshots are written (and freed) one by one, only by `bpmcal-sim run --vtk`, never by a
+// worker: bpmcal-sim checks this bound when --vtk is given; ValidateSpec does not.
 inline constexpr std::uint64_t kMaxSnapshots = 10'000;
 inline constexpr std::uint32_t kMaxCurvePoints = 100'000;
 // A result must fit one CompleteJob message (gRPC limit 64 MiB on both ends) with room for

@@ -76,9 +76,9 @@ TEST(ResourceLimits, SamplesBinsSnapshotsAndCurvePointsAreBounded) {
   ExpectRefused(spec, "scenario.outputs.bond_histogram.bins", "histogram counts (samples x bins)");
   out->mutable_bond_histogram()->set_bins(0);
   out->set_bond_stats_interval_s(0.0);
-  out->set_vtk_interval_s(1e-5);  // 10^5 snapshots
-  ExpectRefused(spec, "scenario.outputs.vtk_interval_s",
-                "VTK snapshots, more than the limit 10000");
+  out->set_vtk_interval_s(1e-5);  // 10^5 snapshots: counted; only bpmcal-sim --vtk writes them
+  EXPECT_GT(EstimateResources(spec).snapshots, kMaxSnapshots);
+  EXPECT_TRUE(CheckResourceLimits(spec).ok());
   out->set_vtk_interval_s(0.0);
   out->set_max_curve_points(kMaxCurvePoints + 1);
   ExpectRefused(spec, "scenario.outputs.max_curve_points", "100001 curve points");

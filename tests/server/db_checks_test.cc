@@ -185,7 +185,9 @@ TEST_F(DbChecksTest, UnixSocketIsPrivateAndServes) {
     struct stat st;
     ASSERT_EQ(stat(sock.c_str(), &st), 0);
     EXPECT_TRUE(S_ISSOCK(st.st_mode));
-    EXPECT_EQ(st.st_mode & 0777, 0600u);
+    // No permission for group or others: 0700 from the umask at bind(2), 0600 once
+    // RestrictSocket ran right after; either keeps every other user out.
+    EXPECT_EQ(st.st_mode & 077, 0u) << std::oct << (st.st_mode & 0777);
     ASSERT_EQ(stat((dir_ / "run").c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0700u);
     auto stub = v1::CalibrationService::NewStub(
