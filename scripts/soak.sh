@@ -5,8 +5,8 @@
 # SimulationResult without its run facts - wall time, device, threads - hashes the same as a
 # reference job run before the kills start), and PRAGMA integrity_check = ok at the end.
 #   scripts/soak.sh N [SECONDS]     default N = 20, SECONDS = 300 (then it fails: not done)
-# Uses the binaries in ${BPMCAL_BUILD_DIR:-build}; each job is examples/bonded-pair (4000
-# steps). Everything lives in a temporary folder that is removed on success. Seeded by
+# Uses the binaries in ${BPMCAL_BUILD_DIR:-build}; each job is examples/bonded-pair run for
+# 100k steps. Everything lives in a temporary folder that is removed on success. Seeded by
 # ${BPMCAL_SOAK_SEED:-$$} (printed) so a failing schedule can be repeated.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +18,15 @@ RANDOM=$seed
 dir=$(mktemp -d /tmp/bpmcal-soak.XXXXXX)
 addr="unix:$dir/run/bpmcal.sock"
 db="$dir/soak.db"
-spec=examples/bonded-pair/spec.json
+# examples/bonded-pair run 25 times longer (100k steps, ~1 s): long enough to be killed mid-run.
+spec="$dir/spec.json"
+python3 - examples/bonded-pair/spec.json "$spec" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["scenario"]["dynamic"]["end_time_s"] *= 25
+d["scenario"]["dynamic"]["output_times_s"] = [0, d["scenario"]["dynamic"]["end_time_s"]]
+json.dump(d, open(sys.argv[2], "w"))
+PY
 workers=2
 echo "soak: $n jobs, budget ${budget} s, seed $seed, in $dir"
 
@@ -26,7 +34,7 @@ cpid=""
 declare -a wpid
 start_coordinator() {
   "$B/server/bpmcal-coordinator" --db "$db" --listen "$addr" --lease-seconds 1 \
-    --max-attempts 1000 --log-level warn 2>>"$dir/coordinator.log" &
+    --max-attempts 100 --log-level warn 2>>"$dir/coordinator.log" &
   cpid=$!
 }
 start_worker() {
@@ -43,7 +51,12 @@ cli() { "$B/client/bpmcal" --server "$addr" "$@"; }
 count() { sqlite3 -readonly "$db" "$1" 2>/dev/null || echo -1; }
 
 start_coordinator
-for ((i = 0; i < 200; i++)); do [[ -S "$dir/run/bpmcal.sock" ]] && break; sleep 0.05; done
+for ((i = 0; i < 600; i++)); do [[ -S "$dir/run/bpmcal.sock" ]] && break; sleep 0.05; done
+if [[ ! -S "$dir/run/bpmcal.sock" ]]; then
+  echo "soak: the coordinator did not start:" >&2
+  cat "$dir/coordinator.log" >&2
+  exit 1
+fi
 for ((w = 0; w < workers; w++)); do start_worker "$w"; done
 
 # The reference: one job run to the end before anything is killed.
