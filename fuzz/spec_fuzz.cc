@@ -2,13 +2,17 @@
 // and the validator (ValidateSpec, resource limits included). Properties beyond "no crash,
 // no leak, no UB" (checked by ASan/UBSan/LSan):
 // - every rejection names a field: ValidateSpec's message starts with "scene" or "scenario";
-// - a spec that parses prints to JSON that parses back to the same message (bit for bit).
+// - a spec that parses prints to JSON that parses back to an equal message (field values
+//   compared with ==, NaN equal to NaN: protobuf's JSON printer drops -0.0 as a default value, so a
+//   -0.0 comes back as +0.0; found by this target on examples/bonded-pair).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include "google/protobuf/util/field_comparator.h"
+#include "google/protobuf/util/message_differencer.h"
 #include "solver/io/spec_file.h"
 #include "solver/scenario/run.h"
 
@@ -39,7 +43,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   bpmcal::v1::SimulationSpec again;
   const absl::Status reparsed = bpmcal::ParseJson(bpmcal::ToJson(spec), "", &again);
   if (!reparsed.ok()) Violation("printed JSON does not parse", std::string(reparsed.message()));
-  if (again.SerializeAsString() != spec.SerializeAsString()) {
+  google::protobuf::util::DefaultFieldComparator comparator;
+  comparator.set_treat_nan_as_equal(true);  // "NaN" parses; NaN != NaN would be a false alarm
+  google::protobuf::util::MessageDifferencer differencer;
+  differencer.set_field_comparator(&comparator);
+  if (!differencer.Compare(again, spec)) {
     Violation("JSON round trip changed the spec", spec.ShortDebugString());
   }
   return 0;

@@ -76,7 +76,9 @@ while true; do
     echo "soak: FAILED: only $done_jobs of $((n + 1)) jobs succeeded within ${budget} s" >&2
     exit 1
   fi
-  sleep "0.$((2 + RANDOM % 8))"
+  # A kill every 1-4 s: often enough to land mid-run and mid-upload, rarely enough that each
+  # job finishes within a few attempts even on a loaded machine.
+  sleep "$((1 + RANDOM % 3)).$((RANDOM % 10))"
   r=$((RANDOM % 10))
   if ((r < 6)); then
     w=$((RANDOM % workers))
