@@ -10,6 +10,7 @@ packages=(
   libabsl-dev libspdlog-dev libfmt-dev libsqlite3-dev sqlite3 libnlopt-cxx-dev libnlopt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libomp-dev python3
   libssl-dev
+  clang libclang-rt-14-dev   # scripts/fuzz.sh: libFuzzer, ASan, UBSan (clang 14)
 )
 
 missing=()
