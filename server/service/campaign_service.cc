@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "server/campaign/parameter_space.h"
 #include "server/campaign/spec_check.h"
+#include "server/service/admission.h"
 #include "server/service/calibration_service.h"
 #include "server/service/status_map.h"
 #include "server/service/validate.h"
@@ -40,12 +41,12 @@ absl::Status ValidateScenarios(const v1::CampaignSpec& spec) {
 
 }  // namespace
 
-#define BPMCAL_CAMPAIGN_PREAMBLE()                                                               \
-  InflightRpcs::Scope inflight(inflight_);                                                       \
-  if (!inflight.admitted()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down"); \
-  BPMCAL_RETURN_IF_ERROR(auth_->Check(*ctx, Role::kClient));                                     \
-  if (campaigns_ == nullptr) {                                                                   \
-    return ToGrpcStatus(absl::UnavailableError("campaigns are not enabled"));                    \
+// The one admission preamble (admission.h), then: campaigns need the engine.
+#define BPMCAL_CAMPAIGN_PREAMBLE()                                            \
+  Admission admit(inflight_, *auth_, *ctx, Role::kClient);                    \
+  if (!admit.ok()) return admit.status();                                     \
+  if (campaigns_ == nullptr) {                                                \
+    return ToGrpcStatus(absl::UnavailableError("campaigns are not enabled")); \
   }
 
 grpc::Status CalibrationServiceImpl::CreateCampaign(grpc::ServerContext* ctx,
