@@ -11,24 +11,14 @@
 #include "server/service/calibration_service.h"
 #include "server/service/worker_service.h"
 #include "tests/server/memory_store.h"
+#include "tests/testing/specs.h"
 
 namespace bpmcal::server {
 namespace {
 
 constexpr int64_t kT0 = 1'700'000'000'000;
 
-v1::SimulationSpec ValidSpec() {
-  v1::SimulationSpec spec;
-  auto* m = spec.mutable_scene()->add_materials();
-  m->set_youngs_modulus_pa(1e9);
-  m->set_poisson_ratio(0.3);
-  m->set_density_kg_m3(1000);
-  spec.mutable_scene()->mutable_particle_contact()->set_restitution(0.5);
-  spec.mutable_scene()->add_particles()->set_radius_m(1e-3);
-  spec.mutable_scenario()->set_time_step_s(1e-7);
-  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(1e-6);
-  return spec;
-}
+v1::SimulationSpec ValidSpec() { return test_util::OneParticleSpec(); }
 
 class HandlerTest : public ::testing::Test {
  protected:

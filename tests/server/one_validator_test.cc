@@ -23,6 +23,7 @@
 #include "gtest/gtest.h"
 #include "server/service/coordinator_server.h"
 #include "solver/scenario/run.h"
+#include "tests/testing/specs.h"
 #include "tests/testing/temp_dir.h"
 
 extern char** environ;
@@ -32,20 +33,7 @@ namespace {
 
 using test_util::TempDir;
 
-// One particle (r = 1 mm, E = 1 GPa, ν = 0.3, ρ = 1000 kg/m³), a dynamic run. Its Rayleigh time
-// π r sqrt(ρ/G) / (0.1631 ν + 0.8766) with G = E / 2.6 is 5.5e-6 s, so Δt = 1e-7 s is stable.
-v1::SimulationSpec ValidSpec() {
-  v1::SimulationSpec spec;
-  auto* m = spec.mutable_scene()->add_materials();
-  m->set_youngs_modulus_pa(1e9);
-  m->set_poisson_ratio(0.3);
-  m->set_density_kg_m3(1000);
-  spec.mutable_scene()->mutable_particle_contact()->set_restitution(0.5);
-  spec.mutable_scene()->add_particles()->set_radius_m(1e-3);
-  spec.mutable_scenario()->set_time_step_s(1e-7);
-  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(1e-6);
-  return spec;
-}
+v1::SimulationSpec ValidSpec() { return test_util::OneParticleSpec(); }
 
 // A small agglomerate (N = round(0.3 (1 mm / 0.3 mm)³) = 11, loose enough for the packing to
 // converge), E_b = 1 GPa bonds, a dynamic run.

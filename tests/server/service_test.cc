@@ -9,6 +9,7 @@
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
 #include "server/service/coordinator_server.h"
+#include "tests/testing/specs.h"
 #include "tests/testing/temp_dir.h"
 
 namespace bpmcal::server {
@@ -20,19 +21,7 @@ constexpr char kClientToken[] = "client-secret";
 constexpr char kWorkerToken[] = "worker-secret";
 constexpr int kMaxMessageBytes = 4 << 20;  // small limit so the oversize test stays cheap
 
-// A spec that passes bpmcal::ValidateSpec: one particle, one material, a dynamic run.
-v1::SimulationSpec ValidSpec() {
-  v1::SimulationSpec spec;
-  auto* m = spec.mutable_scene()->add_materials();
-  m->set_youngs_modulus_pa(1e9);
-  m->set_poisson_ratio(0.3);
-  m->set_density_kg_m3(1000);
-  spec.mutable_scene()->mutable_particle_contact()->set_restitution(0.5);  // in (0, 1]
-  spec.mutable_scene()->add_particles()->set_radius_m(1e-3);
-  spec.mutable_scenario()->set_time_step_s(1e-7);
-  spec.mutable_scenario()->mutable_dynamic()->set_end_time_s(1e-6);
-  return spec;
-}
+v1::SimulationSpec ValidSpec() { return test_util::OneParticleSpec(); }
 
 class ServiceTest : public ::testing::Test {
  protected:
