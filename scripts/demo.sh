@@ -1,15 +1,10 @@
 #!/usr/bin/env bash
-# Quick start command 1: install dependencies, build, then generate the coarse version of the
-# paper's alginate aerogel bead and compact it between plates until the stop force.
-# Writes curve.csv, bond_stats.csv and summary.json into ${1:-out/coarse-aerogel}, and the
-# pictures (PNG + SVG, tools/bpmcal-plot) into its plots/ folder.
+# Quick start command 1: install dependencies, build, then run the demo calibration
+# (examples/demo/run.sh): a coordinator on a fresh SQLite file and two local CPU workers
+# recover the bond and particle moduli of the coarse aerogel bead from a synthetic experiment,
+# print the recovered values next to the true ones and draw the plots into
+# ${1:-out/demo}/export/plots (PNG + SVG).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-build_dir=${BPMCAL_BUILD_DIR:-build}
-out=${1:-out/coarse-aerogel}
-rm -rf "$out"
-"$build_dir/solver/bpmcal-sim" run examples/coarse-aerogel/spec.json --out "$out"
-"$build_dir/solver/bpmcal-sim" plot "$out"
-echo "Results in $out:"
-ls -l "$out"
+exec examples/demo/run.sh "${1:-out/demo}"
