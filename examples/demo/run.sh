@@ -67,10 +67,10 @@ BPMCAL_PLOT=${BPMCAL_PLOT:-$root/tools/bpmcal-plot} "$cli" campaign plot "$id" -
 
 echo
 echo "campaign $id: ${elapsed} s wall with $workers workers"
-/usr/bin/python3 - "$out/best.json" "$here/data/truth.json" "${BPMCAL_DEMO_TOLERANCE_PCT:-5}" <<'EOF' || rc=$?
+/usr/bin/python3 - "$out/best.json" "$here/truth.json" "${BPMCAL_DEMO_TOLERANCE_PCT:-5}" <<'EOF' || rc=$?
 import json, sys
 best = json.load(open(sys.argv[1]))
-truth = json.load(open(sys.argv[2]))
+truth = json.load(open(sys.argv[2]))["values"]
 tol = float(sys.argv[3])
 print(f"best trial {best['bestTrialId']}: objective 1 - R^2 = {best['bestObjective']:.3g}")
 print(f"{'parameter':10} {'true':>12} {'recovered':>12} {'error':>8}")

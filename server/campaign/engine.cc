@@ -41,7 +41,7 @@ struct CampaignEngine::Run {
   std::map<std::string, TrialRecord> finished;  // by hash
   std::map<std::string, TrialRecord> running;   // by hash: running when the coordinator died
   uint32_t last_seq = 0;
-  uint32_t done = 0;
+  uint32_t started = 0;  // trials created (finished or running): the budget counts these
   double running_s = 0;
   std::string stop_reason;
   absl::Status error;
@@ -179,12 +179,14 @@ void CampaignEngine::RunLoop(Run* run) {
         run->running[t.hash] = std::move(t);
       } else {
         run->finished[t.hash] = std::move(t);
-        ++run->done;
       }
     }
+    run->started = static_cast<uint32_t>(run->finished.size() + run->running.size());
     const Box box{run->space->start(), run->space->lower(), run->space->upper()};
     reason = RunOptimizer(run->rec.spec.optimizer(), box,
-                          [this, run](const std::vector<double>& u) { return Evaluate(run, u); });
+                          [this, run](const std::vector<std::vector<double>>& points) {
+                            return EvaluateBatch(run, points);
+                          });
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -209,73 +211,127 @@ void CampaignEngine::RunLoop(Run* run) {
   Bump(id);
 }
 
-std::optional<double> CampaignEngine::Evaluate(Run* run, const std::vector<double>& u) {
-  const std::string hash = PointHash(u);
-  if (auto it = run->finished.find(hash); it != run->finished.end()) {
-    return it->second.trial.objective();
-  }
-  const v1::CampaignSpec& spec = run->rec.spec;
-  const std::vector<double> values = run->space->Values(u);
-  TrialRecord t;
-  if (auto it = run->running.find(hash); it != run->running.end()) {
-    t = std::move(it->second);
-    run->running.erase(it);
-  } else {
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      if (shutdown_ || run->cancelled) return std::nullopt;
-      if (run->done >= run->max_trials) {
-        run->stop_reason = "max_evaluations";
-        return std::nullopt;
-      }
-      const double wall = spec.stop().max_wall_time_s();
-      if (wall > 0 && run->running_s >= wall) {
-        run->stop_reason = "max_wall_time";
-        return std::nullopt;
-      }
-      cv_.wait(lock, [&] { return shutdown_ || run->cancelled || !run->paused; });
-      if (shutdown_ || run->cancelled) return std::nullopt;
-    }
-    const uint32_t seq = ++run->last_seq;
-    t.hash = hash;
-    t.trial.set_id(absl::StrCat(run->rec.id, "/t", seq));
-    t.trial.set_campaign_id(run->rec.id);
-    t.trial.set_seq(seq);
-    t.trial.set_state(v1::TRIAL_STATE_RUNNING);
-    for (size_t i = 0; i < values.size(); ++i) {
-      v1::ParameterValue* p = t.trial.add_params();
-      p->set_name(run->names[i]);
-      p->set_value(values[i]);
-    }
-    const int64_t now = clock_->NowMs();
-    t.trial.set_created_unix_ms(now);
-    t.trial.set_updated_unix_ms(now);
-    if (absl::Status s = campaigns_.InsertTrial(t, run->names, now); !s.ok()) {
-      run->error = s;
-      return std::nullopt;
-    }
-    Bump(run->rec.id);
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-
-  // Jobs: submitted with idempotency keys, so a re-attached trial finds the ones it had.
+// One trial of a round while it runs: its record and its jobs.
+struct CampaignEngine::Pending {
   struct JobRef {
     int experiment;
     std::string id;
     v1::JobState state = v1::JOB_STATE_QUEUED;
   };
+  size_t index = 0;  // position in the round
+  TrialRecord t;
+  std::vector<double> values;
   std::vector<JobRef> jobs;
+};
+
+// Ordering rule (docs/campaigns.md "Parallel trials"): the points of a round are taken in the
+// order the optimizer gave them; each one not answered from memory becomes the next trial
+// (seq) while the budget lasts. So seqs, like the points, do not depend on timing.
+std::vector<std::optional<double>> CampaignEngine::EvaluateBatch(
+    Run* run, const std::vector<std::vector<double>>& points) {
+  std::vector<std::optional<double>> out(points.size());
+  std::vector<std::string> hashes;
+  std::vector<Pending> pending;
+  std::map<std::string, size_t> first;  // hash -> index of its first occurrence in the round
+  bool stop = false;
+  bool waited_pause = false;
+  for (size_t i = 0; i < points.size() && !stop; ++i) {
+    const std::string hash = PointHash(points[i]);
+    hashes.push_back(hash);
+    if (auto it = run->finished.find(hash); it != run->finished.end()) {
+      out[i] = it->second.trial.objective();
+      continue;
+    }
+    if (!first.emplace(hash, i).second) continue;  // the same point twice in one round
+    Pending p;
+    p.index = i;
+    p.values = run->space->Values(points[i]);
+    if (auto it = run->running.find(hash); it != run->running.end()) {
+      p.t = std::move(it->second);  // running when the coordinator stopped: re-attach
+      run->running.erase(it);
+    } else {
+      std::unique_lock<std::mutex> lock(mu_);
+      if (shutdown_ || run->cancelled) break;
+      if (run->started >= run->max_trials) {
+        run->stop_reason = "max_evaluations";
+        break;
+      }
+      const double wall = run->rec.spec.stop().max_wall_time_s();
+      if (wall > 0 && run->running_s >= wall) {
+        run->stop_reason = "max_wall_time";
+        break;
+      }
+      if (!waited_pause) {  // a round starts whole or not at all
+        cv_.wait(lock, [&] { return shutdown_ || run->cancelled || !run->paused; });
+        waited_pause = true;
+        if (shutdown_ || run->cancelled) break;
+      }
+      lock.unlock();
+      if (!NewTrial(run, hash, p.values, &p.t)) break;
+    }
+    if (!Dispatch(run, &p)) {
+      stop = true;
+      break;
+    }
+    pending.push_back(std::move(p));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!pending.empty() && !WaitJobs(run, &pending))
+    return std::vector<std::optional<double>>(points.size());
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (size_t k = 0; k < pending.size(); ++k) {
+    // The round's wall time counts once towards the campaign's running time.
+    std::optional<double> v = Score(run, &pending[k], k == 0 ? elapsed : 0.0);
+    if (!v) return std::vector<std::optional<double>>(points.size());
+    out[pending[k].index] = v;
+  }
+  for (size_t i = 0; i < hashes.size(); ++i) {
+    if (out[i]) continue;
+    if (auto it = first.find(hashes[i]); it != first.end()) out[i] = out[it->second];
+  }
+  return out;
+}
+
+bool CampaignEngine::NewTrial(Run* run, const std::string& hash, const std::vector<double>& values,
+                              TrialRecord* t) {
+  const uint32_t seq = ++run->last_seq;
+  ++run->started;
+  t->hash = hash;
+  t->trial.set_id(absl::StrCat(run->rec.id, "/t", seq));
+  t->trial.set_campaign_id(run->rec.id);
+  t->trial.set_seq(seq);
+  t->trial.set_state(v1::TRIAL_STATE_RUNNING);
+  for (size_t i = 0; i < values.size(); ++i) {
+    v1::ParameterValue* p = t->trial.add_params();
+    p->set_name(run->names[i]);
+    p->set_value(values[i]);
+  }
+  const int64_t now = clock_->NowMs();
+  t->trial.set_created_unix_ms(now);
+  t->trial.set_updated_unix_ms(now);
+  if (absl::Status s = campaigns_.InsertTrial(*t, run->names, now); !s.ok()) {
+    run->error = s;
+    return false;
+  }
+  Bump(run->rec.id);
+  return true;
+}
+
+// Jobs are submitted with idempotency keys, so a re-attached trial finds the ones it had.
+bool CampaignEngine::Dispatch(Run* run, Pending* p) {
+  const v1::CampaignSpec& spec = run->rec.spec;
   std::vector<CampaignStore::JobLink> links;
   for (int e = 0; e < spec.experiments_size(); ++e) {
     const v1::CampaignExperiment& ce = spec.experiments(e);
     for (int r = 0; r < ReplicateCount(ce); ++r) {
-      absl::StatusOr<v1::SimulationSpec> sim = BuildScenario(ce, *run->space, values, r);
+      absl::StatusOr<v1::SimulationSpec> sim = BuildScenario(ce, *run->space, p->values, r);
       if (!sim.ok()) {
         run->error = sim.status();
-        return std::nullopt;
+        return false;
       }
       NewJob job;
-      job.name = absl::StrCat(t.trial.id(), "/", ce.experiment().id(), "/", r);
+      job.name = absl::StrCat(p->t.trial.id(), "/", ce.experiment().id(), "/", r);
       job.campaign_id = run->rec.id;
       job.requirements = run->rec.requirements;
       job.max_attempts = spec.max_attempts();
@@ -284,31 +340,37 @@ std::optional<double> CampaignEngine::Evaluate(Run* run, const std::vector<doubl
       absl::StatusOr<JobRecord> rec = queue_->Submit(std::move(job));
       if (!rec.ok()) {
         run->error = rec.status();
-        return std::nullopt;
+        return false;
       }
-      jobs.push_back(JobRef{e, rec->id, rec->state});
+      p->jobs.push_back(Pending::JobRef{e, rec->id, rec->state});
       links.push_back({ce.experiment().id(), static_cast<uint32_t>(r), rec->id});
     }
   }
-  if (absl::Status s = campaigns_.LinkJobs(t.trial.id(), links); !s.ok()) {
+  if (absl::Status s = campaigns_.LinkJobs(p->t.trial.id(), links); !s.ok()) {
     run->error = s;
-    return std::nullopt;
+    return false;
   }
+  return true;
+}
 
-  // Wait for every job's final state (committed rows).
+// Waits for every job of the round's trials to be final (committed rows). False: shutdown or
+// cancel (then the unfinished jobs are cancelled).
+bool CampaignEngine::WaitJobs(Run* run, std::vector<Pending>* pending) {
   while (true) {
     bool all = true;
-    for (JobRef& j : jobs) {
-      if (Terminal(j.state)) continue;
-      absl::StatusOr<std::optional<JobRecord>> rec = store_->FindJob(j.id);
-      if (rec.ok() && rec->has_value()) j.state = (*rec)->state;
-      all = all && Terminal(j.state);
+    for (Pending& p : *pending) {
+      for (Pending::JobRef& j : p.jobs) {
+        if (Terminal(j.state)) continue;
+        absl::StatusOr<std::optional<JobRecord>> rec = store_->FindJob(j.id);
+        if (rec.ok() && rec->has_value()) j.state = (*rec)->state;
+        all = all && Terminal(j.state);
+      }
     }
-    if (all) break;
+    if (all) return true;
     bool cancel = false;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      if (shutdown_) return std::nullopt;
+      if (shutdown_) return false;
       cancel = run->cancelled;
       if (!cancel) {
         cv_.wait_for(lock, std::chrono::milliseconds(options_.poll_ms),
@@ -316,14 +378,21 @@ std::optional<double> CampaignEngine::Evaluate(Run* run, const std::vector<doubl
       }
     }
     if (cancel) {
-      for (const JobRef& j : jobs) {
-        if (!Terminal(j.state)) (void)queue_->Cancel(j.id);
+      for (const Pending& p : *pending) {
+        for (const Pending::JobRef& j : p.jobs) {
+          if (!Terminal(j.state)) (void)queue_->Cancel(j.id);
+        }
       }
-      return std::nullopt;
+      return false;
     }
   }
+}
 
-  // Score: replicate curves averaged on the experiment's grid, then R² (physics.md §4).
+// Scores a trial whose jobs are final: replicate curves averaged on the experiment's grid,
+// then R² (physics.md §4); records it in one transaction.
+std::optional<double> CampaignEngine::Score(Run* run, Pending* p, double add_running_s) {
+  const v1::CampaignSpec& spec = run->rec.spec;
+  TrialRecord& t = p->t;
   std::vector<Term> terms;
   std::vector<double> weights;
   bool penalised = false;
@@ -333,7 +402,7 @@ std::optional<double> CampaignEngine::Evaluate(Run* run, const std::vector<doubl
     const v1::Experiment& x = spec.experiments(e).experiment();
     std::vector<Curve> curves;
     bool ok = true;
-    for (const JobRef& j : jobs) {
+    for (const Pending::JobRef& j : p->jobs) {
       if (j.experiment != e) continue;
       t.trial.add_job_ids(j.id);
       if (j.state != v1::JOB_STATE_SUCCEEDED) {
@@ -369,16 +438,14 @@ std::optional<double> CampaignEngine::Evaluate(Run* run, const std::vector<doubl
   t.trial.set_state(penalised ? v1::TRIAL_STATE_PENALISED : v1::TRIAL_STATE_SUCCEEDED);
   const int64_t now = clock_->NowMs();
   t.trial.set_updated_unix_ms(now);
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (absl::Status s = campaigns_.RecordTrial(t, run->names, elapsed, now); !s.ok()) {
+  if (absl::Status s = campaigns_.RecordTrial(t, run->names, add_running_s, now); !s.ok()) {
     run->error = s;
     return std::nullopt;
   }
-  run->running_s += elapsed;
-  ++run->done;
+  run->running_s += add_running_s;
   spdlog::info("campaign {} trial {}: objective {:.6g}{}", run->rec.id, t.trial.seq(), objective,
                penalised ? " (penalised)" : "");
+  const std::string hash = t.hash;
   run->finished[hash] = std::move(t);
   Bump(run->rec.id);
   return objective;

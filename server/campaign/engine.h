@@ -1,11 +1,12 @@
 // CampaignEngine: runs calibration campaigns in the coordinator (docs/campaigns.md).
 //
-// Each campaign in state running or paused has one optimizer thread (optimizer.h). Every
-// objective call at a point not seen before is a trial: its jobs (experiments x replicates) go
-// into the job queue with the campaign id and an idempotency key "<trial id>/<experiment>/<r>",
-// the thread waits for them, averages replicate curves, scores R² (objective.h) and records
-// the trial in one transaction. A point already recorded is answered from memory (memoization
-// by the hash of the point's bits).
+// Each campaign in state running or paused has one optimizer thread (optimizer.h; multi-start
+// adds one thread per concurrent start). The optimizer asks for points in rounds; every point
+// of a round not seen before is a trial, and the trials of a round run at once: its jobs
+// (experiments x replicates) go into the job queue with the campaign id and an idempotency key
+// "<trial id>/<experiment>/<r>", the thread waits for them, averages replicate curves, scores R²
+// (objective.h) and records the trial in one transaction. A point already recorded is answered from
+// memory (memoization by the hash of the point's bits).
 //
 // Resume by replay (architecture.md principle 5): on start-up every unfinished campaign's
 // optimizer runs again from the start; calls at recorded points are answered from the store
@@ -87,9 +88,17 @@ class CampaignEngine {
 
  private:
   struct Run;
+  struct Pending;
   void StartLocked(CampaignRecord record);
   void RunLoop(Run* run);
-  std::optional<double> Evaluate(Run* run, const std::vector<double>& u);
+  // One round of the optimizer (optimizer.h): the trials of its new points run at once.
+  std::vector<std::optional<double>> EvaluateBatch(Run* run,
+                                                   const std::vector<std::vector<double>>& points);
+  bool NewTrial(Run* run, const std::string& hash, const std::vector<double>& values,
+                TrialRecord* t);
+  bool Dispatch(Run* run, Pending* p);
+  bool WaitJobs(Run* run, std::vector<Pending>* pending);
+  std::optional<double> Score(Run* run, Pending* p, double add_running_s);
   void Bump(const std::string& id);
   absl::StatusOr<v1::Campaign> ToProto(const CampaignRecord& rec, bool with_spec);
   absl::StatusOr<v1::Campaign> SetState(const std::string& id, v1::CampaignState from_a,

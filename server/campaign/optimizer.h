@@ -18,6 +18,17 @@ namespace bpmcal::server::campaign {
 // (budget reached, cancelled, shutting down). Must not throw.
 using ObjectiveFn = std::function<std::optional<double>(const std::vector<double>& u)>;
 
+// Objectives of a round of points that may be evaluated concurrently, answered in the same
+// order (nullopt: stop the run that asked for that point). Called from RunOptimizer's calling
+// thread only, one round at a time. Must not throw.
+using BatchObjectiveFn = std::function<std::vector<std::optional<double>>(
+    const std::vector<std::vector<double>>& points)>;
+
+// The most trials one round may hold (spec_check refuses a larger `concurrency`); MULTI_START
+// runs one thread per concurrent start.
+inline constexpr uint32_t kMaxConcurrency = 256;
+inline constexpr uint32_t kDefaultMultiStartConcurrency = 64;
+
 struct Box {
   std::vector<double> start, lower, upper;  // optimizer coordinates, same size
 };
@@ -30,6 +41,19 @@ struct Box {
 // other NLopt algorithms get the same initial step. Tolerances: xtol_rel = tol_x, ftol_abs =
 // tol_fun (0 -> 1e-4, negative -> off). No NLopt evaluation or time limits: the callback owns
 // the budget, so a replay stops exactly where the original run did.
+//
+// Rounds (docs/campaigns.md "Parallel trials"): NELDER_MEAD, SBPLX, BOBYQA and COBYLA ask one
+// point per round. GRID and LHS ask `concurrency` points per round (0 -> 8), in design order.
+// MULTI_START runs up to `concurrency` (0 -> min(samples, 64)) Nelder–Mead runs at once, each on
+// its own thread; a round holds the next point of every run still going, in the order of
+// their starts, and a finished run's place goes to the next start before the next round. The
+// rounds depend only on the objective values, never on timing, so the sequence of points is
+// deterministic. After a run is stopped (nullopt) or fails, no new start begins and every
+// later request is answered nullopt without calling `objective`.
+absl::StatusOr<std::string> RunOptimizer(const v1::Optimizer& optimizer, const Box& box,
+                                         const BatchObjectiveFn& objective);
+// The same with a one-point objective, called for each point of a round in order (after a
+// nullopt, the rest of that round is nullopt without a call).
 absl::StatusOr<std::string> RunOptimizer(const v1::Optimizer& optimizer, const Box& box,
                                          const ObjectiveFn& objective);
 

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/campaign/field_path.h"
+#include "server/campaign/optimizer.h"
 
 namespace bpmcal::server::campaign {
 namespace {
@@ -107,6 +108,10 @@ absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec) {
   if ((opt.algorithm() == v1::ALGORITHM_LHS || opt.algorithm() == v1::ALGORITHM_MULTI_START) &&
       (opt.samples() < 1 || opt.samples() > 100000)) {
     return Bad("spec.optimizer.samples", "must be 1..100000 for LHS and MULTI_START");
+  }
+  if (opt.concurrency() > kMaxConcurrency) {
+    return Bad("spec.optimizer.concurrency",
+               absl::StrCat("must be <= ", kMaxConcurrency, " (trials at once)"));
   }
   if (!std::isfinite(spec.stop().max_wall_time_s()) || spec.stop().max_wall_time_s() < 0) {
     return Bad("spec.stop.max_wall_time_s", "must be a finite number >= 0");

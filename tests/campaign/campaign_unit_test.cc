@@ -186,6 +186,99 @@ TEST(Optimizer, ReplayFromARecordFollowsTheSamePath) {
   }
 }
 
+// Rounds (optimizer.h): the multi-start runs ask together, one point each per round, in the
+// order of their starts; the first round is exactly the Latin-hypercube starts.
+std::vector<std::vector<std::vector<double>>> MultiStartRounds(uint32_t samples,
+                                                               uint32_t concurrency,
+                                                               size_t max_calls) {
+  auto quad = [](const std::vector<double>& u) {
+    return std::pow(u[0] - 0.3, 2) + 5 * std::pow(u[1] - 0.7, 2) + 0.1 * u[0] * u[1];
+  };
+  v1::Optimizer o;
+  o.set_algorithm(v1::ALGORITHM_MULTI_START);
+  o.set_samples(samples);
+  o.set_concurrency(concurrency);
+  o.set_seed(11);
+  o.set_tol_x(1e-3);
+  o.set_tol_fun(1e-6);
+  std::vector<std::vector<std::vector<double>>> rounds;
+  size_t calls = 0;
+  const BatchObjectiveFn batch = [&](const std::vector<std::vector<double>>& points) {
+    rounds.push_back(points);
+    std::vector<std::optional<double>> out;
+    for (const auto& u : points) {
+      if (++calls > max_calls) break;  // the rest of the round: nullopt
+      out.push_back(quad(u));
+    }
+    out.resize(points.size());
+    return out;
+  };
+  absl::StatusOr<std::string> r = RunOptimizer(o, Box{{0.5, 0.5}, {0, 0}, {1, 1}}, batch);
+  EXPECT_TRUE(r.ok()) << r.status();
+  return rounds;
+}
+
+TEST(ParallelRounds, MultiStartAsksAllStartsTogetherInTheirOrder) {
+  const auto rounds = MultiStartRounds(4, 0, 100000);
+  ASSERT_FALSE(rounds.empty());
+  EXPECT_EQ(rounds[0], LatinHypercube({0, 0}, {1, 1}, 4, 11));
+  // Four runs at once until the first converges; never more than four points in a round.
+  EXPECT_EQ(rounds[1].size(), 4u);
+  size_t total = 0;
+  for (const auto& r : rounds) {
+    EXPECT_LE(r.size(), 4u);
+    EXPECT_GE(r.size(), 1u);
+    total += r.size();
+  }
+  EXPECT_GT(total, 4 * 3u);  // each run went past its simplex
+  // The rounds do not depend on how the threads were scheduled: the same bits every time.
+  for (int k = 0; k < 20; ++k) EXPECT_EQ(MultiStartRounds(4, 0, 100000), rounds) << k;
+}
+
+TEST(ParallelRounds, MultiStartConcurrencyLimitsTheRunsAtOnce) {
+  const auto rounds = MultiStartRounds(3, 2, 100000);
+  const auto starts = LatinHypercube({0, 0}, {1, 1}, 3, 11);
+  ASSERT_FALSE(rounds.empty());
+  EXPECT_EQ(rounds[0], (std::vector<std::vector<double>>{starts[0], starts[1]}));
+  // The third start begins once one of the first two has ended.
+  bool third = false;
+  for (const auto& r : rounds) {
+    EXPECT_LE(r.size(), 2u);
+    for (const auto& p : r) third = third || p == starts[2];
+  }
+  EXPECT_TRUE(third);
+}
+
+TEST(ParallelRounds, AStopEndsEveryRunWithoutFurtherCalls) {
+  // The 6th point (in round 2, from the second start) is refused: the rest of that round is
+  // nullopt, and no round follows.
+  const auto rounds = MultiStartRounds(4, 0, 5);
+  ASSERT_EQ(rounds.size(), 2u);
+  EXPECT_EQ(rounds[1].size(), 4u);
+}
+
+TEST(ParallelRounds, DesignsAreEvaluatedInRoundsOfConcurrencyInDesignOrder) {
+  v1::Optimizer o;
+  o.set_algorithm(v1::ALGORITHM_LHS);
+  o.set_samples(20);
+  o.set_seed(3);
+  for (uint32_t c : {0u, 1u, 8u, 50u}) {
+    o.set_concurrency(c);
+    std::vector<size_t> sizes;
+    std::vector<std::vector<double>> all;
+    ASSERT_TRUE(
+        RunOptimizer(o, Box{{0.5}, {0}, {1}}, [&](const std::vector<std::vector<double>>& points) {
+          sizes.push_back(points.size());
+          all.insert(all.end(), points.begin(), points.end());
+          return std::vector<std::optional<double>>(points.size(), 1.0);
+        }).ok());
+    EXPECT_EQ(all, LatinHypercube({0}, {1}, 20, 3)) << c;
+    const size_t round = c == 0 ? 8 : c;  // 0 -> 8
+    for (size_t k = 0; k + 1 < sizes.size(); ++k) EXPECT_EQ(sizes[k], round) << c;
+    EXPECT_EQ(sizes.size(), (20 + round - 1) / round) << c;
+  }
+}
+
 TEST(Designs, GridHasBothBoundsAndLastCoordinateFastest) {
   auto g = GridDesign({0, 10}, {1, 20}, 3);
   ASSERT_EQ(g.size(), 9u);

@@ -267,6 +267,47 @@ TEST_F(CampaignTest, KillNineCoordinatorRepeatedlyKeepsTheTrialSequence) {
   s.PrintLogsOnFailure();
 }
 
+// Multi-start: three Nelder–Mead runs at once, so a round holds three trials whose jobs run
+// together on two workers; a kill -9 may land while several trials of a round run. The replay
+// must re-attach all of them and keep the ordering rule (docs/campaigns.md "Parallel trials").
+TEST_F(CampaignTest, KillNineCoordinatorDuringMultiStartKeepsTheTrialSequence) {
+  v1::CampaignSpec spec = Campaign(Target(), 15);
+  spec.mutable_optimizer()->set_algorithm(v1::ALGORITHM_MULTI_START);
+  spec.mutable_optimizer()->set_samples(3);
+  spec.mutable_optimizer()->set_seed(5);
+  const std::string reference = ReferenceRun(spec);
+  ASSERT_NE(reference.find("\n15,"), std::string::npos) << reference;  // all 15 trials ran
+
+  Site s;
+  ASSERT_NO_FATAL_FAILURE(s.Start());
+  const int port = s.coordinator->port();
+  auto w1 = StartWorker(s.coordinator->address(), s.dir.path(), "w1");
+  auto w2 = StartWorker(s.coordinator->address(), s.dir.path(), "w2");
+  std::string out;
+  ASSERT_EQ(s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), spec)}, &out), 0) << out;
+  // The first round's three trials were all created before any was recorded: they ran at once.
+  ASSERT_TRUE(Eventually([&] { return s.FinishedTrials() >= 1 || s.Ended(); }, seconds(90)));
+  EXPECT_LE(s.Count("SELECT created_ms FROM trials WHERE seq = 3"),
+            s.Count("SELECT updated_ms FROM trials WHERE seq = 1"));
+  EXPECT_EQ(s.Count("SELECT count(*) FROM trials WHERE seq <= 3"), 3);
+  for (int64_t kill_at : {2, 7, 11}) {
+    ASSERT_TRUE(
+        Eventually([&] { return s.FinishedTrials() >= kill_at || s.Ended(); }, seconds(90)));
+    ASSERT_FALSE(s.Ended()) << "the campaign ended before kill " << kill_at;
+    ASSERT_NO_FATAL_FAILURE(s.Kill9());
+    ASSERT_NO_FATAL_FAILURE(s.Start(port));
+  }
+  ASSERT_TRUE(Eventually([&] { return s.Ended(); }, seconds(120)));
+  EXPECT_EQ(s.Sequence(), reference);
+  EXPECT_EQ(s.Count("SELECT count(*) FROM trials"), 15);
+  EXPECT_EQ(s.Count("SELECT count(DISTINCT params_hash) FROM trials"), 15);
+  EXPECT_EQ(s.Count("SELECT count(*) FROM jobs"), 15);
+  EXPECT_EQ(s.Count("SELECT count(*) FROM results"), 15);
+  EXPECT_EQ(s.Text("SELECT stop_reason FROM campaigns"), "max_evaluations");
+  EXPECT_EQ(s.Text("PRAGMA integrity_check"), "ok");
+  s.PrintLogsOnFailure();
+}
+
 TEST_F(CampaignTest, KillNineWorkerMidTrialKeepsTheTrialSequence) {
   const v1::CampaignSpec spec = Campaign(Target(), 8);
   const std::string reference = ReferenceRun(spec);

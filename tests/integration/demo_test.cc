@@ -1,7 +1,7 @@
 // The README's demo end to end on a reduced budget: examples/demo/run.sh (real coordinator, two
 // workers and the CLI over loopback) runs the parameter-recovery campaign with 24 trials
 // instead of the file's 80. The experiment was made by the solver at E_b = 4 MPa and
-// E_p = 5 MPa (examples/demo/data/truth.json) plus 1 % noise, so the best trial must land near
+// E_p = 5 MPa (examples/demo/truth.json) plus 1 % noise, so the best trial must land near
 // them: the issue asks for 5 %. The undisturbed demo is within 1.3 % by trial 23 (measured,
 // docs/performance.md), so 24 trials leave margin without depending on the machine's speed:
 // the trial sequence is deterministic, only its duration is not.
@@ -41,7 +41,7 @@ TEST(DemoTest, RecoversBothModuliWithinFivePercentOnAReducedBudget) {
   ASSERT_EQ(rc, 0) << log;
 
   const std::string db = out + "/bpmcal.db";
-  const std::string truth = ReadFile(root + "/examples/demo/data/truth.json");
+  const std::string truth = ReadFile(root + "/examples/demo/truth.json");
   for (const std::string name : {"E_b", "E_p"}) {
     const double expected = TruthValue(truth, name);
     ASSERT_TRUE(std::isfinite(expected)) << truth;
@@ -66,8 +66,8 @@ TEST(DemoTest, RecoversBothModuliWithinFivePercentOnAReducedBudget) {
   ASSERT_TRUE(stop.ok());
   EXPECT_EQ(*stop, "max_evaluations");
   // The plots `bpmcal campaign plot` draws.
-  for (const char* f : {"fit_coarse_bead.png", "fit_coarse_bead.svg", "objective.png",
-                        "parameters.png"}) {
+  for (const char* f :
+       {"fit_coarse_bead.png", "fit_coarse_bead.svg", "objective.png", "parameters.png"}) {
     const std::filesystem::path p = out + "/export/plots/" + f;
     EXPECT_TRUE(std::filesystem::exists(p) && std::filesystem::file_size(p) > 1000) << p;
   }
