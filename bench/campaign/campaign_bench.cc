@@ -4,7 +4,8 @@
 // campaign of N+1 points with max_evaluations = N runs N trials; then the campaign is marked
 // running again and a fresh engine replays all N recorded trials at start-up (no dispatch).
 //
-// Usage: bpmcal_bench_campaign [--trials N] [--poll-ms P] [--dir D]
+// Usage: bpmcal_bench_campaign [--trials N] [--poll-ms P] [--concurrency C] [--dir D]
+// (--concurrency: grid points per round, optimizer.concurrency; default 1, one trial at a time)
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -23,7 +24,7 @@ using Clock_ = std::chrono::steady_clock;
 
 namespace {
 
-v1::CampaignSpec Spec(int trials) {
+v1::CampaignSpec Spec(int trials, int concurrency) {
   v1::CampaignSpec spec;
   v1::Parameter* p = spec.add_parameters();
   p->set_name("E");
@@ -41,6 +42,7 @@ v1::CampaignSpec Spec(int trials) {
   x->mutable_scenario()->mutable_scenario()->mutable_compaction()->set_piston_velocity_m_s(1e-3);
   spec.mutable_optimizer()->set_algorithm(v1::ALGORITHM_GRID);
   spec.mutable_optimizer()->set_grid_points(trials + 1);
+  spec.mutable_optimizer()->set_concurrency(concurrency);  // trials per round
   spec.mutable_stop()->set_max_evaluations(trials);
   return spec;
 }
@@ -61,11 +63,13 @@ bool WaitEnded(CampaignStore& cs, const std::string& id) {
 int main(int argc, char** argv) {
   int trials = 1000;
   int64_t poll_ms = 20;
+  int concurrency = 1;
   std::string dir = std::filesystem::temp_directory_path() / "bpmcal_bench_campaign";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string f = argv[i];
     if (f == "--trials") (void)absl::SimpleAtoi(argv[i + 1], &trials);
     if (f == "--poll-ms") (void)absl::SimpleAtoi(argv[i + 1], &poll_ms);
+    if (f == "--concurrency") (void)absl::SimpleAtoi(argv[i + 1], &concurrency);
     if (f == "--dir") dir = argv[i + 1];
   }
   std::filesystem::remove_all(dir);
@@ -102,7 +106,7 @@ int main(int argc, char** argv) {
     });
     campaign::CampaignEngine engine(queue->get(), store->get(), &clock, {poll_ms});
     const auto t0 = Clock_::now();
-    auto created = engine.Create(Spec(trials), v1::JobRequirements());
+    auto created = engine.Create(Spec(trials, concurrency), v1::JobRequirements());
     if (!created.ok()) return 1;
     id = *created;
     CampaignStore cs(store->get());
@@ -129,8 +133,9 @@ int main(int argc, char** argv) {
     if (!n.ok() || static_cast<int>(n->size()) != trials) return 5;
   }
   std::printf(
-      "trials %d, poll %lld ms: run %.3f s = %.2f ms per trial (dispatch, wait, score, record)\n",
-      trials, static_cast<long long>(poll_ms), run_s, 1e3 * run_s / trials);
+      "trials %d, poll %lld ms, %d per round: run %.3f s = %.2f ms per trial (dispatch, wait, "
+      "score, record)\n",
+      trials, static_cast<long long>(poll_ms), concurrency, run_s, 1e3 * run_s / trials);
   std::printf("replay of %d recorded trials at start-up: %.3f s = %.3f ms per trial\n", trials,
               replay_s, 1e3 * replay_s / trials);
   std::filesystem::remove_all(dir);

@@ -440,5 +440,47 @@ TEST_F(CampaignTest, BadCampaignFilesAreRefusedWithTheFieldAndNothingIsWritten) 
   s.PrintLogsOnFailure();
 }
 
+// The shipped campaign files are accepted as they are (their CSV sources imported by the CLI,
+// every scenario checked at the start and at the corners of the box): submitted to a
+// coordinator without workers, each one's first trial is the start point with one queued job
+// per experiment and replicate. Then cancelled; nothing runs.
+TEST_F(CampaignTest, ShippedExampleCampaignsAreAccepted) {
+  struct Example {
+    std::string dir;
+    int jobs;  // experiments x replicates
+    std::string start_param;
+    double start;
+  };
+  const std::vector<Example> examples = {{"examples/demo", 2, "E_b", 2e6},
+                                         {"examples/paper-single-bead", 6, "E_b", 1e5}};
+  Site s;
+  ASSERT_NO_FATAL_FAILURE(s.Start());
+  int number = 0;
+  for (const Example& x : examples) {
+    const std::string id = "campaign-" + std::to_string(++number);
+    std::string out, err;
+    ASSERT_EQ(s.Cli({"campaign", "submit", std::string(BPMCAL_SOURCE_DIR) + "/" + x.dir +
+                                               "/campaign.json"},
+                    &out, &err),
+              0)
+        << x.dir << ": " << err;
+    EXPECT_EQ(out, id + "\n") << x.dir;
+    ASSERT_TRUE(Eventually(
+        [&] {
+          return s.Count("SELECT count(*) FROM jobs WHERE campaign_id = '" + id + "'") == x.jobs;
+        },
+        seconds(60)))
+        << x.dir;
+    EXPECT_EQ(s.Count("SELECT count(*) FROM trials WHERE campaign_id = '" + id + "'"), 1);
+    double v = 0;
+    EXPECT_TRUE(absl::SimpleAtod(s.Text("SELECT json_extract(params, '$." + x.start_param +
+                                        "') FROM trials WHERE campaign_id = '" + id + "'"),
+                                 &v));
+    EXPECT_DOUBLE_EQ(v, x.start) << x.dir;
+    ASSERT_EQ(s.Cli({"campaign", "cancel", id}, &out), 0);
+  }
+  s.PrintLogsOnFailure();
+}
+
 }  // namespace
 }  // namespace bpmcal::itest
