@@ -77,7 +77,10 @@ def simulate(sim, spec, work, tag):
     with open(path, "w") as f:
         json.dump(spec, f)
     out = os.path.join(work, f"run_{tag}")
-    subprocess.run([sim, "run", path, "--out", out], check=True, stdout=subprocess.DEVNULL)
+    # One thread: the result is the same bits with any count, and on a shared machine one
+    # thread per run is the fastest.
+    subprocess.run([sim, "run", path, "--out", out, "--threads", "1"], check=True,
+                   stdout=subprocess.DEVNULL)
     xs, ys = [], []
     with open(os.path.join(out, "curve.csv")) as f:
         for row in csv.DictReader(f):

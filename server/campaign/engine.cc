@@ -261,7 +261,7 @@ std::vector<std::optional<double>> CampaignEngine::EvaluateBatch(
         run->stop_reason = "max_wall_time";
         break;
       }
-      if (!waited_pause) {  // a round starts whole or not at all
+      if (!waited_pause) {  // once per round, before its first new trial: rounds start whole
         cv_.wait(lock, [&] { return shutdown_ || run->cancelled || !run->paused; });
         waited_pause = true;
         if (shutdown_ || run->cancelled) break;
