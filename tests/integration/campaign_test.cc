@@ -459,8 +459,8 @@ TEST_F(CampaignTest, ShippedExampleCampaignsAreAccepted) {
   for (const Example& x : examples) {
     const std::string id = "campaign-" + std::to_string(++number);
     std::string out, err;
-    ASSERT_EQ(s.Cli({"campaign", "submit", std::string(BPMCAL_SOURCE_DIR) + "/" + x.dir +
-                                               "/campaign.json"},
+    ASSERT_EQ(s.Cli({"campaign", "submit",
+                     std::string(BPMCAL_SOURCE_DIR) + "/" + x.dir + "/campaign.json"},
                     &out, &err),
               0)
         << x.dir << ": " << err;
