@@ -12,6 +12,7 @@
 #include "bpmcal/v1/experiment.pb.h"
 #include "common/experiment/import.h"
 #include "google/protobuf/util/json_util.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bpmcal {
 namespace {
@@ -30,8 +31,10 @@ struct Result {
 class ExperimentCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "experiment_cli";
-    fs::remove_all(dir_);
+    // A folder of its own: tests of this fixture run in parallel (ctest -j), and so may other
+    // checkouts' suites on the same machine.
+    dir_ = fs::path(tmp_.path());
+    ASSERT_FALSE(dir_.empty());
     fs::create_directories(dir_ / "data");
     fs::create_directories(dir_ / "exp");
     std::ofstream(dir_ / "data" / "a.csv") << kRep;
@@ -56,6 +59,7 @@ class ExperimentCliTest : public ::testing::Test {
     EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(json.str(), &e).ok());
     return e;
   }
+  test_util::TempDir tmp_{"experiment-cli"};
   fs::path dir_;
 };
 
