@@ -34,6 +34,7 @@ EXTERNAL_INCLUDES = [
     ("gmock/", "GTest"),
     ("Eigen/", "Eigen"),
     ("cuda", "CUDA"),
+    ("httplib.h", "cpp-httplib"),
 ]
 # Generated protobuf headers are included as "bpmcal/v1/<name>.pb.h"; they belong to proto/.
 PROTO_INCLUDE_ROOT = "bpmcal/v1/"
@@ -55,6 +56,7 @@ EXTERNAL_TARGETS = [
     ("Threads::", "Threads"),
     ("Eigen3::", "Eigen"),
     ("CUDA::", "CUDA"),
+    ("PkgConfig::HTTPLIB", "cpp-httplib"),
 ]
 LINK_KEYWORDS = {"PUBLIC", "PRIVATE", "INTERFACE", "debug", "optimized", "general"}
 SOURCE_EXTS = (".h", ".hpp", ".cc", ".cpp", ".cu", ".cuh")

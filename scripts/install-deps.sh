@@ -14,13 +14,16 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libomp-dev python3
   libssl-dev openssl
   python3-matplotlib
+  libcpp-httplib-dev
 )
-# Test-only: tests/deploy (systemd-analyze, a one-node Slurm, manifest and metrics checks) and
-# the format check (clang-format 14, scripts/check-format.sh).
+# Test-only: tests/deploy (systemd-analyze, a one-node Slurm, manifest and metrics checks),
+# the format check (clang-format 14, scripts/check-format.sh) and the dashboard's browser test
+# (headless chromium driven over DevTools by python3-websocket; fonts-liberation for the text).
 test_packages=(
   systemd slurm-wlm slurmctld slurmd slurm-client munge
   python3-yaml python3-kubernetes python3-prometheus-client
   clang-format
+  chromium fonts-liberation python3-websocket
 )
 ((build_only)) || packages+=("${test_packages[@]}")
 

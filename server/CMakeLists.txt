@@ -36,5 +36,9 @@ target_link_libraries(bpmcal_server_service PUBLIC bpmcal_server_campaign bpmcal
 find_library(GRPCPP_REFLECTION_LIB grpc++_reflection REQUIRED)
 target_link_libraries(bpmcal_server_service PUBLIC ${GRPCPP_REFLECTION_LIB})
 
+# The web dashboard (--http-listen): its own folder and library, linked only here.
+add_subdirectory(http)
+
 add_executable(bpmcal-coordinator ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
-target_link_libraries(bpmcal-coordinator PRIVATE bpmcal_server_service absl::synchronization)
+target_link_libraries(bpmcal-coordinator PRIVATE bpmcal_server_service bpmcal_server_http
+                      absl::synchronization)

@@ -34,6 +34,10 @@ WorkerService (workers) over gRPC, with grpc.health.v1 health checking and refle
   --tls-key FILE         PEM private key
   --metrics-listen ADDR  serve Prometheus metrics at http://ADDR/metrics (default off;
                          e.g. 127.0.0.1:9740; plain HTTP, no token: keep it off the internet)
+  --http-listen ADDR     serve the web dashboard at http://ADDR/ (default off; e.g.
+                         127.0.0.1:7480). Off loopback it needs --client-token.
+  --http-view-token T    dashboard token that may only read (env BPMCAL_HTTP_VIEW_TOKEN);
+                         the client token may also pause, resume and cancel
   --log-level L          debug | info | warn | error (default info)
   --version              print the version and exit
   --help                 this text
@@ -70,7 +74,7 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
   // the coordinator through BPMCAL_DB / BPMCAL_LISTEN.
   if (const char* e = std::getenv("BPMCAL_DB"); e != nullptr && e[0] != '\0') f.db = e;
   if (const char* e = std::getenv("BPMCAL_LISTEN"); e != nullptr && e[0] != '\0') f.listen = e;
-  bool client_token_set = false, worker_token_set = false;
+  bool client_token_set = false, worker_token_set = false, http_view_token_set = false;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -132,6 +136,11 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
       f.tls_key = *v;
     } else if (name == "--metrics-listen") {
       f.metrics_listen = *v;
+    } else if (name == "--http-listen") {
+      f.http_listen = *v;
+    } else if (name == "--http-view-token") {
+      f.http_view_token = *v;
+      http_view_token_set = true;
     } else if (name == "--log-level") {
       if (*v != "debug" && *v != "info" && *v != "warn" && *v != "error") {
         return bad("must be debug, info, warn or error");
@@ -147,6 +156,9 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
   if (!worker_token_set) {
     if (const char* e = std::getenv("BPMCAL_WORKER_TOKEN")) f.worker_token = e;
   }
+  if (!http_view_token_set) {
+    if (const char* e = std::getenv("BPMCAL_HTTP_VIEW_TOKEN")) f.http_view_token = e;
+  }
   if (f.db.empty()) return absl::InvalidArgumentError("--db: required (or BPMCAL_DB)");
   if (f.tls_cert.empty() != f.tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
@@ -156,6 +168,15 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
         absl::StrCat("--listen ", f.listen,
                      " is not a loopback address: --client-token and --worker-token "
                      "(or BPMCAL_CLIENT_TOKEN / BPMCAL_WORKER_TOKEN) are required"));
+  }
+  if (!f.http_listen.empty() && !IsLoopbackAddress(f.http_listen) && f.client_token.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--http-listen ", f.http_listen,
+        " is not a loopback address: --client-token (or BPMCAL_CLIENT_TOKEN) is required"));
+  }
+  if (!f.http_view_token.empty() &&
+      (f.http_view_token == f.client_token || f.http_view_token == f.worker_token)) {
+    return absl::InvalidArgumentError("--http-view-token must differ from the other tokens");
   }
   if (!f.client_token.empty() && f.client_token == f.worker_token) {
     return absl::InvalidArgumentError("--client-token and --worker-token must differ (roles)");

@@ -14,6 +14,7 @@
 #include "common/metrics/http_server.h"
 #include "server/admin/admin.h"
 #include "server/flags.h"
+#include "server/http/dashboard_server.h"
 #include "server/metrics/coordinator_metrics.h"
 #include "server/service/coordinator_server.h"
 #include "spdlog/spdlog.h"
@@ -135,10 +136,28 @@ int main(int argc, char** argv) {
     spdlog::info("event=metrics_serving url=http://{}/metrics port={}", flags->metrics_listen,
                  metrics->port());
   }
+  std::unique_ptr<bpmcal::server::http::DashboardServer> dashboard;
+  if (!flags->http_listen.empty()) {
+    bpmcal::server::CoordinatorServer* s = server->get();
+    auto started = bpmcal::server::http::DashboardServer::Start(
+        {.listen = flags->http_listen,
+         .tokens = {flags->client_token, flags->http_view_token, flags->worker_token}},
+        s->campaigns(), s->queue(), s->store());
+    if (!started.ok()) {
+      spdlog::critical("event=dashboard_failed error=\"--http-listen: {}\"",
+                       std::string(started.status().message()));
+      (*server)->Shutdown(std::chrono::seconds(0));
+      return kCoordinatorExitStartup;
+    }
+    dashboard = std::move(*started);
+    spdlog::info("event=dashboard_serving listen={} port={}", flags->http_listen,
+                 dashboard->port());
+  }
   int sig = 0;
   sigwait(&stop_signals, &sig);
   spdlog::info("event=signal signal={}", sig);
-  metrics.reset();  // before the queue and store it reads go away
+  dashboard.reset();  // before the engine, queue and store it reads go away
+  metrics.reset();
   (*server)->Shutdown(kShutdownGrace);
   return kCoordinatorExitOk;
 }

@@ -20,6 +20,23 @@ namespace {
 constexpr size_t kMaxRequestBytes = 8192;
 constexpr int kRequestTimeoutMs = 5000;
 
+void WriteAll(int fd, const std::string& data) {
+  size_t off = 0;
+  while (off < data.size()) {
+    const ssize_t n = send(fd, data.data() + off, data.size() - off, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;  // the scraper went away
+    off += static_cast<size_t>(n);
+  }
+}
+
+std::string Response(const char* status, const char* type, const std::string& body) {
+  return absl::StrCat("HTTP/1.0 ", status, "\r\nContent-Type: ", type,
+                      "\r\nContent-Length: ", body.size(), "\r\nConnection: close\r\n\r\n", body);
+}
+
+}  // namespace
+
 absl::Status SplitHostPort(const std::string& listen, std::string* host, std::string* port) {
   size_t colon;
   if (!listen.empty() && listen[0] == '[') {
@@ -44,23 +61,6 @@ absl::Status SplitHostPort(const std::string& listen, std::string* host, std::st
   }
   return absl::OkStatus();
 }
-
-void WriteAll(int fd, const std::string& data) {
-  size_t off = 0;
-  while (off < data.size()) {
-    const ssize_t n = send(fd, data.data() + off, data.size() - off, MSG_NOSIGNAL);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return;  // the scraper went away
-    off += static_cast<size_t>(n);
-  }
-}
-
-std::string Response(const char* status, const char* type, const std::string& body) {
-  return absl::StrCat("HTTP/1.0 ", status, "\r\nContent-Type: ", type,
-                      "\r\nContent-Length: ", body.size(), "\r\nConnection: close\r\n\r\n", body);
-}
-
-}  // namespace
 
 absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(const std::string& listen,
                                                               std::function<std::string()> render) {

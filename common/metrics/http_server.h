@@ -16,6 +16,11 @@
 
 namespace bpmcal::metrics {
 
+// Splits "host:port", "[v6]:port" or ":port" (host "" = all interfaces). INVALID_ARGUMENT for
+// a missing port, a malformed bracket or a port outside [0, 65535]. Pure; thread-safe. Shared
+// by this server and the coordinator's dashboard (server/http).
+absl::Status SplitHostPort(const std::string& listen, std::string* host, std::string* port);
+
 class HttpServer {
  public:
   // Binds `listen` ("host:port", "[v6]:port", ":port" = all interfaces; port 0 = pick one)

@@ -5,13 +5,9 @@
 #include "absl/strings/match.h"
 
 namespace bpmcal::server {
-namespace {
-
 bool SameToken(const std::string& a, const std::string& b) {
   return !b.empty() && a.size() == b.size() && CRYPTO_memcmp(a.data(), b.data(), a.size()) == 0;
 }
-
-}  // namespace
 
 absl::Status TokenAuth::Check(const grpc::ServerContext& context, Role role) const {
   const std::string& wanted = role == Role::kClient ? client_token_ : worker_token_;

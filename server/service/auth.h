@@ -15,6 +15,10 @@
 
 namespace bpmcal::server {
 
+// True when `token` equals the configured token `expected` (never for an empty `expected`),
+// compared in constant time. Also used by the dashboard's HTTP authorisation (server/http).
+bool SameToken(const std::string& token, const std::string& expected);
+
 enum class Role { kClient, kWorker };
 
 class TokenAuth {
