@@ -19,8 +19,8 @@ struct CoordinatorFlags {
   std::string worker_token;  // or env BPMCAL_WORKER_TOKEN
   std::string tls_cert;
   std::string tls_key;
-  std::string metrics_listen;  // "" = no metrics endpoint
-  std::string http_listen;     // "" = no dashboard (docs/dashboard.md)
+  std::string metrics_listen;   // "" = no metrics endpoint
+  std::string http_listen;      // "" = no dashboard (docs/dashboard.md)
   std::string http_view_token;  // or env BPMCAL_HTTP_VIEW_TOKEN: dashboard reads only
   std::string log_level = "info";
   bool help = false;
@@ -40,7 +40,8 @@ extern const char kCoordinatorUsage[];
 // unknown flags, stray arguments, missing values, bad numbers, a missing --db, or a
 // non-loopback --listen without both tokens, or a non-loopback --http-listen without
 // --client-token. Reads BPMCAL_DB, BPMCAL_LISTEN and the token
-// variables (BPMCAL_CLIENT_TOKEN, BPMCAL_WORKER_TOKEN, BPMCAL_HTTP_VIEW_TOKEN) when the flags are absent.
+// variables (BPMCAL_CLIENT_TOKEN, BPMCAL_WORKER_TOKEN, BPMCAL_HTTP_VIEW_TOKEN) when the flags are
+// absent.
 absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv);
 
 // True for a literal address in 127.0.0.0/8, ::1, or "localhost" (the host part of

@@ -83,12 +83,12 @@ void WriteSpecParts(JsonWriter& w, const v1::CampaignSpec& spec) {
     w.EndObject();
   }
   w.EndArray();
-  w.Field("objective_kind", spec.objective().kind() == v1::OBJECTIVE_KIND_RMSE ? "rmse"
-                                                                                : "one_minus_r2");
-  w.Field("algorithm", spec.optimizer().algorithm() == v1::ALGORITHM_UNSPECIFIED
-                           ? std::string("nelder_mead")
-                           : EnumWord(v1::Algorithm_Name(spec.optimizer().algorithm()),
-                                      "ALGORITHM_"));
+  w.Field("objective_kind",
+          spec.objective().kind() == v1::OBJECTIVE_KIND_RMSE ? "rmse" : "one_minus_r2");
+  w.Field("algorithm",
+          spec.optimizer().algorithm() == v1::ALGORITHM_UNSPECIFIED
+              ? std::string("nelder_mead")
+              : EnumWord(v1::Algorithm_Name(spec.optimizer().algorithm()), "ALGORITHM_"));
 }
 
 void WriteTrial(JsonWriter& w, const v1::Trial& t, double best_so_far) {
@@ -151,8 +151,8 @@ uint32_t PlannedTrials(const v1::CampaignSpec& spec, uint32_t max_trials) {
 
 double EtaSeconds(const v1::Campaign& c, uint32_t planned, int jobs_per_trial,
                   int64_t workers_alive) {
-  if (c.state() != v1::CAMPAIGN_STATE_RUNNING || !(c.mean_job_wall_s() > 0) ||
-      workers_alive <= 0 || jobs_per_trial <= 0) {
+  if (c.state() != v1::CAMPAIGN_STATE_RUNNING || !(c.mean_job_wall_s() > 0) || workers_alive <= 0 ||
+      jobs_per_trial <= 0) {
     return -1;
   }
   const int64_t left = std::max<int64_t>(0, int64_t(planned) - c.trials());
@@ -160,8 +160,7 @@ double EtaSeconds(const v1::Campaign& c, uint32_t planned, int jobs_per_trial,
   return double(left) * double(rounds) * c.mean_job_wall_s();
 }
 
-absl::StatusOr<std::string> CampaignsJson(campaign::CampaignEngine& engine,
-                                          int64_t workers_alive) {
+absl::StatusOr<std::string> CampaignsJson(campaign::CampaignEngine& engine, int64_t workers_alive) {
   absl::StatusOr<std::vector<v1::Campaign>> list = engine.List();
   if (!list.ok()) return list.status();
   JsonWriter w;

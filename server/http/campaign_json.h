@@ -37,8 +37,7 @@ double EtaSeconds(const v1::Campaign& c, uint32_t planned, int jobs_per_trial,
 // succeeded, else trials / planned_trials, 0..1), penalised, best_objective
 // (null before the first finished trial), best_trial_id, best {name: value}, stop_reason,
 // error, mean_job_wall_s, eta_s (null when unknown), created_ms, updated_ms.
-absl::StatusOr<std::string> CampaignsJson(campaign::CampaignEngine& engine,
-                                          int64_t workers_alive);
+absl::StatusOr<std::string> CampaignsJson(campaign::CampaignEngine& engine, int64_t workers_alive);
 
 // GET /api/campaigns/{id}: {"campaign": summary + parameters[] + experiments[] (x, mean,
 // std: the experimental band) + objective_kind + algorithm, "trials": [seq, id, state,

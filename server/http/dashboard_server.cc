@@ -62,8 +62,7 @@ void JsonReply(httplib::Response& res, const absl::StatusOr<std::string>& body) 
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<DashboardServer>> DashboardServer::Start(
-    DashboardOptions options, campaign::CampaignEngine* engine, JobQueue* queue,
-    ReadStore* store) {
+    DashboardOptions options, campaign::CampaignEngine* engine, JobQueue* queue, ReadStore* store) {
   std::string host, port_text;
   if (absl::Status s = metrics::SplitHostPort(options.listen, &host, &port_text); !s.ok()) {
     return s;
@@ -147,8 +146,8 @@ void DashboardServer::Routes() {
     const Asset* a = FindAsset("index.html");
     res.set_content(std::string(a->body), std::string(a->content_type));
   };
-  for (const char* p : {"/", "/campaigns", R"(/campaigns/[A-Za-z0-9_.-]+)", "/pool",
-                        R"(/jobs/[A-Za-z0-9_.-]+)"}) {
+  for (const char* p :
+       {"/", "/campaigns", R"(/campaigns/[A-Za-z0-9_.-]+)", "/pool", R"(/jobs/[A-Za-z0-9_.-]+)"}) {
     s.Get(p, page);
   }
   s.Get(R"(/assets/([A-Za-z0-9_.-]+))", [](const httplib::Request& req, httplib::Response& res) {
@@ -166,12 +165,11 @@ void DashboardServer::Routes() {
     if (!admit(req, res, Access::kRead)) return;
     JsonReply(res, CampaignsJson(*engine_, queue_->GetStats().workers_alive));
   });
-  s.Get(R"(/api/campaigns/([A-Za-z0-9_.-]+))",
-        [this, admit](const httplib::Request& req, httplib::Response& res) {
-          if (!admit(req, res, Access::kRead)) return;
-          JsonReply(res,
-                    CampaignJson(*engine_, req.matches[1].str(), queue_->GetStats().workers_alive));
-        });
+  s.Get(R"(/api/campaigns/([A-Za-z0-9_.-]+))", [this, admit](const httplib::Request& req,
+                                                             httplib::Response& res) {
+    if (!admit(req, res, Access::kRead)) return;
+    JsonReply(res, CampaignJson(*engine_, req.matches[1].str(), queue_->GetStats().workers_alive));
+  });
   s.Get("/api/pool", [this, admit](const httplib::Request& req, httplib::Response& res) {
     if (!admit(req, res, Access::kRead)) return;
     JsonReply(res, PoolJson(*queue_, *store_, NowMs()));
@@ -228,7 +226,8 @@ void DashboardServer::Routes() {
           absl::StatusOr<Event> e = make();
           std::string chunk;
           if (!e.ok()) {
-            chunk = absl::StrCat("event: failure\ndata: ", JsonQuote(std::string(e.status().message())), "\n\n");
+            chunk = absl::StrCat(
+                "event: failure\ndata: ", JsonQuote(std::string(e.status().message())), "\n\n");
           } else if (e->json != st->last) {
             chunk = absl::StrCat("data: ", e->json, "\n\n");
             st->last = e->json;
@@ -241,19 +240,18 @@ void DashboardServer::Routes() {
         });
   };
   const auto poll = options_.poll;
-  s.Get("/api/stream/campaigns",
-        [this, admit, stream, poll](const httplib::Request& req, httplib::Response& res) {
-          if (!admit(req, res, Access::kRead)) return;
-          stream(
-              res,
-              [this]() -> absl::StatusOr<Event> {
-                absl::StatusOr<std::string> j =
-                    CampaignsJson(*engine_, queue_->GetStats().workers_alive);
-                if (!j.ok()) return j.status();
-                return Event{*j, false};
-              },
-              [this, poll] { return WaitFor(poll); });
-        });
+  s.Get("/api/stream/campaigns", [this, admit, stream, poll](const httplib::Request& req,
+                                                             httplib::Response& res) {
+    if (!admit(req, res, Access::kRead)) return;
+    stream(
+        res,
+        [this]() -> absl::StatusOr<Event> {
+          absl::StatusOr<std::string> j = CampaignsJson(*engine_, queue_->GetStats().workers_alive);
+          if (!j.ok()) return j.status();
+          return Event{*j, false};
+        },
+        [this, poll] { return WaitFor(poll); });
+  });
   s.Get("/api/stream/pool",
         [this, admit, stream, poll](const httplib::Request& req, httplib::Response& res) {
           if (!admit(req, res, Access::kRead)) return;

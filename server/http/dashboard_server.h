@@ -45,8 +45,7 @@ class DashboardServer {
   // INVALID_ARGUMENT for a malformed address, UNAVAILABLE if it cannot be bound.
   static absl::StatusOr<std::unique_ptr<DashboardServer>> Start(DashboardOptions options,
                                                                 campaign::CampaignEngine* engine,
-                                                                JobQueue* queue,
-                                                                ReadStore* store);
+                                                                JobQueue* queue, ReadStore* store);
   ~DashboardServer();  // Stop()
 
   int port() const { return port_; }

@@ -17,7 +17,8 @@ absl::Status AuthorizeHttp(const HttpTokens& tokens, std::string_view authorizat
   if (SameToken(token, tokens.client)) return absl::OkStatus();
   if (SameToken(token, tokens.view)) {
     if (access == Access::kRead) return absl::OkStatus();
-    return absl::PermissionDeniedError("the view token may only read; actions need the client token");
+    return absl::PermissionDeniedError(
+        "the view token may only read; actions need the client token");
   }
   if (SameToken(token, tokens.worker)) {
     return absl::PermissionDeniedError("a worker token has no access to the dashboard");
@@ -27,14 +28,22 @@ absl::Status AuthorizeHttp(const HttpTokens& tokens, std::string_view authorizat
 
 int HttpStatusOf(const absl::Status& s) {
   switch (s.code()) {
-    case absl::StatusCode::kOk: return 200;
-    case absl::StatusCode::kUnauthenticated: return 401;
-    case absl::StatusCode::kPermissionDenied: return 403;
-    case absl::StatusCode::kNotFound: return 404;
-    case absl::StatusCode::kInvalidArgument: return 400;
-    case absl::StatusCode::kFailedPrecondition: return 409;
-    case absl::StatusCode::kUnavailable: return 503;
-    default: return 500;
+    case absl::StatusCode::kOk:
+      return 200;
+    case absl::StatusCode::kUnauthenticated:
+      return 401;
+    case absl::StatusCode::kPermissionDenied:
+      return 403;
+    case absl::StatusCode::kNotFound:
+      return 404;
+    case absl::StatusCode::kInvalidArgument:
+      return 400;
+    case absl::StatusCode::kFailedPrecondition:
+      return 409;
+    case absl::StatusCode::kUnavailable:
+      return 503;
+    default:
+      return 500;
   }
 }
 

@@ -27,8 +27,7 @@ struct HttpTokens {
 enum class Access { kRead, kAction };
 
 // `authorization` is the request's Authorization header value ("" when absent).
-absl::Status AuthorizeHttp(const HttpTokens& tokens, std::string_view authorization,
-                           Access access);
+absl::Status AuthorizeHttp(const HttpTokens& tokens, std::string_view authorization, Access access);
 
 // 401 for UNAUTHENTICATED, 403 for PERMISSION_DENIED, 404 NOT_FOUND, 400 INVALID_ARGUMENT,
 // 409 FAILED_PRECONDITION, 503 UNAVAILABLE, 500 otherwise, 200 for OK. Pure.

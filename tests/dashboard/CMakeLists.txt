@@ -12,8 +12,13 @@ target_include_directories(dashboard_test PRIVATE ${CMAKE_SOURCE_DIR})
 gtest_discover_tests(dashboard_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30 TIMEOUT 120)
 
 if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal)
+  # Debian's python3 (python3-websocket is a Debian package), as tests/deploy does.
+  find_program(BPMCAL_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT BPMCAL_DEBIAN_PYTHON)
+    set(BPMCAL_DEBIAN_PYTHON python3)
+  endif()
   add_test(NAME dashboard.browser
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py
+           COMMAND ${BPMCAL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py
                    --coordinator $<TARGET_FILE:bpmcal-coordinator>
                    --worker $<TARGET_FILE:bpmcal-worker> --cli $<TARGET_FILE:bpmcal>
                    --out ${CMAKE_CURRENT_BINARY_DIR}/browser)

@@ -54,13 +54,14 @@ def wait_for(what, pred, timeout=30.0, every=0.1):
     last = None
     while time.monotonic() < deadline:
         try:
-            last = pred()
+            value = pred()
+            if value:
+                return value
+            last = value
         except Failure:
             raise
         except Exception as e:  # a page still loading, a process still starting
             last = e
-        if last:
-            return last
         time.sleep(every)
     raise Failure(f"timed out waiting for {what} (last: {last!r})")
 
@@ -110,9 +111,22 @@ class Browser:
             raise Failure(f"evaluating {expr!r}: {r['exceptionDetails']}")
         return r["result"].get("value")
 
-    def open(self, url):
+    def open(self, url, token=None):
+        """Loads `url` as a new document (via about:blank, so that a URL differing only in its
+        fragment is a real load and no state of the previous page is read by mistake); with
+        `token`, the tab's dashboard token is set first."""
+        self.call("Page.navigate", url="about:blank")
+        wait_for("about:blank", lambda: self.js("location.href") == "about:blank")
+        if token is not None:
+            # sessionStorage belongs to the origin: set it from a page of that origin.
+            origin = re.match(r"https?://[^/]+", url).group(0)
+            self.call("Page.navigate", url=origin + "/assets/style.css")
+            wait_for("the origin", lambda: self.js("location.origin") == origin)
+            self.js(f"sessionStorage.setItem('bpmcal-token', {json.dumps(token)})")
         self.call("Page.navigate", url=url)
-        wait_for(f"{url} to load", lambda: self.js("document.readyState") == "complete")
+        bare = url.split("#")[0]
+        wait_for(f"{url} to load", lambda: self.js("location.href").split("#")[0] == bare and
+                 self.js("document.readyState") == "complete")
 
     def count(self, selector):
         return self.js(f"document.querySelectorAll({json.dumps(selector)}).length")
@@ -244,7 +258,7 @@ def main():
             raise Failure(f"an action without a token answered {status}, not 401")
 
         # The client token may act: pause, then cancel; the state follows live.
-        b.open(f"{base}/campaigns/{large}#token={CLIENT}")
+        b.open(f"{base}/campaigns/{large}", token=CLIENT)
         wait_for("the large campaign's page", lambda: b.text("#campaign-state") == "running")
         b.js("document.querySelector('#btn-pause').click()")
         wait_for("paused shown", lambda: b.text("#campaign-state") == "paused")
@@ -255,7 +269,7 @@ def main():
             raise Failure("the page shows cancelled but the coordinator does not say so")
 
         # The small campaign page, opened before any worker exists: it must fill in live.
-        b.open(f"{base}/campaigns/{small}#token={VIEW}")
+        b.open(f"{base}/campaigns/{small}", token=VIEW)
         wait_for("the small campaign's page", lambda: b.text("#campaign-state") == "running")
         b.js("window.__noReload = 42")
         start("worker", [a.worker, "--server", server, "--token", WORKER, "--id", "w1",
@@ -314,6 +328,13 @@ def main():
         wait_for("the job's curve", lambda: b.count("#plot-job-curve path.line") == 1)
         if b.text("#job-state") != "succeeded":
             raise Failure(f"job state shown {b.text('#job-state')}")
+        # The curve's path has one vertex per point of the API's curve.
+        jd = api(f"/api/jobs/{job}")
+        vertices = b.js("document.querySelector('#plot-job-curve path.line')"
+                        ".getAttribute('d').split(/[ML]/).filter(Boolean).length")
+        if vertices != len(jd["result"]["curve"]["displacement_m"]):
+            raise Failure(f"job curve: {vertices} vertices drawn, "
+                          f"{len(jd['result']['curve']['displacement_m'])} points in the API")
         if b.count("#plot-bonds path.line") != 4:
             raise Failure("bond states: expected 4 lines (intact, 2 quasi-broken, removed)")
         b.shot(os.path.join(a.out, "job.png"))

@@ -145,7 +145,7 @@ TEST(DashboardApi, CampaignsListShowsStateProgressAndBest) {
   EXPECT_EQ(At(c, "id").string_value(), id);
   EXPECT_EQ(At(c, "state").string_value(), "succeeded");
   EXPECT_EQ(At(c, "trials").number_value(), 3);
-  EXPECT_EQ(At(c, "max_trials").number_value(), 200);  // 200 x 1 free parameter (the budget)
+  EXPECT_EQ(At(c, "max_trials").number_value(), 200);    // 200 x 1 free parameter (the budget)
   EXPECT_EQ(At(c, "planned_trials").number_value(), 3);  // the grid
   EXPECT_EQ(At(c, "progress").number_value(), 1.0);
   EXPECT_NEAR(At(c, "best_objective").number_value(), 0.0, kTol);
@@ -370,8 +370,8 @@ TEST(DashboardFlags, NonLoopbackNeedsTheClientToken) {
   auto off = parse({"c", "--db", "x.db", "--http-listen", "0.0.0.0:7480"});
   EXPECT_FALSE(off.ok());
   EXPECT_TRUE(absl::StrContains(off.status().message(), "--http-listen")) << off.status();
-  EXPECT_TRUE(parse({"c", "--db", "x.db", "--http-listen", "0.0.0.0:7480", "--client-token",
-                     "a", "--http-view-token", "b"})
+  EXPECT_TRUE(parse({"c", "--db", "x.db", "--http-listen", "0.0.0.0:7480", "--client-token", "a",
+                     "--http-view-token", "b"})
                   .ok());
   EXPECT_FALSE(parse({"c", "--db", "x.db", "--client-token", "a", "--http-view-token", "a"}).ok());
 }

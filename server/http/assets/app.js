@@ -16,6 +16,7 @@ const h = (tag, attrs, ...kids) => {
   return e;
 };
 const num = (v, digits) => (v === null || v === undefined || !isFinite(v) ? '–'
+                             : Number.isInteger(v) && Math.abs(v) < 1e6 ? String(v)
                              : Number(v).toPrecision(digits || 5));
 const dur = (s) => {
   if (s === null || s === undefined || !isFinite(s)) return '–';
@@ -322,10 +323,18 @@ function pageJob(id) {
         h('dt', {}, 'progress'), h('dd', {}, `${Math.round(100 * j.fraction)} %`),
         h('dt', {}, 'error'), h('dd', {}, j.error || '–'))];
     if (r) {
-      const bed = r.curve.strain.some((v) => v !== 0);
-      const f1 = h('figure', { class: 'card', id: 'plot-job-curve' }, h('figcaption', {}, 'Curve'));
-      Plot.chart(f1, bed ? { xlabel: 'strain', ylabel: 'stress [Pa]', series: [{ kind: 'line', x: r.curve.strain, y: r.curve.stress_pa, cls: 'job-curve' }] }
-                         : { xlabel: 'displacement [m]', ylabel: 'piston force [N]', series: [{ kind: 'line', x: r.curve.displacement_m, y: r.curve.piston_force_n, cls: 'job-curve' }] });
+      // Force against displacement always (the objective of a single bead); stress against
+      // strain as well when the run reports a stress (beds).
+      const f1 = h('figure', { class: 'card', id: 'plot-job-curve' }, h('figcaption', {}, 'Piston force'));
+      Plot.chart(f1, { xlabel: 'displacement [m]', ylabel: 'piston force [N]',
+                       series: [{ kind: 'line', x: r.curve.displacement_m, y: r.curve.piston_force_n, cls: 'job-curve' }] });
+      const plots = [f1];
+      if (r.curve.stress_pa.some((v) => v !== 0)) {
+        const fs = h('figure', { class: 'card', id: 'plot-job-stress' }, h('figcaption', {}, 'Stress'));
+        Plot.chart(fs, { xlabel: 'strain', ylabel: 'stress [Pa]',
+                         series: [{ kind: 'line', x: r.curve.strain, y: r.curve.stress_pa, cls: 'job-stress' }] });
+        plots.push(fs);
+      }
       const b = r.bond_stats, f2 = h('figure', { class: 'card', id: 'plot-bonds' }, h('figcaption', {}, 'Bond states'));
       Plot.chart(f2, { xlabel: 'displacement [m]', ylabel: 'bonds', cls: 'bonds', series: [
         { kind: 'line', x: b.displacement_m, y: b.intact, color: '#2a6', label: 'intact', cls: 'bonds-intact' },
@@ -334,7 +343,7 @@ function pageJob(id) {
         { kind: 'line', x: b.displacement_m, y: b.removed, color: '#d33', label: 'removed', cls: 'bonds-removed' }] });
       const facts = h('dl', { class: 'facts', id: 'run-facts' }, Object.entries(r.facts).filter(([, v]) => typeof v !== 'object')
         .map(([k, v]) => [h('dt', {}, k), h('dd', {}, String(v))]).flat());
-      parts.push(h('section', { class: 'plots' }, f1, f2), h('h2', {}, 'Run'), facts);
+      parts.push(h('section', { class: 'plots' }, ...plots, f2), h('h2', {}, 'Run'), facts);
     }
     box.replaceChildren(...parts);
   }, (d) => FINAL.has(d.job.state));

@@ -50,7 +50,9 @@ const Plot = (() => {
       a = log ? a / 2 : a - d; b = log ? b * 2 : b + d;
     }
     const f = log ? Math.log10 : (v) => v;
-    const fa = f(a), fb = f(b);
+    // 4 % of the range on either side, so that no point sits on the frame.
+    const pad = (f(b) - f(a)) * 0.04;
+    const fa = f(a) - pad, fb = f(b) + pad;
     const map = (v) => lo + (f(v) - fa) / (fb - fa) * (hi - lo);
     return { map, ticks: log ? logTicks(a, b) : niceTicks(a, b, 5), min: a, max: b, log };
   }
