@@ -6,6 +6,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "server/http/json_writer.h"
 
 namespace bpmcal::server::http {
@@ -119,6 +120,20 @@ void WriteTrial(JsonWriter& w, const v1::Trial& t, double best_so_far) {
   w.EndObject();
 }
 
+void WriteCurves(JsonWriter& w, const v1::Trial& t) {
+  w.Key("curves");
+  w.BeginArray();
+  for (const v1::SimulatedCurve& sc : t.curves()) {
+    w.BeginObject();
+    w.Field("experiment_id", sc.experiment_id());
+    w.NumberArrayOf("x", sc.x());
+    w.NumberArrayOf("mean", sc.mean());
+    w.NumberArrayOf("std", sc.std());
+    w.EndObject();
+  }
+  w.EndArray();
+}
+
 }  // namespace
 
 std::string EnumWord(const std::string& value_name, const std::string& prefix) {
@@ -222,19 +237,22 @@ absl::StatusOr<std::string> CampaignJson(campaign::CampaignEngine& engine, const
     w.BeginObject();
     for (const v1::ParameterValue& p : best->params()) w.FieldNumber(p.name(), p.value());
     w.EndObject();
-    w.Key("curves");
-    w.BeginArray();
-    for (const v1::SimulatedCurve& sc : best->curves()) {
-      w.BeginObject();
-      w.Field("experiment_id", sc.experiment_id());
-      w.NumberArrayOf("x", sc.x());
-      w.NumberArrayOf("mean", sc.mean());
-      w.NumberArrayOf("std", sc.std());
-      w.EndObject();
-    }
-    w.EndArray();
+    WriteCurves(w, *best);
     w.EndObject();
   }
+  w.EndObject();
+  return w.str();
+}
+
+absl::StatusOr<std::string> TrialJson(campaign::CampaignEngine& engine, const std::string& id,
+                                      uint32_t seq) {
+  absl::StatusOr<v1::Trial> t = engine.GetTrial(absl::StrCat(id, "/t", seq));
+  if (!t.ok()) return t.status();
+  JsonWriter w;
+  w.BeginObject();
+  w.Key("trial");
+  WriteTrial(w, *t, std::nan(""));
+  WriteCurves(w, *t);
   w.EndObject();
   return w.str();
 }

@@ -49,4 +49,11 @@ absl::StatusOr<std::string> CampaignsJson(campaign::CampaignEngine& engine, int6
 absl::StatusOr<std::string> CampaignJson(campaign::CampaignEngine& engine, const std::string& id,
                                          int64_t workers_alive);
 
+// GET /api/campaigns/{id}/trials/{seq}: {"trial": a trial as in CampaignJson's list (its
+// best_so_far null), "curves": [experiment_id, x, mean, std]} (the trial's replicate-averaged
+// simulated curves, one per experiment whose jobs succeeded). NOT_FOUND for an unknown
+// campaign or seq.
+absl::StatusOr<std::string> TrialJson(campaign::CampaignEngine& engine, const std::string& id,
+                                      uint32_t seq);
+
 }  // namespace bpmcal::server::http

@@ -170,6 +170,13 @@ void DashboardServer::Routes() {
     if (!admit(req, res, Access::kRead)) return;
     JsonReply(res, CampaignJson(*engine_, req.matches[1].str(), queue_->GetStats().workers_alive));
   });
+  s.Get(R"(/api/campaigns/([A-Za-z0-9_.-]+)/trials/([0-9]{1,9}))",
+        [this, admit](const httplib::Request& req, httplib::Response& res) {
+          if (!admit(req, res, Access::kRead)) return;
+          uint32_t seq = 0;
+          (void)absl::SimpleAtoi(req.matches[2].str(), &seq);  // digits only (the pattern)
+          JsonReply(res, TrialJson(*engine_, req.matches[1].str(), seq));
+        });
   s.Get("/api/pool", [this, admit](const httplib::Request& req, httplib::Response& res) {
     if (!admit(req, res, Access::kRead)) return;
     JsonReply(res, PoolJson(*queue_, *store_, NowMs()));

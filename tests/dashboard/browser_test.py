@@ -306,6 +306,13 @@ def main():
         best_seq = min(d["trials"], key=lambda t: (t["objective"], t["seq"]))["seq"]
         if int(first_seq) != best_seq:
             raise Failure(f"sorted by objective, first row is t{first_seq}, best is t{best_seq}")
+        # Click a row that is not the best: its curve is drawn beside the best one.
+        other = max(d["trials"], key=lambda t: (t["objective"], t["seq"]))["seq"]
+        b.js(f"document.querySelector('#trials-table tbody tr[data-seq=\"{other}\"] td').click()")
+        wait_for("the selected trial's curve",
+                 lambda: b.count("#plot-curves-0 .selected-curve path") == 1)
+        if b.count("#trials-table tbody tr.selected") != 1:
+            raise Failure("the clicked row is not marked selected")
         b.shot(os.path.join(a.out, "campaign.png"))
         # Filter: a state no trial has leaves no row; clearing it brings all back.
         b.js("const s = document.querySelector('#trials-state'); s.value = 'penalised';"

@@ -197,6 +197,27 @@ TEST(DashboardApi, CampaignDetailHasTrialsBestSoFarBandAndBestCurve) {
   EXPECT_EQ(Call(pool.http_port(), "GET", "/api/campaigns/campaign-99", kViewToken).status, 404);
 }
 
+TEST(DashboardApi, TrialHasItsOwnCurves) {
+  FakePool pool(Tokens());
+  const std::string id = RunGridCampaign(pool);
+  const Reply r = Call(pool.http_port(), "GET", "/api/campaigns/" + id + "/trials/1", kViewToken);
+  ASSERT_EQ(r.status, 200) << r.body;
+  const Struct s = Parse(r.body);
+  const Struct& t = At(s, "trial").struct_value();
+  EXPECT_EQ(At(t, "seq").number_value(), 1);
+  EXPECT_NEAR(At(t, "objective").number_value(), 1.5, kTol);
+  // E = 1e6: F = 1e6 x = 10, 20, 30, 40 N on the experiment's grid.
+  const Struct& curve = At(s, "curves").list_value().values(0).struct_value();
+  EXPECT_EQ(At(curve, "experiment_id").string_value(), "bead");
+  ASSERT_EQ(At(curve, "mean").list_value().values_size(), 4);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(At(curve, "mean").list_value().values(k).number_value(), 10.0 * (k + 1), 1e-9);
+  }
+  EXPECT_EQ(Call(pool.http_port(), "GET", "/api/campaigns/" + id + "/trials/9", kViewToken).status,
+            404);
+  EXPECT_EQ(Call(pool.http_port(), "GET", "/api/campaigns/" + id + "/trials/1", "").status, 401);
+}
+
 TEST(DashboardApi, PoolShowsWorkersQueueAndRate) {
   FakePool pool(Tokens());
   RunGridCampaign(pool);

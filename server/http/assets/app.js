@@ -142,11 +142,12 @@ function pageCampaign(id) {
   const plots = h('section', { class: 'plots' });
   const table = h('section', { id: 'trials' });
   main.replaceChildren(head, actions, plots, table);
-  const view = { sortKey: 'seq', sortUp: true, filter: '', state: '', data: null };
+  const view = { sortKey: 'seq', sortUp: true, filter: '', state: '', data: null, selected: null };
+  view.rerender = () => renderPlots(plots, view);
   follow('/api/stream/campaigns/' + encodeURIComponent(id), (d) => {
     view.data = d;
     renderHead(head, d);
-    renderPlots(plots, d);
+    renderPlots(plots, view);
     renderTrials(table, view);
   }, (d) => FINAL.has(d.campaign.state));
 }
@@ -179,8 +180,8 @@ function renderHead(head, d) {
   }
 }
 
-function renderPlots(box, d) {
-  const c = d.campaign, done = d.trials.filter((t) => t.objective !== null);
+function renderPlots(box, view) {
+  const d = view.data, c = d.campaign, done = d.trials.filter((t) => t.objective !== null);
   const objs = done.map((t) => t.objective);
   const lo = Math.min(...objs), hi = Math.max(...objs);
   const ylog = objs.length > 1 && lo > 0 && hi / lo > 100;
@@ -212,6 +213,11 @@ function renderPlots(box, d) {
     if (best) {
       series.push({ kind: 'line', x: best.x, y: best.mean, cls: 'best-curve', color: '#d33',
                     label: `best t${d.best.seq}` });
+    }
+    const sel = view.selected && view.selected.curves.find((s) => s.experiment_id === e.id);
+    if (sel) {
+      series.push({ kind: 'line', x: sel.x, y: sel.mean, cls: 'selected-curve', color: '#e90',
+                    label: `t${view.selected.trial.seq} (selected)` });
     }
     Plot.chart(card(`${e.id}: best simulated curve`, 'plot-curves-' + i),
                { xlabel: unit[0], ylabel: unit[1], series, cls: 'curves' });
@@ -263,10 +269,19 @@ function renderTrials(box, view) {
     class: 'sortable' + (x.key === view.sortKey ? (view.sortUp ? ' up' : ' down') : ''), 'data-key': x.key,
     onclick: () => { view.sortUp = view.sortKey === x.key ? !view.sortUp : true; view.sortKey = x.key; renderTrials(box, view); },
   }, x.key)), h('th', {}, 'jobs'));
-  const body = rows.map((t) => h('tr', { class: (t.trial_id === bestId || t.id === bestId ? 'best ' : '') + t.state, 'data-seq': t.seq },
+  const select = async (t) => {
+    const r = await api(`/api/campaigns/${encodeURIComponent(c.id)}/trials/${t.seq}`);
+    if (!r.ok) return toast(`trial ${t.seq}: ${r.body.error}`, true);
+    view.selected = r.body;
+    view.rerender();
+    renderTrials(box, view);
+  };
+  const selSeq = view.selected ? view.selected.trial.seq : -1;
+  const body = rows.map((t) => h('tr', { class: (t.id === bestId ? 'best ' : '') + (t.seq === selSeq ? 'selected ' : '') + t.state, 'data-seq': t.seq,
+    title: 'click: show this trial\'s curves', onclick: (ev) => { if (ev.target.tagName !== 'A') select(t); } },
     cols.map((x) => { const v = x.get(t); return h('td', { class: typeof v === 'number' ? 'num' : '' }, typeof v === 'number' ? num(v, 6) : (v === null || v === undefined ? '–' : v)); }),
     h('td', {}, t.job_ids.map((j) => h('a', { href: '/jobs/' + j, class: 'job-link' }, j.replace('job-', '#'))))));
-  box.replaceChildren(h('h2', {}, `Trials (${rows.length} of ${d.trials.length})`),
+  box.replaceChildren(h('h2', {}, `Trials (${rows.length} of ${d.trials.length})`, h('small', {}, ' · click a row to draw its curves')),
     h('div', { class: 'toolbar' }, filter, state, csv),
     h('table', { id: 'trials-table', class: 'grid-table' }, h('thead', {}, thead), h('tbody', {}, body)));
 }

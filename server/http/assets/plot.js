@@ -54,7 +54,7 @@ const Plot = (() => {
     const pad = (f(b) - f(a)) * 0.04;
     const fa = f(a) - pad, fb = f(b) + pad;
     const map = (v) => lo + (f(v) - fa) / (fb - fa) * (hi - lo);
-    return { map, ticks: log ? logTicks(a, b) : niceTicks(a, b, 5), min: a, max: b, log };
+    return { map, ticks: log ? logTicks(a, b) : niceTicks(a, b, 7), min: a, max: b, log };
   }
 
   // opts: {title, xlabel, ylabel, xlog, ylog, width, height, series: [{kind: 'line'|'points'|
