@@ -10,7 +10,8 @@ unchanged) and with the client token pauses then cancels a campaign (state shown
 campaign page follows a campaign from 0 to all its trials without reloading (a marker set on
 the page survives), shows the API's trial count and best objective, the history points and
 best-so-far line, the experiment band and best curve, slices and parallel coordinates;
-sorting and filtering the trials table; the pool (worker, queue, jobs/s); a job page (curve,
+the parameter importance bars (|Spearman ρ|, recomputed here); sorting and filtering the
+trials table; a clicked row's curves; the pool (worker, queue, jobs/s); a job page (curve,
 bond states).
 
 Exit 0 pass, 1 fail, 77 skip (no chromium or no python3-websocket: the reason is printed).
@@ -152,6 +153,28 @@ class Browser:
         except subprocess.TimeoutExpired:
             self.proc.kill()
         shutil.rmtree(self.profile, ignore_errors=True)
+
+
+def spearman(a, b):
+    """Spearman's rank correlation (average ranks for ties), written out for the check."""
+    def ranks(v):
+        order = sorted(range(len(v)), key=lambda i: v[i])
+        r = [0.0] * len(v)
+        s = 0
+        while s < len(order):
+            e = s
+            while e + 1 < len(order) and v[order[e + 1]] == v[order[s]]:
+                e += 1
+            for k in range(s, e + 1):
+                r[order[k]] = (s + e) / 2
+            s = e + 1
+        return r
+    x, y = ranks(a), ranks(b)
+    mx, my = sum(x) / len(x), sum(y) / len(y)
+    sxy = sum((p - mx) * (q - my) for p, q in zip(x, y))
+    sxx = sum((p - mx) ** 2 for p in x)
+    syy = sum((q - my) ** 2 for q in y)
+    return sxy / (sxx * syy) ** 0.5
 
 
 def campaign_spec(name, samples):
@@ -297,6 +320,16 @@ def main():
             got = b.count(sel)
             if got != want_n:
                 raise Failure(f"{sel}: {got} elements, expected {want_n}")
+        # Importance bars: |Spearman ρ| of each parameter with the objective, recomputed here.
+        bars = b.js("[...document.querySelectorAll('#plot-importance rect.bar')]"
+                    ".map(r => [r.dataset.name, Number(r.dataset.value)])")
+        objs = [t["objective"] for t in d["trials"]]
+        for name, shown_rho in bars:
+            rho = abs(spearman([t["params"][name] for t in d["trials"]], objs))
+            if abs(shown_rho - rho) > 1e-12:
+                raise Failure(f"importance of {name}: page {shown_rho}, expected {rho}")
+        if sorted(n for n, _ in bars) != ["E_b", "E_p"]:
+            raise Failure(f"importance bars: {bars}")
         best_row = b.count("#trials-table tbody tr.best")
         if best_row != 1:
             raise Failure(f"{best_row} rows marked best")

@@ -235,6 +235,14 @@ function renderPlots(box, view) {
       series: [{ kind: 'points', x: done.map((t) => t.params[p.name]), y: objs, colors, title: tips, cls: 'slice-points' }],
     });
   }
+  // Importance: how strongly the objective follows each free parameter, as |Spearman ρ| over
+  // the finished trials (monotone dependence; not Optuna's fANOVA, which needs many trials).
+  if (done.length >= 3) {
+    const items = freeParams(c).map((p) => ({ name: p.name,
+      value: Math.abs(Plot.spearman(done.map((t) => t.params[p.name]), objs)) }));
+    items.sort((x, y) => (isFinite(y.value) ? y.value : -1) - (isFinite(x.value) ? x.value : -1));
+    Plot.bars(card('Parameter importance (|Spearman ρ| with the objective)', 'plot-importance'), items);
+  }
   // Parallel coordinates over the free parameters and the objective.
   const axes = freeParams(c).map((p) => ({ name: p.name, values: done.map((t) => t.params[p.name]), log: p.scale === 'log' }));
   axes.push({ name: 'objective', values: objs, log: ylog });

@@ -177,5 +177,44 @@ const Plot = (() => {
     return `rgb(${c[0]},${c[1]},${c[2]})`;
   }
 
-  return { chart, parallel, ramp, fmt };
+  // Horizontal bars: items [{name, value (0..1)}], widest first. Each bar carries data-value.
+  function bars(container, items) {
+    const W = 460, row = 22, H = 16 + row * items.length, l = 110, r = 50;
+    const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, width: W, height: H, class: 'plot bars' });
+    items.forEach((it, k) => {
+      const y = 8 + row * k, w = finite(it.value) ? it.value * (W - l - r) : 0;
+      el('text', { x: l - 6, y: y + 13, class: 'label', 'text-anchor': 'end' }, svg).textContent = it.name;
+      el('rect', { x: l, y, width: w, height: row - 6, class: 'bar', fill: '#357',
+                   'data-name': it.name, 'data-value': it.value }, svg);
+      el('text', { x: l + w + 4, y: y + 13, class: 'tick' }, svg).textContent = finite(it.value) ? it.value.toFixed(2) : '–';
+    });
+    container.appendChild(svg);
+    return svg;
+  }
+
+  // Spearman's rank correlation of two equally long arrays (average ranks for ties); NaN when
+  // either has no spread.
+  function spearman(a, b) {
+    const rank = (v) => {
+      const idx = v.map((x, i) => i).sort((i, j) => v[i] - v[j]), r = new Array(v.length);
+      for (let s = 0; s < idx.length;) {
+        let e = s;
+        while (e + 1 < idx.length && v[idx[e + 1]] === v[idx[s]]) e++;
+        for (let k = s; k <= e; k++) r[idx[k]] = (s + e) / 2;
+        s = e + 1;
+      }
+      return r;
+    };
+    const x = rank(a), y = rank(b), n = x.length;
+    const mx = x.reduce((p, q) => p + q, 0) / n, my = y.reduce((p, q) => p + q, 0) / n;
+    let sxy = 0, sxx = 0, syy = 0;
+    for (let i = 0; i < n; i++) {
+      sxy += (x[i] - mx) * (y[i] - my);
+      sxx += (x[i] - mx) ** 2;
+      syy += (y[i] - my) ** 2;
+    }
+    return sxx > 0 && syy > 0 ? sxy / Math.sqrt(sxx * syy) : NaN;
+  }
+
+  return { chart, parallel, bars, spearman, ramp, fmt };
 })();
