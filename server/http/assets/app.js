@@ -267,12 +267,20 @@ function renderTrials(box, view) {
     return view.sortUp ? r : -r;
   });
   const bestId = d.best ? d.best.trial_id : '';
-  const filter = h('input', { id: 'trials-filter', type: 'search', placeholder: 'filter rows', value: view.filter });
-  filter.oninput = () => { view.filter = filter.value; renderTrials(box, view); $('#trials-filter').focus(); };
-  const state = h('select', { id: 'trials-state' }, ['', 'succeeded', 'penalised', 'running']
-    .map((s) => { const o = h('option', { value: s }, s || 'any state'); if (s === view.state) o.selected = true; return o; }));
-  state.onchange = () => { view.state = state.value; renderTrials(box, view); };
-  const csv = h('button', { id: 'csv', onclick: () => downloadCsv(c.id, cols, rows) }, 'CSV');
+  // The toolbar is made once and kept, so typing in the filter never loses focus or caret.
+  if (!view.toolbar) {
+    const filter = h('input', { id: 'trials-filter', type: 'search', placeholder: 'filter rows' });
+    filter.oninput = () => { view.filter = filter.value; renderTrials(box, view); };
+    const state = h('select', { id: 'trials-state' }, ['', 'succeeded', 'penalised', 'running']
+      .map((s) => h('option', { value: s }, s || 'any state')));
+    state.onchange = () => { view.state = state.value; renderTrials(box, view); };
+    view.csvButton = h('button', { id: 'csv' }, 'CSV');
+    view.toolbar = h('div', { class: 'toolbar' }, filter, state, view.csvButton);
+    view.heading = h('h2');
+    view.table = h('table', { id: 'trials-table', class: 'grid-table' });
+    box.replaceChildren(view.heading, view.toolbar, view.table);
+  }
+  view.csvButton.onclick = () => downloadCsv(c.id, cols, rows);
   const thead = h('tr', {}, cols.map((x) => h('th', {
     class: 'sortable' + (x.key === view.sortKey ? (view.sortUp ? ' up' : ' down') : ''), 'data-key': x.key,
     onclick: () => { view.sortUp = view.sortKey === x.key ? !view.sortUp : true; view.sortKey = x.key; renderTrials(box, view); },
@@ -289,9 +297,9 @@ function renderTrials(box, view) {
     title: 'click: show this trial\'s curves', onclick: (ev) => { if (ev.target.tagName !== 'A') select(t); } },
     cols.map((x) => { const v = x.get(t); return h('td', { class: typeof v === 'number' ? 'num' : '' }, typeof v === 'number' ? num(v, 6) : (v === null || v === undefined ? '–' : v)); }),
     h('td', {}, t.job_ids.map((j) => h('a', { href: '/jobs/' + j, class: 'job-link' }, j.replace('job-', '#'))))));
-  box.replaceChildren(h('h2', {}, `Trials (${rows.length} of ${d.trials.length})`, h('small', {}, ' · click a row to draw its curves')),
-    h('div', { class: 'toolbar' }, filter, state, csv),
-    h('table', { id: 'trials-table', class: 'grid-table' }, h('thead', {}, thead), h('tbody', {}, body)));
+  view.heading.replaceChildren(`Trials (${rows.length} of ${d.trials.length})`,
+                               h('small', {}, ' · click a row to draw its curves'));
+  view.table.replaceChildren(h('thead', {}, thead), h('tbody', {}, body));
 }
 
 // The rows shown (filtered, sorted), with the columns of `bpmcal campaign export`'s trials.csv
