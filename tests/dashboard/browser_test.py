@@ -348,17 +348,17 @@ def main():
             raise Failure("the clicked row is not marked selected")
         b.shot(os.path.join(a.out, "campaign.png"))
         # Filter: a state no trial has leaves no row; clearing it brings all back.
-        b.js("const s = document.querySelector('#trials-state'); s.value = 'penalised';"
-             "s.dispatchEvent(new Event('change'))")
+        b.js("{ const s = document.querySelector('#trials-state'); s.value = 'penalised';"
+             "s.dispatchEvent(new Event('change')); }")
         penalised = sum(1 for t in d["trials"] if t["state"] == "penalised")
         wait_for("the state filter", lambda: b.count("#trials-table tbody tr") == penalised)
-        b.js("const s = document.querySelector('#trials-state'); s.value = '';"
-             "s.dispatchEvent(new Event('change'))")
+        b.js("{ const s = document.querySelector('#trials-state'); s.value = '';"
+             "s.dispatchEvent(new Event('change')); }")
         # Text filter: the best trial's E_b, as JavaScript and Python both print it (shortest
         # round-trip digits), matches that row only.
         key = repr(float([t for t in d["trials"] if t["seq"] == best_seq][0]["params"]["E_b"]))
-        b.js("const f = document.querySelector('#trials-filter');"
-             f"f.value = {json.dumps(key)}; f.dispatchEvent(new Event('input'))")
+        b.js("{ const f = document.querySelector('#trials-filter');"
+             f"f.value = {json.dumps(key)}; f.dispatchEvent(new Event('input')); }}")
         wait_for("the text filter", lambda: b.count("#trials-table tbody tr") == 1)
         if int(b.js("document.querySelector('#trials-table tbody tr').dataset.seq")) != best_seq:
             raise Failure("the text filter kept the wrong row")
