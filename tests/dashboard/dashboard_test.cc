@@ -241,6 +241,45 @@ TEST(DashboardApi, PoolShowsWorkersQueueAndRate) {
   EXPECT_EQ(At(s, "workers_alive").number_value(), 1);
 }
 
+// A job that runs: the pool shows it under its worker with the progress of the heartbeat, and
+// the queue counts it as leased.
+TEST(DashboardApi, PoolShowsTheRunningJobAndItsProgress) {
+  FakePool pool(Tokens());
+  pool.SetHolding(true);
+  auto id = pool.engine().Create(GridSpec(), {});
+  ASSERT_TRUE(id.ok()) << id.status();
+  Struct s;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool seen = false;
+  while (!seen && std::chrono::steady_clock::now() < deadline) {
+    // Waiting on a state: the heartbeat is committed before the worker waits for release.
+    const Reply r = Call(pool.http_port(), "GET", "/api/pool", kViewToken);
+    ASSERT_EQ(r.status, 200) << r.body;
+    s = Parse(r.body);
+    const auto& jobs = At(At(s, "workers").list_value().values(0).struct_value(), "jobs");
+    seen = jobs.list_value().values_size() == 1 &&
+           At(jobs.list_value().values(0).struct_value(), "fraction").number_value() == 0.5;
+  }
+  ASSERT_TRUE(seen) << "no running job with progress 0.5 within 30 s";
+  const Struct& job = At(At(s, "workers").list_value().values(0).struct_value(), "jobs")
+                          .list_value()
+                          .values(0)
+                          .struct_value();
+  EXPECT_EQ(At(job, "name").string_value(), *id + "/t1/bead/0");
+  EXPECT_EQ(At(job, "steps_per_s").number_value(), 1000);
+  EXPECT_EQ(At(At(s, "queue").struct_value(), "leased").number_value(), 1);
+  EXPECT_EQ(At(s, "jobs_per_s").number_value(), 0);  // nothing has finished yet
+  // While it runs, the campaign has no finished trial and no best (null, not 0).
+  const Struct c = Parse(Call(pool.http_port(), "GET", "/api/campaigns/" + *id, kViewToken).body);
+  EXPECT_EQ(At(At(c, "campaign").struct_value(), "best_objective").kind_case(), Value::kNullValue);
+  const Struct& t1 = At(c, "trials").list_value().values(0).struct_value();
+  EXPECT_EQ(At(t1, "state").string_value(), "running");
+  EXPECT_EQ(At(t1, "objective").kind_case(), Value::kNullValue);
+  EXPECT_EQ(At(t1, "best_so_far").kind_case(), Value::kNullValue);
+  EXPECT_EQ(At(c, "best").kind_case(), Value::kNullValue);
+  pool.SetHolding(false);
+}
+
 TEST(DashboardApi, JobHasCurveAndBondStates) {
   FakePool pool(Tokens());
   const std::string id = RunGridCampaign(pool);

@@ -85,6 +85,14 @@ void FakePool::SetWorking(bool on) {
   cv_.notify_all();
 }
 
+void FakePool::SetHolding(bool on) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    holding_ = on;
+  }
+  cv_.notify_all();
+}
+
 void FakePool::WorkerLoop() {
   for (;;) {
     {
@@ -95,6 +103,20 @@ void FakePool::WorkerLoop() {
     auto grants = server_->queue()->Acquire("fake-1", 1, 100);
     if (!grants.ok()) return;
     for (const server::LeaseGrant& g : *grants) {
+      bool hold;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        hold = holding_;
+      }
+      if (hold) {
+        v1::JobProgress progress;
+        progress.set_fraction(0.5);
+        progress.set_steps_per_s(1000);
+        auto hb = server_->queue()->Heartbeat("fake-1", g.job.lease_id, progress);
+        if (!hb.ok()) ADD_FAILURE() << hb.status();
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [this] { return stop_ || !holding_; });
+      }
       v1::SimulationSpec spec;
       spec.ParseFromString(g.spec_blob);
       const double e = spec.scene().materials(0).youngs_modulus_pa();

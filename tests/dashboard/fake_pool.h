@@ -39,6 +39,9 @@ class FakePool {
 
   // The worker takes jobs only while enabled (initially enabled).
   void SetWorking(bool on);
+  // While holding, the worker reports progress 0.5 (at 1000 steps/s) for the job it took and
+  // completes it only once released.
+  void SetHolding(bool on);
   int http_port() const { return dashboard_->port(); }
   server::CoordinatorServer& server() { return *server_; }
   server::campaign::CampaignEngine& engine() { return *server_->campaigns(); }
@@ -52,8 +55,9 @@ class FakePool {
   std::thread worker_;
   std::mutex mu_;
   std::condition_variable cv_;
-  bool working_ = true;  // guarded by mu_
-  bool stop_ = false;    // guarded by mu_
+  bool working_ = true;   // guarded by mu_
+  bool holding_ = false;  // guarded by mu_
+  bool stop_ = false;     // guarded by mu_
 };
 
 }  // namespace bpmcal::dashboard_test

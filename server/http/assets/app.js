@@ -211,6 +211,11 @@ function renderPlots(box, view) {
         y2: e.x.map((_, k) => e.mean[k] + (e.std[k] || 0)), cls: 'exp-band', color: '#9bc', label: 'experiment ± std' },
       { kind: 'line', x: e.x, y: e.mean, cls: 'exp-mean', color: '#357' }];
     if (best) {
+      // The replicates' spread (their std on the grid), when the experiment has replicates.
+      if (best.std.some((v) => v > 0)) {
+        series.push({ kind: 'band', x: best.x, y: best.x.map((_, k) => best.mean[k] - best.std[k]),
+                      y2: best.x.map((_, k) => best.mean[k] + best.std[k]), cls: 'best-band', color: '#e99' });
+      }
       series.push({ kind: 'line', x: best.x, y: best.mean, cls: 'best-curve', color: '#d33',
                     label: `best t${d.best.seq}` });
     }
