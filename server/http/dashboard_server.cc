@@ -10,6 +10,7 @@
 #include "server/flags.h"
 #include "server/http/assets.h"
 #include "server/http/campaign_json.h"
+#include "server/http/event_stream.h"
 #include "server/http/json_writer.h"
 #include "server/http/pool_json.h"
 #include "spdlog/spdlog.h"
@@ -17,12 +18,7 @@
 namespace bpmcal::server::http {
 namespace {
 
-// One event of a stream: the JSON the page renders, and whether nothing will change any more
-// (the stream then ends after sending it).
-struct Event {
-  std::string json;
-  bool final = false;
-};
+using Event = StreamEvent;
 
 bool FinalCampaign(v1::CampaignState s) {
   return s == v1::CAMPAIGN_STATE_SUCCEEDED || s == v1::CAMPAIGN_STATE_FAILED ||
@@ -212,39 +208,10 @@ void DashboardServer::Routes() {
            res.set_content(w.str(), "application/json");
          });
 
-  // Event streams (text/event-stream): the endpoint's JSON as `data:`, sent again whenever it
-  // changes; a comment line otherwise (which also notices a client that went away).
-  using Make = std::function<absl::StatusOr<Event>()>;
-  using Wait = std::function<bool()>;  // false: stop streaming
-  auto stream = [this](httplib::Response& res, Make make, Wait wait) {
-    struct State {
-      std::string last;
-      bool first = true;
-    };
-    auto st = std::make_shared<State>();
-    res.set_header("X-Accel-Buffering", "no");
-    res.set_chunked_content_provider(
-        "text/event-stream", [this, st, make, wait](size_t, httplib::DataSink& sink) {
-          if (!st->first && (!wait() || Stopping())) {
-            sink.done();
-            return true;
-          }
-          st->first = false;
-          absl::StatusOr<Event> e = make();
-          std::string chunk;
-          if (!e.ok()) {
-            chunk = absl::StrCat(
-                "event: failure\ndata: ", JsonQuote(std::string(e.status().message())), "\n\n");
-          } else if (e->json != st->last) {
-            chunk = absl::StrCat("data: ", e->json, "\n\n");
-            st->last = e->json;
-          } else {
-            chunk = ": unchanged\n\n";
-          }
-          if (!sink.write(chunk.data(), chunk.size())) return false;
-          if (!e.ok() || e->final) sink.done();
-          return true;
-        });
+  // Event streams (event_stream.h); every wait also ends at Stop().
+  auto stream = [this](httplib::Response& res, std::function<absl::StatusOr<Event>()> make,
+                       std::function<bool()> wait) {
+    ServeEvents(res, std::move(make), [this, wait] { return wait() && !Stopping(); });
   };
   const auto poll = options_.poll;
   s.Get("/api/stream/campaigns", [this, admit, stream, poll](const httplib::Request& req,

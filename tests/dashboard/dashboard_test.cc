@@ -17,6 +17,7 @@
 #include "server/flags.h"
 #include "server/http/assets.h"
 #include "server/http/campaign_json.h"
+#include "server/http/event_stream.h"
 #include "server/http/json_writer.h"
 #include "tests/dashboard/fake_pool.h"
 
@@ -99,6 +100,18 @@ TEST(JsonWriter, EscapesStringsAndWritesNonFiniteAsNull) {
   const Struct s = Parse(w.str());
   EXPECT_EQ(At(s, "third").number_value(), 1.0 / 3.0);
   EXPECT_EQ(At(s, "s").string_value(), "a\"b\\c\nd\x01");
+}
+
+TEST(EventStream, SendsNewJsonOnceThenCommentsAndErrorsAsFailureEvents) {
+  std::string last;
+  server::http::StreamEvent e{"{\"a\":1}", false};
+  EXPECT_EQ(server::http::EventChunk(e, &last), "data: {\"a\":1}\n\n");
+  EXPECT_EQ(server::http::EventChunk(e, &last), ": unchanged\n\n");
+  e.json = "{\"a\":2}";
+  EXPECT_EQ(server::http::EventChunk(e, &last), "data: {\"a\":2}\n\n");
+  EXPECT_EQ(server::http::EventChunk(absl::NotFoundError("job 'x' \"gone\""), &last),
+            "event: failure\ndata: \"job 'x' \\\"gone\\\"\"\n\n");
+  EXPECT_EQ(last, "{\"a\":2}");  // an error does not count as sent JSON
 }
 
 TEST(CampaignJson, EtaIsTrialsLeftTimesRoundsTimesJobWallTimeAndPlannedTrials) {
@@ -244,8 +257,7 @@ TEST(DashboardApi, PoolShowsWorkersQueueAndRate) {
 // A job that runs: the pool shows it under its worker with the progress of the heartbeat, and
 // the queue counts it as leased.
 TEST(DashboardApi, PoolShowsTheRunningJobAndItsProgress) {
-  FakePool pool(Tokens());
-  pool.SetHolding(true);
+  FakePool pool(Tokens(), FakePool::Start::kHolding);
   auto id = pool.engine().Create(GridSpec(), {});
   ASSERT_TRUE(id.ok()) << id.status();
   Struct s;
@@ -310,8 +322,7 @@ TEST(DashboardApi, JobHasCurveAndBondStates) {
 // read the first event (no finished trial), let the worker go, and read until the campaign
 // has ended (the stream then closes by itself).
 TEST(DashboardStream, CampaignEventsFollowTheTrials) {
-  FakePool pool(Tokens());
-  pool.SetWorking(false);
+  FakePool pool(Tokens(), FakePool::Start::kIdle);
   auto id = pool.engine().Create(GridSpec(), {});
   ASSERT_TRUE(id.ok()) << id.status();
   httplib::Client cli("127.0.0.1", pool.http_port());
@@ -350,8 +361,7 @@ TEST(DashboardStream, CampaignEventsFollowTheTrials) {
 }
 
 TEST(DashboardAccess, ReadsNeedTheViewOrClientTokenActionsTheClientToken) {
-  FakePool pool(Tokens());
-  pool.SetWorking(false);  // the campaign stays running
+  FakePool pool(Tokens(), FakePool::Start::kIdle);  // the campaign stays running
   auto id = pool.engine().Create(GridSpec(), {});
   ASSERT_TRUE(id.ok());
   const int port = pool.http_port();

@@ -29,7 +29,10 @@ v1::CampaignSpec GridSpec() {
   return spec;
 }
 
-FakePool::FakePool(server::http::HttpTokens tokens) : dir_("bpmcal-dashboard") {
+FakePool::FakePool(server::http::HttpTokens tokens, Start start)
+    : dir_("bpmcal-dashboard"),
+      working_(start != Start::kIdle),
+      holding_(start == Start::kHolding) {
   auto store = server::SqliteStore::Open(dir_.File("db.sqlite"));
   if (!store.ok()) {
     ADD_FAILURE() << store.status();

@@ -33,8 +33,11 @@ v1::CampaignSpec GridSpec();
 
 class FakePool {
  public:
+  // How the worker starts: taking and completing jobs, taking none, or holding each job it
+  // takes (SetWorking / SetHolding change it later; set here, nothing is taken before).
+  enum class Start { kWorking, kIdle, kHolding };
   // `tokens`: the dashboard's (empty = open). Fails the test (ADD_FAILURE) on a start error.
-  explicit FakePool(server::http::HttpTokens tokens);
+  explicit FakePool(server::http::HttpTokens tokens, Start start = Start::kWorking);
   ~FakePool();
 
   // The worker takes jobs only while enabled (initially enabled).
