@@ -5,6 +5,7 @@ project(bpmcal VERSION 0.1.0 LANGUAGES C CXX)
 option(BPMCAL_TESTS "Build the tests (ctest)" ON)
 option(BPMCAL_BENCH "Build the benchmarks in bench/" ON)
 option(BPMCAL_SERVICE "Build the coordinator, worker and CLI (needs gRPC, SQLite)" ON)
+option(BPMCAL_FUZZ "Build the libFuzzer targets in fuzz/ (clang; ASan + UBSan everywhere)" OFF)
 set(BPMCAL_CUDA "AUTO" CACHE STRING "Build the CUDA backend: ON, OFF or AUTO (when nvcc is found)")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -67,9 +68,19 @@ if(NOT BPMCAL_GIT_VERSION)
 endif()
 set(BPMCAL_CODE_VERSION "${PROJECT_VERSION}+${BPMCAL_GIT_VERSION}")
 
+if(BPMCAL_FUZZ)
+  # Every target of a fuzz build is instrumented: coverage guides libFuzzer through our code
+  # and the generated protobuf code, ASan/UBSan turn a bad access or UB into a crash.
+  add_compile_options(-fsanitize=address,undefined -fsanitize=fuzzer-no-link
+                      -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_subdirectory(proto)
 add_subdirectory(common)
 add_subdirectory(solver)
+if(BPMCAL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(BPMCAL_SERVICE)
   foreach(dir server worker client)
     if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)

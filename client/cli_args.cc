@@ -1,8 +1,11 @@
 #include "client/cli_args.h"
 
+#include <unistd.h>
+
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "common/net/default_address.h"
 
 namespace bpmcal::client {
 
@@ -39,8 +42,10 @@ Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   campaign plot ID --out DIR        export, then tools/bpmcal-plot campaign DIR (or $BPMCAL_PLOT)
 
 Global flags:
-  --server ADDR   coordinator host[:port] (env BPMCAL_SERVER; default 127.0.0.1:7400;
-                  "host" means port 7400, ":7400" and "7400" mean 127.0.0.1)
+  --server ADDR   coordinator unix:PATH or host[:port] (env BPMCAL_SERVER; default the
+                  per-user socket unix:$XDG_RUNTIME_DIR/bpmcal.sock, or
+                  unix:/tmp/bpmcal-$UID/bpmcal.sock without XDG_RUNTIME_DIR; "host" means
+                  port 7400, ":7400" and "7400" mean 127.0.0.1)
   --token T       client-role token (env BPMCAL_CLIENT_TOKEN; BPMCAL_TOKEN is deprecated)
   --tls-ca FILE   PEM CA bundle: connect with TLS
   --json          JSON instead of a table: numbers as numbers, states as --state takes them
@@ -113,7 +118,9 @@ absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
     const char* v = getenv(name);
     return std::string((v != nullptr && v[0] != '\0') ? v : fallback);
   };
-  out.server = out.Value("--server", env("BPMCAL_SERVER", "127.0.0.1:7400"));
+  out.server = out.Value(
+      "--server",
+      env("BPMCAL_SERVER", net::DefaultLocalAddress(getenv("XDG_RUNTIME_DIR"), getuid()).c_str()));
   // One variable per secret: the client role's token is BPMCAL_CLIENT_TOKEN everywhere (the
   // coordinator reads the same name); BPMCAL_TOKEN, the CLI's old name, still works.
   std::string token = env("BPMCAL_CLIENT_TOKEN", "");

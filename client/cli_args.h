@@ -22,7 +22,7 @@ struct CliArgs {
   bool version = false;                       // --version
   std::vector<std::string> warnings;          // e.g. a deprecated environment variable used
   // Resolved globals: flag, else environment, else default.
-  std::string server;  // --server / BPMCAL_SERVER / 127.0.0.1:7400
+  std::string server;  // --server / BPMCAL_SERVER / net::DefaultLocalAddress()
   std::string token;   // --token / BPMCAL_CLIENT_TOKEN (/ BPMCAL_TOKEN, deprecated)
   std::string tls_ca;  // --tls-ca
   std::string Value(const std::string& flag, const std::string& fallback = "") const {

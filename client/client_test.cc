@@ -1,5 +1,6 @@
 // The CLI's pure parts: argument parsing, state names, progress bar, exit-code mapping.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <map>
 
@@ -27,7 +28,10 @@ absl::StatusOr<CliArgs> Parse(std::vector<std::string> args,
 TEST(CliArgsTest, GlobalsFromFlagsThenEnvironmentThenDefault) {
   auto a = Parse({"jobs"});
   ASSERT_TRUE(a.ok());
-  EXPECT_EQ(a->server, "127.0.0.1:7400");
+  // Default: the coordinator's per-user socket (issue 7 item 8).
+  EXPECT_EQ(a->server, "unix:/tmp/bpmcal-" + std::to_string(getuid()) + "/bpmcal.sock");
+  EXPECT_EQ(Parse({"jobs"}, {{"XDG_RUNTIME_DIR", "/run/user/7"}})->server,
+            "unix:/run/user/7/bpmcal.sock");
   EXPECT_EQ(a->token, "");
   auto b = Parse({"jobs"}, {{"BPMCAL_SERVER", "e:1"}, {"BPMCAL_TOKEN", "et"}});
   EXPECT_EQ(b->server, "e:1");

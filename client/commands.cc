@@ -235,15 +235,22 @@ class Cli {
     request.set_idempotency_key(RandomKey());
     v1::SubmitSimulationResponse response;
     grpc::Status s;
-    // Retried (same idempotency key) while the coordinator is briefly away.
-    for (int attempt = 0; attempt < 5; ++attempt) {
+    // Retried (same idempotency key) while the coordinator is briefly away: 5 attempts with
+    // 0.2, 0.4, 0.8, 1.6 s between them, and no wait after the last (exit 6 at once).
+    constexpr int kSubmitAttempts = 5;
+    int attempts = 0;
+    while (true) {
       grpc::ClientContext context;
       Prepare(&context);
       s = stub_->SubmitSimulation(&context, request, &response);
-      if (s.error_code() != grpc::StatusCode::UNAVAILABLE) break;
-      std::this_thread::sleep_for(milliseconds(200 << attempt));
+      if (s.error_code() != grpc::StatusCode::UNAVAILABLE || ++attempts == kSubmitAttempts) break;
+      std::this_thread::sleep_for(milliseconds(200 << (attempts - 1)));
     }
-    if (!s.ok()) return Report(ToAbsl(s), "simulate");
+    if (!s.ok()) {
+      return Report(ToAbsl(s), attempts == kSubmitAttempts
+                                   ? absl::StrCat("simulate (", attempts, " attempts)")
+                                   : std::string("simulate"));
+    }
     const std::string id = response.job().id();
     if (args_.no_wait) {
       if (args_.json) {

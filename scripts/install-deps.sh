@@ -16,11 +16,12 @@ packages=(
   python3-matplotlib
 )
 # Test-only: tests/deploy (systemd-analyze, a one-node Slurm, manifest and metrics checks) and
-# the format check (clang-format 14, scripts/check-format.sh).
+# the format check (clang-format 14, scripts/check-format.sh), the fuzz targets (clang 14 with
+# libFuzzer, ASan and UBSan: scripts/fuzz.sh).
 test_packages=(
   systemd slurm-wlm slurmctld slurmd slurm-client munge
   python3-yaml python3-kubernetes python3-prometheus-client
-  clang-format
+  clang-format clang libclang-rt-14-dev
 )
 ((build_only)) || packages+=("${test_packages[@]}")
 

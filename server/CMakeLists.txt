@@ -30,7 +30,7 @@ target_link_libraries(bpmcal_server_campaign PUBLIC bpmcal_server_queue NLopt::n
 file(GLOB SERVICE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/admin/*.cc)
 add_library(bpmcal_server_service STATIC ${SERVICE_SRCS} ${CMAKE_CURRENT_SOURCE_DIR}/flags.cc)
-target_link_libraries(bpmcal_server_service PUBLIC bpmcal_server_campaign bpmcal_formats bpmcal_base
+target_link_libraries(bpmcal_server_service PUBLIC bpmcal_server_campaign bpmcal_formats bpmcal_net bpmcal_base
                       OpenSSL::Crypto PkgConfig::GRPCPP)
 # Server reflection has no pkg-config file in Debian 12; the library sits beside grpc++.
 find_library(GRPCPP_REFLECTION_LIB grpc++_reflection REQUIRED)

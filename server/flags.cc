@@ -9,6 +9,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "common/net/default_address.h"
 
 namespace bpmcal::server {
 
@@ -17,10 +18,14 @@ const char kCoordinatorUsage[] = R"(usage: bpmcal-coordinator --db PATH [options
 Owns the bpmcal SQLite database and job queue; serves CalibrationService (clients) and
 WorkerService (workers) over gRPC, with grpc.health.v1 health checking and reflection.
 
-  --db PATH              SQLite database (created and migrated if needed; env BPMCAL_DB)
-                                                                                 [required]
-  --listen ADDR          host:port to listen on (env BPMCAL_LISTEN; default 127.0.0.1:7400;
-                         port 0 picks one)
+  --db PATH              SQLite database (created 0600 and migrated if needed; env
+                         BPMCAL_DB)                                              [required]
+  --listen ADDR          unix:PATH or host:port to listen on (env BPMCAL_LISTEN; port 0
+                         picks one). Default: the per-user socket
+                         unix:$XDG_RUNTIME_DIR/bpmcal.sock, or unix:/tmp/bpmcal-$UID/bpmcal.sock
+                         (created 0600 in a 0700 directory: only this user can connect).
+                         A loopback port is open to every local user: give it tokens on a
+                         shared host.
   --port-file PATH       write the bound port and a newline there once serving
   --lease-seconds N      lease period, fractional allowed (default 30)
   --heartbeat-ms N       heartbeat interval suggested to workers (default lease/4)
@@ -28,12 +33,17 @@ WorkerService (workers) over gRPC, with grpc.health.v1 health checking and refle
   --max-wait-ms N        cap of AcquireJob's long poll (default 30000)
   --client-token T       token of the client role  (or env BPMCAL_CLIENT_TOKEN)
   --worker-token T       token of the worker role  (or env BPMCAL_WORKER_TOKEN)
-                         Both are required when --listen is not a loopback address.
+                         Both are required when --listen is a non-loopback port.
                          Calls send "authorization: Bearer <token>".
   --tls-cert FILE        PEM certificate chain (with --tls-key: serve TLS)
   --tls-key FILE         PEM private key
+  --require-tokens       refuse to start without both tokens, whatever --listen is (a
+                         coordinator for every user of a host: the systemd unit sets it)
   --metrics-listen ADDR  serve Prometheus metrics at http://ADDR/metrics (default off;
                          e.g. 127.0.0.1:9740; plain HTTP, no token: keep it off the internet)
+  --db-check C           start-up check of --db: quick (PRAGMA quick_check, default), full
+                         (PRAGMA integrity_check: reads every page) or none (writability
+                         only); a read-only file or a failed check is refused (exit 3)
   --log-level L          debug | info | warn | error (default info)
   --version              print the version and exit
   --help                 this text
@@ -44,8 +54,9 @@ Maintenance (may run while the coordinator serves; docs/service.md "Backups and 
 
 Exit status: 0 after a clean shutdown (SIGTERM/SIGINT), 1 on another start-up error (port
 in use, unreadable certificate), 2 usage error (bad flags, --listen off loopback without
-tokens), 3 when the database cannot be opened or migrated (including a schema newer than
-this binary). 2 and 3 are configuration errors: restarting does not help.
+tokens), 3 when the database cannot be opened, written, checked or migrated (a read-only or
+immutable file, a damaged page, a schema newer than this binary). 2 and 3 are configuration
+errors: restarting does not help.
 )";
 
 bool IsLoopbackAddress(const std::string& listen) {
@@ -96,6 +107,11 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
       if (i + 1 >= argc) return absl::InvalidArgumentError(absl::StrCat(name, ": needs a value"));
       return std::string(argv[++i]);
     };
+    if (name == "--require-tokens") {  // the one flag without a value
+      if (has_value) return absl::InvalidArgumentError("--require-tokens: takes no value");
+      f.require_tokens = true;
+      continue;
+    }
     absl::StatusOr<std::string> v = next();
     if (!v.ok()) return v.status();
     auto bad = [&](const char* why) {
@@ -137,6 +153,9 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
         return bad("must be debug, info, warn or error");
       }
       f.log_level = *v;
+    } else if (name == "--db-check") {
+      if (*v != "none" && *v != "quick" && *v != "full") return bad("must be none, quick or full");
+      f.db_check = *v;
     } else {
       return absl::InvalidArgumentError(absl::StrCat("unknown flag ", name, " (see --help)"));
     }
@@ -151,11 +170,18 @@ absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv) {
   if (f.tls_cert.empty() != f.tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }
-  if (!IsLoopbackAddress(f.listen) && (f.client_token.empty() || f.worker_token.empty())) {
+  if (f.listen.empty()) f.listen = net::DefaultLocalAddress();
+  if (!net::IsUnixAddress(f.listen, nullptr) && !IsLoopbackAddress(f.listen) &&
+      (f.client_token.empty() || f.worker_token.empty())) {
     return absl::InvalidArgumentError(
         absl::StrCat("--listen ", f.listen,
                      " is not a loopback address: --client-token and --worker-token "
                      "(or BPMCAL_CLIENT_TOKEN / BPMCAL_WORKER_TOKEN) are required"));
+  }
+  if (f.require_tokens && (f.client_token.empty() || f.worker_token.empty())) {
+    return absl::InvalidArgumentError(
+        "--require-tokens: --client-token and --worker-token (or BPMCAL_CLIENT_TOKEN / "
+        "BPMCAL_WORKER_TOKEN) are required");
   }
   if (!f.client_token.empty() && f.client_token == f.worker_token) {
     return absl::InvalidArgumentError("--client-token and --worker-token must differ (roles)");

@@ -8,9 +8,10 @@
 namespace bpmcal::server {
 
 struct CoordinatorFlags {
-  std::string db;                         // required; or env BPMCAL_DB
-  std::string listen = "127.0.0.1:7400";  // or env BPMCAL_LISTEN; port 0 = pick a free one
-  std::string port_file;                  // written with "<port>\n" once serving
+  std::string db;         // required; or env BPMCAL_DB
+  std::string listen;     // unix:PATH or host:port (port 0 = pick a free one); or env
+                          // BPMCAL_LISTEN; default net::DefaultLocalAddress() (the per-user socket)
+  std::string port_file;  // written with "<port>\n" once serving
   double lease_seconds = 30.0;
   int64_t heartbeat_ms = -1;  // -1 -> lease / 4
   unsigned max_attempts = 3;
@@ -19,8 +20,12 @@ struct CoordinatorFlags {
   std::string worker_token;  // or env BPMCAL_WORKER_TOKEN
   std::string tls_cert;
   std::string tls_key;
+  // Refuse to serve without both tokens on any address, loopback and Unix sockets included: a
+  // system-wide coordinator (the systemd unit) serves every user of the host.
+  bool require_tokens = false;
   std::string metrics_listen;  // "" = no metrics endpoint
   std::string log_level = "info";
+  std::string db_check = "quick";  // none | quick | full (PRAGMA quick_check / integrity_check)
   bool help = false;
   bool version = false;  // --version
 };
@@ -35,9 +40,10 @@ inline constexpr int kCoordinatorExitDatabase = 3;  // database cannot be opened
 extern const char kCoordinatorUsage[];
 
 // Parses argv (both "--flag value" and "--flag=value"). INVALID_ARGUMENT naming the flag for
-// unknown flags, stray arguments, missing values, bad numbers, a missing --db, or a
-// non-loopback --listen without both tokens. Reads BPMCAL_DB, BPMCAL_LISTEN and the token
-// variables (BPMCAL_CLIENT_TOKEN, BPMCAL_WORKER_TOKEN) when the flags are absent.
+// unknown flags, stray arguments, missing values, bad numbers, a missing --db, or a TCP
+// --listen that is not loopback without both tokens (a unix: socket needs none: its mode 0600
+// is the access control), or missing tokens with --require-tokens. Reads BPMCAL_DB, BPMCAL_LISTEN
+// and the token variables (BPMCAL_CLIENT_TOKEN, BPMCAL_WORKER_TOKEN) when the flags are absent.
 absl::StatusOr<CoordinatorFlags> ParseCoordinatorFlags(int argc, char** argv);
 
 // True for a literal address in 127.0.0.0/8, ::1, or "localhost" (the host part of

@@ -1,6 +1,7 @@
 // bpmcal-coordinator: see server/flags.cc for the command line and exit codes.
 #include <pthread.h>
 #include <signal.h>
+#include <sys/stat.h>
 
 #include <chrono>
 #include <cstdio>
@@ -55,6 +56,9 @@ bool WritePortFile(const std::string& path, int port) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Everything this process creates (database, WAL, socket, port file, backups) is its user's
+  // alone (issue 7 item 8).
+  umask(077);
   if (argc > 1 && bpmcal::server::IsAdminCommand(argv[1])) {
     return bpmcal::server::RunAdminCommand(argc - 1, argv + 1);
   }
@@ -103,7 +107,12 @@ int main(int argc, char** argv) {
     }
   }
 
-  auto store = bpmcal::server::SqliteStore::Open(flags->db);
+  using bpmcal::server::DbCheck;
+  bpmcal::server::StoreOptions store_options;
+  store_options.check = flags->db_check == "full"   ? DbCheck::kFull
+                        : flags->db_check == "none" ? DbCheck::kNone
+                                                    : DbCheck::kQuick;
+  auto store = bpmcal::server::SqliteStore::Open(flags->db, store_options);
   if (!store.ok()) {
     spdlog::critical("event=database_refused db={} error=\"{}\"", flags->db,
                      std::string(store.status().message()));

@@ -1,8 +1,9 @@
 # bpmcal-worker: register, acquire, run the solver, heartbeat, report.
-add_library(bpmcal_worker_lib STATIC backoff.cc heartbeat.cc worker.cc flags.cc metrics.cc)
+add_library(bpmcal_worker_lib STATIC backoff.cc heartbeat.cc worker.cc flags.cc metrics.cc
+            preflight.cc)
 target_include_directories(bpmcal_worker_lib PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(bpmcal_worker_lib PUBLIC bpmcal_grpc bpmcal_net bpmcal_metrics spdlog::spdlog
-                      absl::status absl::statusor absl::strings)
+target_link_libraries(bpmcal_worker_lib PUBLIC bpmcal_grpc bpmcal_net bpmcal_metrics bpmcal_formats
+                      spdlog::spdlog absl::status absl::statusor absl::strings absl::str_format)
 
 # The CPU JobRunner is separate so that the worker's unit tests do not need the solver.
 add_library(bpmcal_worker_cpu STATIC cpu_job_runner.cc)

@@ -7,6 +7,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "common/base/logging.h"
+#include "common/net/default_address.h"
 
 namespace bpmcal::worker {
 
@@ -14,7 +15,9 @@ std::string WorkerUsage() {
   return R"(bpmcal-worker: pulls simulation jobs from bpmcal-coordinator and runs them.
 
 Usage: bpmcal-worker [flags]
-  --server ADDR          coordinator host:port (env BPMCAL_SERVER; default 127.0.0.1:7400)
+  --server ADDR          coordinator host:port or unix:PATH (env BPMCAL_SERVER; default
+                         the per-user socket unix:$XDG_RUNTIME_DIR/bpmcal.sock, or
+                         unix:/tmp/bpmcal-$UID/bpmcal.sock without XDG_RUNTIME_DIR)
   --token T              worker-role token (env BPMCAL_WORKER_TOKEN)
   --tls-ca FILE          PEM CA bundle: connect with TLS (default plaintext)
   --id NAME              stable worker id (default <hostname>:cpu or <hostname>:gpu<N>)
@@ -86,7 +89,8 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(
     return std::string((v != nullptr && v[0] != '\0') ? v : fallback);
   };
   WorkerFlags f;
-  f.server = env("BPMCAL_SERVER", "127.0.0.1:7400");
+  f.server =
+      env("BPMCAL_SERVER", net::DefaultLocalAddress(getenv("XDG_RUNTIME_DIR"), getuid()).c_str());
   f.config.token = env("BPMCAL_WORKER_TOKEN", "");  // the coordinator reads the same name
   f.config.hostname = Hostname();
   for (size_t i = 0; i < args.size(); ++i) {

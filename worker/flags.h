@@ -12,7 +12,7 @@ namespace bpmcal::worker {
 
 struct WorkerFlags {
   WorkerConfig config;
-  std::string server;       // --server, env BPMCAL_SERVER, default 127.0.0.1:7400
+  std::string server;       // --server, env BPMCAL_SERVER, default net::DefaultLocalAddress()
   std::string tls_ca_file;  // --tls-ca
   std::string backend = "cpu";
   int device = 0;              // --device (CUDA backend)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <map>
 
 namespace bpmcal::worker {
@@ -22,9 +24,13 @@ TEST(WorkerFlagsTest, DefaultsAndEnvironment) {
   EXPECT_EQ(f->config.token, "w");
   EXPECT_EQ(f->config.max_batch, 1u);
   EXPECT_EQ(f->config.worker_id, f->config.hostname + ":cpu");  // documented default
+  // Default: the per-user socket (issue 7 item 8), in XDG_RUNTIME_DIR when set.
   auto g = Parse({});
   ASSERT_TRUE(g.ok());
-  EXPECT_EQ(g->server, "127.0.0.1:7400");
+  EXPECT_EQ(g->server, "unix:/tmp/bpmcal-" + std::to_string(getuid()) + "/bpmcal.sock");
+  auto h = Parse({}, {{"XDG_RUNTIME_DIR", "/run/user/1234"}});
+  ASSERT_TRUE(h.ok());
+  EXPECT_EQ(h->server, "unix:/run/user/1234/bpmcal.sock");
 }
 
 TEST(WorkerFlagsTest, FlagsOverrideEnvironment) {

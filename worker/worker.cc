@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <new>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "common/net/connection.h"
 #include "spdlog/spdlog.h"
+#include "worker/preflight.h"
 
 namespace bpmcal::worker {
 namespace {
@@ -19,11 +21,14 @@ bool IsAuthError(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAUTHENTICATED || code == grpc::StatusCode::PERMISSION_DENIED;
 }
 
-// Codes after which the same request may succeed later: the coordinator is away or busy.
+// Codes after which the same request may succeed later: the coordinator is away, restarting
+// or its store is busy (UNKNOWN included: a connection the coordinator's death cut mid-call
+// can end as "UNKNOWN: Stream removed"). Not RESOURCE_EXHAUSTED: a message over the size
+// limit stays over it (issue 7: retrying one for 120 s lost the real cause).
 bool IsTransient(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED ||
          code == grpc::StatusCode::ABORTED || code == grpc::StatusCode::INTERNAL ||
-         code == grpc::StatusCode::UNKNOWN || code == grpc::StatusCode::RESOURCE_EXHAUSTED;
+         code == grpc::StatusCode::UNKNOWN;
 }
 
 // Solver outcomes that re-running cannot change: the same spec gives the same bits.
@@ -192,7 +197,15 @@ void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
     if (ShutdownRequested()) {
       Fail(lease, "worker shutting down", /*retryable=*/true);
     } else {
-      RunLease(lease, *states[i]);
+      // Nothing a job does may end the worker: an allocation failure anywhere in running,
+      // checking or serializing it fails that job (the same spec would fail the same way).
+      try {
+        RunLease(lease, *states[i]);
+      } catch (const std::bad_alloc&) {
+        Fail(lease, "worker out of memory while running or uploading the job", false);
+      } catch (const std::exception& e) {
+        Fail(lease, absl::StrCat("worker error: ", e.what()), false);
+      }
     }
     heartbeater.Untrack(lease.lease_id());
   }
@@ -239,6 +252,16 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
       while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     };
   }
+  // Refuse before allocating anything: a spec over the limits, or one this worker's memory
+  // cannot hold (another worker may: retryable).
+  if (absl::Status fits =
+          CheckSpecFitsWorker(lease.spec(), runner_->Capabilities().device_memory_bytes());
+      !fits.ok()) {
+    spdlog::warn("event=job_refused worker={} job={} lease={} error=\"{}\"", worker_id_,
+                 lease.job_id(), lease.lease_id(), fits.ToString());
+    Fail(lease, fits.ToString(), /*retryable=*/absl::IsResourceExhausted(fits));
+    return;
+  }
   const auto start = std::chrono::steady_clock::now();
   absl::StatusOr<v1::SimulationResult> result = runner_->Run(lease.spec(), control);
   const double wall_s =
@@ -253,7 +276,12 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
   if (result.ok()) {
     spdlog::info("event=job_finished worker={} job={} lease={} wall_s={:.3f} steps={}", worker_id_,
                  lease.job_id(), lease.lease_id(), wall_s, result->facts().steps());
-    Complete(lease, *result);
+    if (absl::Status upload = CheckResultForUpload(*result, config_.max_upload_bytes);
+        !upload.ok()) {
+      Fail(lease, upload.ToString(), /*retryable=*/false);  // the same spec gives the same bits
+      return;
+    }
+    Complete(lease, *std::move(result));
     return;
   }
   const absl::Status& status = result.status();
@@ -292,11 +320,12 @@ grpc::Status Worker::ReportWithRetry(const std::string& what, const std::string&
   }
 }
 
-void Worker::Complete(const v1::Lease& lease, const v1::SimulationResult& result) {
+void Worker::Complete(const v1::Lease& lease, v1::SimulationResult result) {
   v1::CompleteJobRequest request;
   request.set_worker_id(worker_id_);
   request.set_lease_id(lease.lease_id());
-  *request.mutable_result() = result;
+  // Moved, not copied: a large result exists once in memory until gRPC serializes it.
+  *request.mutable_result() = std::move(result);
   v1::CompleteJobResponse response;
   const grpc::Status status = ReportWithRetry("complete", lease.lease_id(), [&] {
     grpc::ClientContext context;

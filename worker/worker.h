@@ -9,6 +9,11 @@
 //   coordinator"). Lease no longer valid: the run is stopped and abandoned (no report).
 // - divergence or a bad spec (ABORTED, INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE):
 //   FailJob(retryable=false, reason); other solver errors: FailJob(retryable=true).
+// - preflight.h: a spec over the resource limits fails at once (retryable=false); one whose
+//   memory estimate exceeds this worker's memory is handed back (retryable=true) with the
+//   numbers; a result with a non-finite number or larger than max_upload_bytes fails the job
+//   (retryable=false) naming the field / the size. A CompleteJob refused for any
+//   non-transient code (RESOURCE_EXHAUSTED included) fails the job with that reason.
 // - RequestShutdown: no new jobs; the running job may finish within the drain period, else it
 //   is stopped and handed back with FailJob(retryable=true, "worker shutting down"); leases of
 //   the batch not yet started are handed back the same way.
@@ -31,6 +36,7 @@
 #include "worker/backoff.h"
 #include "worker/heartbeat.h"
 #include "worker/job_runner.h"
+#include "worker/preflight.h"
 
 namespace bpmcal::worker {
 
@@ -42,6 +48,8 @@ struct WorkerConfig {
   uint32_t poll_wait_ms = 10000;                          // AcquireJob.wait_ms (long-poll bound)
   std::chrono::milliseconds drain{30000};                 // grace period after RequestShutdown
   std::chrono::milliseconds report_retry_budget{120000};  // Complete/FailJob retries, total
+  // A result serialized larger than this fails the job at once (preflight.h), never uploaded.
+  uint64_t max_upload_bytes = kDefaultMaxUploadBytes;
   // TEST-ONLY fault injection: abort() when starting a job whose name (Lease.job_name, or
   // the spec's scenario.name) equals this. Empty = off.
   std::string fault_crash_on_job_name;
@@ -88,7 +96,7 @@ class Worker {
   // until OK, a permanent error or the report budget is spent.
   grpc::Status ReportWithRetry(const std::string& what, const std::string& lease_id,
                                const std::function<grpc::Status()>& call);
-  void Complete(const v1::Lease& lease, const v1::SimulationResult& result);
+  void Complete(const v1::Lease& lease, v1::SimulationResult result);
   void Fail(const v1::Lease& lease, const std::string& error, bool retryable);
   bool ShutdownRequested() const { return shutdown_.load(); }
   bool PastDrainDeadline() const;

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <limits>
+#include <new>
 #include <set>
 #include <thread>
 
@@ -66,6 +68,9 @@ class FakeCoordinator final : public v1::WorkerService::Service {
                            v1::CompleteJobResponse* resp) override {
     std::lock_guard<std::mutex> lock(mu);
     complete_calls.push_back(req->lease_id());
+    if (complete_too_large) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, "result over the limit");
+    }
     if (complete_unavailable > 0) {
       --complete_unavailable;
       return grpc::Status(grpc::StatusCode::UNAVAILABLE, "try again");
@@ -111,6 +116,7 @@ class FakeCoordinator final : public v1::WorkerService::Service {
   int complete_unavailable = 0, acquire_unavailable = 0, registrations = 0;
   bool refuse_token = false;
   bool refuse_id = false;
+  bool complete_too_large = false;
   uint32_t max_batch_seen = 0;
   std::map<std::string, int> heartbeats;
   std::map<std::string, v1::JobProgress> last_progress;
@@ -121,13 +127,15 @@ class FakeCoordinator final : public v1::WorkerService::Service {
 };
 
 // Behaviour by job name: "ok" runs 5 steps of 20 ms; "diverge" returns ABORTED; "long" runs
-// until cancelled (at most 20 s).
+// until cancelled (at most 20 s); "oom" throws std::bad_alloc (an allocation that failed);
+// "large" and "infinite" return a ~3 MB and a non-finite result.
 class FakeRunner final : public JobRunner {
  public:
   v1::Capabilities Capabilities() const override {
     v1::Capabilities caps;
     caps.set_backend(v1::BACKEND_CPU);
     caps.set_threads(1);
+    caps.set_device_memory_bytes(memory_bytes);
     return caps;
   }
   absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
@@ -137,6 +145,7 @@ class FakeRunner final : public JobRunner {
     if (name == "diverge") {
       return absl::AbortedError("diverged at step 3: non-finite position of particle 1");
     }
+    if (name == "oom") throw std::bad_alloc();
     const int steps = name == "long" ? 1000 : 5;
     for (int i = 1; i <= steps; ++i) {
       std::this_thread::sleep_for(milliseconds(20));
@@ -148,16 +157,41 @@ class FakeRunner final : public JobRunner {
     }
     v1::SimulationResult result;
     result.mutable_facts()->set_steps(steps);
+    if (name == "large") {  // 20 samples x 1000 particles x ~155 B: ~3 MB serialized
+      for (int t = 0; t < 20; ++t) {
+        v1::StateSample* sample = result.add_states();
+        sample->set_time_s(t);
+        for (int i = 0; i < 1000; ++i) {
+          v1::ParticleState* p = sample->add_particles();
+          p->set_index(i);
+          for (v1::Vec3* v : {p->mutable_position_m(), p->mutable_velocity_m_s(),
+                              p->mutable_angular_velocity_rad_s(), p->mutable_force_n(),
+                              p->mutable_moment_n_m()}) {
+            v->set_x(0.1 + i);
+            v->set_y(0.2 + t);
+            v->set_z(0.3);
+          }
+        }
+      }
+    }
+    if (name == "infinite") {
+      result.add_curve()->set_piston_force_n(1.0);
+      result.add_curve()->set_piston_force_n(std::numeric_limits<double>::infinity());
+    }
     return result;
   }
   std::atomic<int> started{0};
+  uint64_t memory_bytes = 0;  // Capabilities.device_memory_bytes; 0 = unknown
 };
 
 class WorkerTest : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void SetUp() override { StartServer(-1); }
+  // max_receive_bytes < 0: gRPC's default limit.
+  void StartServer(int max_receive_bytes) {
     grpc::ServerBuilder builder;
     int port = 0;
+    if (max_receive_bytes >= 0) builder.SetMaxReceiveMessageSize(max_receive_bytes);
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
     builder.RegisterService(&fake_);
     server_ = builder.BuildAndStart();
@@ -169,11 +203,12 @@ class WorkerTest : public ::testing::Test {
     if (thread_.joinable()) thread_.join();
     server_->Shutdown();
   }
-  void Start(WorkerConfig config = {}) {
+  void Start(WorkerConfig config = {}, uint64_t runner_memory_bytes = 0) {
     config.worker_id = "test:cpu";
     config.poll_wait_ms = 50;
     config.report_retry_budget = milliseconds(10000);
     auto runner = std::make_unique<FakeRunner>();
+    runner->memory_bytes = runner_memory_bytes;
     runner_ = runner.get();
     auto channel = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
     worker_ =
@@ -335,6 +370,119 @@ TEST_F(WorkerTest, RefusedRegistrationEndsRunInsteadOfRetryingForever) {
   thread_.join();
   EXPECT_EQ(run_status_.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(fake_.registrations, 1);  // no retry loop
+}
+
+// Issue 7 item 1: a result over the coordinator's message limit is refused with
+// RESOURCE_EXHAUSTED by gRPC itself. The worker must not retry it as transient (it did for
+// 120 s, then the lease expired and the cause was lost): one CompleteJob, then FailJob
+// non-retryable carrying the reason.
+class SmallMessageWorkerTest : public WorkerTest {
+ protected:
+  void SetUp() override { StartServer(1 << 20); }  // 1 MiB; the "large" result is ~3 MB
+};
+
+TEST_F(SmallMessageWorkerTest, ResultOverTheMessageLimitFailsAtOnceWithTheReason) {
+  fake_.AddBatch({"large"});
+  fake_.AddBatch({"ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  ASSERT_EQ(fake_.fails.size(), 1u);
+  EXPECT_EQ(fake_.fails[0].lease_id, "L1");
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_NE(fake_.fails[0].error.find("coordinator refused the result"), std::string::npos)
+      << fake_.fails[0].error;
+  // The refused upload never reached the handler (gRPC refused it); the next job went through.
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L2"}));
+}
+
+TEST_F(WorkerTest, ResourceExhaustedFromTheCoordinatorIsNotRetried) {
+  fake_.complete_too_large = true;
+  fake_.AddBatch({"ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.complete_calls.size(), 1u);  // no retry
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_NE(fake_.fails[0].error.find("result over the limit"), std::string::npos);
+}
+
+TEST_F(WorkerTest, ResultLargerThanTheUploadLimitFailsWithoutUploading) {
+  WorkerConfig config;
+  config.max_upload_bytes = 1 << 20;
+  fake_.AddBatch({"large"});
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1; }));
+  StopAndJoin();
+  EXPECT_TRUE(fake_.complete_calls.empty());
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  // The message gives the size and the state-sample count (20) of the refused result.
+  EXPECT_NE(fake_.fails[0].error.find("more than the message limit 1048576 bytes (20 state"),
+            std::string::npos)
+      << fake_.fails[0].error;
+}
+
+// Item 5: a non-finite number fails the job naming the field; nothing is uploaded.
+TEST_F(WorkerTest, NonFiniteResultFailsTheJobNamingTheField) {
+  fake_.AddBatch({"infinite"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1; }));
+  StopAndJoin();
+  EXPECT_TRUE(fake_.complete_calls.empty());
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_NE(fake_.fails[0].error.find("result.curve[1].piston_force_n: not finite (inf)"),
+            std::string::npos)
+      << fake_.fails[0].error;
+}
+
+// Item 2: a job whose memory estimate exceeds the worker's memory is handed back with the
+// numbers before the runner allocates anything.
+TEST_F(WorkerTest, SpecNeedingMoreMemoryThanTheWorkerHasIsRefusedBeforeRunning) {
+  fake_.AddBatch({"ok"});
+  Start(WorkerConfig{}, /*runner_memory_bytes=*/1 << 20);  // 1 MiB < the 64 MiB base estimate
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(runner_->started.load(), 0);
+  EXPECT_TRUE(fake_.fails[0].retryable);  // a worker with more memory may take it
+  EXPECT_NE(fake_.fails[0].error.find("this worker allows 1 MiB (80% of 1 MiB)"), std::string::npos)
+      << fake_.fails[0].error;
+}
+
+// Item 2: no allocation failure can kill a worker (it died three times on one spec): the job
+// fails for good with the reason, and the worker runs the next job of the batch.
+TEST_F(WorkerTest, AllocationFailureFailsTheJobAndTheWorkerLivesOn) {
+  fake_.AddBatch({"oom", "ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1 && fake_.complete_calls.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(runner_->started.load(), 2);
+  EXPECT_EQ(fake_.fails[0].lease_id, "L1");
+  EXPECT_FALSE(fake_.fails[0].retryable);  // the same spec would fail the same way
+  EXPECT_NE(fake_.fails[0].error.find("worker out of memory"), std::string::npos)
+      << fake_.fails[0].error;
+  EXPECT_EQ(fake_.complete_calls[0], "L2");
+}
+
+// Item 2: a spec over a resource limit fails for good before the runner is called.
+TEST_F(WorkerTest, SpecOverAResourceLimitFailsBeforeRunning) {
+  v1::Lease lease;
+  lease.set_job_id("J9");
+  lease.set_lease_id("L9");
+  lease.set_job_name("ok");
+  lease.mutable_spec()->mutable_scenario()->set_name("ok");
+  for (int m = 0; m < 300; ++m) lease.mutable_spec()->mutable_scene()->add_materials();
+  {
+    std::lock_guard<std::mutex> lock(fake_.mu);
+    fake_.batches.push_back({lease});
+  }
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(runner_->started.load(), 0);
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_NE(fake_.fails[0].error.find("scene.materials: 300 materials, more than the limit 256"),
+            std::string::npos)
+      << fake_.fails[0].error;
 }
 
 }  // namespace

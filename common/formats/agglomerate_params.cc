@@ -16,16 +16,36 @@ bool Finite(const v1::Vec3& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
 
+double Diameter(const v1::AgglomerateSpec& spec) {
+  return spec.diameter_m() == 0.0 ? kDefaultAgglomerateDiameterM : spec.diameter_m();
+}
+
+double ParticleRadius(const v1::AgglomerateSpec& spec) {
+  return spec.particle_radius_m() == 0.0 ? kDefaultAgglomerateParticleRadiusM
+                                         : spec.particle_radius_m();
+}
+
+double SolidFraction(const v1::AgglomerateSpec& spec) {
+  return spec.size_case() == v1::AgglomerateSpec::kSolidFraction ? spec.solid_fraction()
+                                                                 : kDefaultAgglomerateSolidFraction;
+}
+
 }  // namespace
+
+double ImpliedAgglomerateCount(const v1::AgglomerateSpec& spec) {
+  if (spec.size_case() == v1::AgglomerateSpec::kParticleCount) return spec.particle_count();
+  const double diameter = Diameter(spec), r = ParticleRadius(spec);
+  if (!(diameter > 0.0) || !(r > 0.0)) return 0.0;
+  // physics.md §1: N = round(phi (D_a / 2r)^3)
+  return std::round(SolidFraction(spec) * std::pow(diameter / (2.0 * r), 3));
+}
 
 absl::StatusOr<AgglomerateParams> ResolveAgglomerate(const v1::AgglomerateSpec& spec) {
   AgglomerateParams out;
   // 0 means "default" for the plain fields; a negative or non-finite value is an error.
-  const double diameter =
-      spec.diameter_m() == 0.0 ? kDefaultAgglomerateDiameterM : spec.diameter_m();
+  const double diameter = Diameter(spec);
   if (!(diameter > 0.0) || !std::isfinite(diameter)) return Bad("diameter_m", "must be > 0");
-  const double r = spec.particle_radius_m() == 0.0 ? kDefaultAgglomerateParticleRadiusM
-                                                   : spec.particle_radius_m();
+  const double r = ParticleRadius(spec);
   if (!(r > 0.0) || !(r < diameter / 2.0))
     return Bad("particle_radius_m", "must be > 0 and < diameter_m/2");
   const double ratio3 = std::pow(diameter / (2.0 * r), 3);  // envelope volume / particle volume
@@ -41,12 +61,10 @@ absl::StatusOr<AgglomerateParams> ResolveAgglomerate(const v1::AgglomerateSpec& 
       break;
     case v1::AgglomerateSpec::kSolidFraction:
     case v1::AgglomerateSpec::SIZE_NOT_SET: {
-      const double phi = spec.size_case() == v1::AgglomerateSpec::kSolidFraction
-                             ? spec.solid_fraction()
-                             : kDefaultAgglomerateSolidFraction;
+      const double phi = SolidFraction(spec);
       if (!(phi > 0.0) || !(phi < kMaxSolidFraction))
         return Bad("solid_fraction", "must be > 0 and < 0.7405 (densest sphere packing)");
-      count = std::round(phi * ratio3);  // physics.md §1: N = round(phi (D_a / 2r)^3)
+      count = ImpliedAgglomerateCount(spec);
       if (count < 1) return Bad("solid_fraction", "gives fewer than 1 particle");
       break;
     }

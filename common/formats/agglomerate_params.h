@@ -24,8 +24,10 @@ inline constexpr double kDefaultAgglomerateBondRadiusM = 122.5e-6;
 // below (random close packing ~0.64, less in a small container), so requests at or above this
 // can never converge and are refused up front.
 inline constexpr double kMaxSolidFraction = 0.7405;
-// Guard against requests that would exhaust memory (a packed bed is ~10^5 particles).
-inline constexpr std::uint32_t kMaxAgglomerateParticles = 10'000'000;
+// Largest agglomerate generated. Packing costs O(N) per sweep and up to max_iterations sweeps;
+// 858k particles took 35 s on the dev VM (issue 7), so 200k keeps one generation near 10 s. A
+// packed bed of the paper is ~10^5 particles. The resource limits (limits.h) use the same bound.
+inline constexpr std::uint32_t kMaxAgglomerateParticles = 200'000;
 
 struct AgglomerateParams {
   double diameter_m = 0.0;         // D_a, m
@@ -39,6 +41,12 @@ struct AgglomerateParams {
   double bond_radius_m = 0.0;  // r_b, m
   double center_m[3] = {0.0, 0.0, 0.0};
 };
+
+// The particle count `spec` implies, defaults applied: particle_count, or round(φ (D_a / 2r)³)
+// (physics.md §1) for a solid fraction φ (set, or the default). No bound is checked: a NaN, a
+// negative or a huge value is returned as computed (0 when diameter or radius is not > 0), so
+// callers that only estimate (limits.h) can compare it with their limits. Pure; O(1).
+double ImpliedAgglomerateCount(const v1::AgglomerateSpec& spec);
 
 // Resolves `spec` (0 / unset fields take the defaults above). INVALID_ARGUMENT naming the field,
 // e.g. "scene.agglomerate.particle_radius_m: must be > 0 and < diameter_m/2", for a bad value

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/formats/agglomerate_params.h"
+#include "common/formats/limits.h"
 #include "common/formats/validate.h"
 
 namespace bpmcal {
@@ -259,6 +260,8 @@ absl::Status ValidateScene(const v1::Scene& s, bool needs_wall_law) {
 
 absl::Status ValidateSpec(const v1::SimulationSpec& spec) {
   if (auto st = CheckKnownEnums(spec); !st.ok()) return st;
+  // Before anything proportional to the counts is checked or built (issue 7 item 2).
+  if (auto st = CheckResourceLimits(spec); !st.ok()) return st;
   const bool compaction = spec.scenario().protocol_case() == v1::Scenario::kCompaction;
   if (auto st = internal::ValidateScene(spec.scene(), compaction); !st.ok()) return st;
   if (compaction && spec.scenario().compaction().piston_material() >=

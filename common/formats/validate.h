@@ -10,7 +10,8 @@
 namespace bpmcal {
 
 // THE decision whether `spec` may run. Checks, in this order: every enum field holds a value
-// the schema defines; the scene (materials, laws, particles, bonds, walls, domain); an
+// the schema defines; the resource limits (limits.h: counts, output sizes, the result's
+// estimated size); the scene (materials, laws, particles, bonds, walls, domain); an
 // agglomerate by its parameters and the particle count they imply (agglomerate_params.h; it is
 // never generated here); the scenario; and Δt against the stability limit of the scene as
 // RunSimulation will prepare it (agglomerate from its parameters, compaction plates included).

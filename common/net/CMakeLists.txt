@@ -3,7 +3,7 @@
 if(NOT BPMCAL_SERVICE)
   return()
 endif()
-add_library(bpmcal_net STATIC connection.cc server_address.cc)
+add_library(bpmcal_net STATIC connection.cc default_address.cc server_address.cc)
 target_include_directories(bpmcal_net PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(bpmcal_net PUBLIC bpmcal_grpc absl::status absl::statusor absl::strings
                       absl::str_format)

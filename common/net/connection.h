@@ -10,13 +10,14 @@
 #include <grpcpp/grpcpp.h>
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "common/net/default_address.h"
 
 namespace bpmcal::net {
 
 struct ConnectionOptions {
-  std::string server = "127.0.0.1:7400";  // host:port
-  std::string token;                      // sent as "authorization: Bearer <token>"; empty = none
-  std::string tls_ca_file;                // PEM roots; empty = plaintext
+  std::string server = DefaultLocalAddress();  // unix:PATH or host:port
+  std::string token;        // sent as "authorization: Bearer <token>"; empty = none
+  std::string tls_ca_file;  // PEM roots; empty = plaintext
   // Reconnect backoff of the channel, ms. gRPC's default grows to 120 s; a worker must notice
   // a restarted coordinator within about a second, so the maximum is kept short.
   int max_reconnect_backoff_ms = 1000;

@@ -130,14 +130,38 @@ grpc::Status CalibrationServiceImpl::ListWorkers(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+namespace {
+
+// Answering before the client has sent its whole stream makes gRPC reset the stream under the
+// client's writes: it sees a failed Write and often CANCELLED instead of the reason (issue 7
+// item 9). So a refused upload is read to its end (discarding the data, at most
+// kMaxArtifactBytes more), then answered with the status.
+grpc::Status RefuseUpload(grpc::ServerReader<v1::PutArtifactChunk>* reader,
+                          const grpc::Status& status) {
+  v1::PutArtifactChunk chunk;
+  size_t drained = 0;
+  while (drained <= kMaxArtifactBytes && reader->Read(&chunk)) drained += chunk.ByteSizeLong();
+  return status;
+}
+
+}  // namespace
+
 grpc::Status CalibrationServiceImpl::PutArtifact(grpc::ServerContext* ctx,
                                                  grpc::ServerReader<v1::PutArtifactChunk>* reader,
                                                  v1::PutArtifactResponse* resp) {
   Admission admit(inflight_, *auth_, *ctx, Role::kClient);
-  if (!admit.ok()) return admit.status();
+  if (!admit.ok()) {
+    // Shutting down: answer at once. A refused token: read the stream out first (see above).
+    if (admit.status().error_code() == grpc::StatusCode::UNAVAILABLE) return admit.status();
+    return RefuseUpload(reader, admit.status());
+  }
   ArtifactUpload upload;
   v1::PutArtifactChunk chunk;
-  while (reader->Read(&chunk)) BPMCAL_RETURN_IF_ERROR(upload.Add(chunk));
+  while (reader->Read(&chunk)) {
+    if (absl::Status added = upload.Add(chunk); !added.ok()) {
+      return RefuseUpload(reader, ToGrpcStatus(added));
+    }
+  }
   absl::StatusOr<ArtifactUpload::Finished> done = upload.Finish();
   BPMCAL_RETURN_IF_ERROR(done.status());
   const std::string actual = done->sha256, kind = done->kind;

@@ -3,11 +3,13 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
+#include "common/net/default_address.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
 #include "server/service/calibration_service.h"
+#include "server/service/local_socket.h"
 #include "server/service/worker_service.h"
 #include "spdlog/spdlog.h"
 
@@ -46,6 +48,11 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   } else {
     creds = grpc::InsecureServerCredentials();
   }
+  std::string socket_path;
+  const bool unix_socket = net::IsUnixAddress(options.listen, &socket_path);
+  if (unix_socket) {
+    if (absl::Status st = PrepareSocketDirectory(socket_path); !st.ok()) return st;
+  }
   builder.AddListeningPort(options.listen, creds, &s->port_);
   builder.RegisterService(s->calibration_.get());
   builder.RegisterService(s->worker_.get());
@@ -55,6 +62,15 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   if (!s->server_ || s->port_ == 0) {
     return absl::UnavailableError(
         absl::StrCat("cannot listen on ", options.listen, " (address in use or invalid?)"));
+  }
+  if (unix_socket) {
+    if (absl::Status st = RestrictSocket(socket_path); !st.ok()) return st;
+  }
+  if (!unix_socket && options.client_token.empty() && options.worker_token.empty()) {
+    spdlog::warn(
+        "listening on {} without tokens: every user of this host can submit, cancel and "
+        "complete jobs; use the default unix socket or set tokens on a shared host",
+        options.listen);
   }
   // Unfinished campaigns continue by replay (server/campaign/engine.h).
   if (absl::Status resumed = s->campaigns_->ResumeAll(); !resumed.ok()) return resumed;

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "absl/strings/str_cat.h"
+#include "common/formats/result_checks.h"
 #include "server/service/admission.h"
 #include "server/service/status_map.h"
 #include "server/service/validate.h"
@@ -130,6 +131,14 @@ grpc::Status WorkerServiceImpl::CompleteJob(grpc::ServerContext* ctx,
   BPMCAL_RETURN_IF_ERROR(CheckLeaseId(req->lease_id()));
   if (!req->has_result()) return ToGrpcStatus(Invalid("result: required"));
   BPMCAL_RETURN_IF_ERROR(CheckKnownEnums(req->result()));
+  // Issue 7 item 5: a non-finite number is never stored as SUCCEEDED; the job fails for good
+  // with the field named (the same spec gives the same bits), and the worker is told why.
+  if (absl::Status finite = CheckResultFinite(req->result()); !finite.ok()) {
+    BPMCAL_RETURN_IF_ERROR(
+        queue_->Fail(req->worker_id(), req->lease_id(), std::string(finite.message()), false)
+            .status());
+    return ToGrpcStatus(finite);
+  }
   auto result = std::make_shared<v1::SimulationResult>(req->result());
   absl::StatusOr<CompleteReply> reply =
       queue_->Complete(req->worker_id(), req->lease_id(), std::move(result));

@@ -1,5 +1,6 @@
 #include "server/store/sqlite_store.h"
 
+#include <algorithm>
 #include <chrono>
 #include <utility>
 
@@ -198,29 +199,38 @@ class SqliteStore::Writer {
       insert_artifact_;
 };
 
-absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path) {
+absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path,
+                                                               StoreOptions options) {
+  const DbCheck check = options.check;
+  if (absl::Status s = CreatePrivateFile(path); !s.ok()) return s;
   absl::StatusOr<SqliteDb> db = OpenDb(
       path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, kBusyTimeoutMs);
   if (!db.ok()) return db.status();
+  if (absl::Status s = CheckDatabase(db->get(), path, check); !s.ok()) return s;
   // WAL: readers do not block the writer; the mode is persistent in the file.
-  // journal_size_limit: truncate the WAL back to 64 MiB after a checkpoint, so one burst does
-  // not leave a huge -wal file behind.
+  // journal_size_limit: truncate the WAL back to its limit whenever it is reset, so one burst
+  // does not leave a huge -wal file behind (StoreOptions::wal_limit_bytes).
+  const int64_t wal_limit = std::max<int64_t>(options.wal_limit_bytes, 1 << 20);
+  const std::string size_limit = absl::StrCat("PRAGMA journal_size_limit = ", wal_limit);
   for (const char* pragma : {"PRAGMA journal_mode = WAL", "PRAGMA synchronous = FULL",
-                             "PRAGMA foreign_keys = ON", "PRAGMA journal_size_limit = 67108864"}) {
+                             "PRAGMA foreign_keys = ON", size_limit.c_str()}) {
     if (absl::Status s = Exec(db->get(), pragma); !s.ok()) {
       return absl::InternalError(absl::StrCat(path, ": ", s.message()));
     }
   }
+  const int64_t page_size = QueryInt(db->get(), "PRAGMA page_size").value_or(4096);
   absl::StatusOr<int> version = ApplyMigrations(db->get(), EmbeddedMigrations());
   if (!version.ok()) {
     return absl::Status(version.status().code(),
                         absl::StrCat(path, ": ", version.status().message()));
   }
-  return std::unique_ptr<SqliteStore>(new SqliteStore(path, std::move(*db), *version));
+  return std::unique_ptr<SqliteStore>(new SqliteStore(
+      path, std::move(*db), *version, wal_limit / std::max<int64_t>(page_size, 512)));
 }
 
-SqliteStore::SqliteStore(std::string path, SqliteDb writer_db, int schema_version)
-    : path_(std::move(path)), schema_version_(schema_version) {
+SqliteStore::SqliteStore(std::string path, SqliteDb writer_db, int schema_version,
+                         int64_t wal_limit_pages)
+    : path_(std::move(path)), schema_version_(schema_version), wal_limit_pages_(wal_limit_pages) {
   absl::StatusOr<std::unique_ptr<Writer>> w = Writer::Create(std::move(writer_db));
   if (w.ok()) {
     writer_ = std::move(*w);
@@ -230,6 +240,18 @@ SqliteStore::SqliteStore(std::string path, SqliteDb writer_db, int schema_versio
   thread_ = std::thread([this] { WriterLoop(); });
   absl::StatusOr<SqliteDb> cp =
       OpenDb(path_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, kBusyTimeoutMs);
+  // A connection learns that the file is in WAL mode only when it first reads it; until then
+  // sqlite3_wal_checkpoint_v2 is a no-op that returns OK (log = -1). Issue 7's 1.47 GB WAL:
+  // the background checkpoints never ran. Reading the journal mode attaches it to the WAL.
+  if (cp.ok()) {
+    absl::StatusOr<Statement> mode = Statement::Prepare(cp->get(), "PRAGMA journal_mode");
+    absl::StatusOr<bool> row = mode.ok() ? mode->Step() : absl::StatusOr<bool>(mode.status());
+    if (!row.ok() || !*row || mode->ColumnText(0) != "wal") {
+      cp = absl::InternalError(
+          absl::StrCat("checkpointer connection is not in WAL mode: ",
+                       row.ok() ? mode->ColumnText(0) : row.status().ToString()));
+    }
+  }
   if (writer_ && cp.ok()) {
     // Replaces the writer's auto-checkpoint (which is itself a WAL hook).
     sqlite3_wal_hook(writer_->db(), &SqliteStore::OnWalCommit, this);
@@ -246,6 +268,7 @@ int SqliteStore::OnWalCommit(void* self, sqlite3*, const char*, int pages) {
   if (pages >= kCheckpointPages) {
     std::lock_guard<std::mutex> lock(store->mu_);
     store->checkpoint_wanted_ = true;
+    if (pages >= store->wal_limit_pages_) store->checkpoint_truncate_ = true;
     store->checkpoint_cv_.notify_one();
   }
   return SQLITE_OK;
@@ -257,15 +280,22 @@ void SqliteStore::CheckpointLoop(SqliteDb db) {
     checkpoint_cv_.wait(lock, [this] { return stopping_ || checkpoint_wanted_; });
     if (stopping_) return;
     checkpoint_wanted_ = false;
+    const bool truncate = checkpoint_truncate_;
+    checkpoint_truncate_ = false;
     lock.unlock();
-    // PASSIVE: copies what no reader still needs, never blocks the writer.
-    const int rc =
-        sqlite3_wal_checkpoint_v2(db.get(), nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+    // PASSIVE: copies what no reader still needs, never blocks the writer. TRUNCATE (the WAL
+    // passed its limit): waits for readers (busy timeout), holds off the writer while it copies
+    // everything, then truncates the -wal file to zero bytes.
+    const int rc = sqlite3_wal_checkpoint_v2(
+        db.get(), nullptr, truncate ? SQLITE_CHECKPOINT_TRUNCATE : SQLITE_CHECKPOINT_PASSIVE,
+        nullptr, nullptr);
     if (rc != SQLITE_OK && rc != SQLITE_BUSY) {
       spdlog::warn("event=checkpoint_failed db={} error=\"{}\"", path_, sqlite3_errmsg(db.get()));
     }
     lock.lock();
     if (rc == SQLITE_OK) ++stats_.checkpoints;
+    if (rc == SQLITE_OK && truncate) ++stats_.truncations;
+    // A starved TRUNCATE (BUSY) is retried at the next commit that still finds the WAL large.
   }
 }
 

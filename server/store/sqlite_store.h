@@ -33,18 +33,33 @@
 
 #include "absl/status/statusor.h"
 #include "common/metrics/metrics.h"
+#include "server/store/db_checks.h"
 #include "server/store/job_store.h"
 #include "server/store/read_store.h"
 #include "server/store/sqlite_util.h"
 
 namespace bpmcal::server {
 
+struct StoreOptions {
+  DbCheck check = DbCheck::kQuick;  // start-up check (db_checks.h)
+  // Bound of the -wal file. PASSIVE checkpoints start at 1000 pages (4 MiB) after a commit;
+  // they never block but can be starved by a steady stream of commits and reads, and the
+  // WAL then grows without bound (1.47 GB in issue 7's 930-job run). Once a commit leaves
+  // the WAL above this size, the checkpointer runs a TRUNCATE checkpoint instead (it waits
+  // for readers and briefly holds off the writer, then empties the file), and
+  // journal_size_limit truncates the file to this size whenever SQLite resets it.
+  int64_t wal_limit_bytes = 64 << 20;
+};
+
 class SqliteStore final : public JobStore, public ReadStore {
  public:
-  // Opens (creating if missing) the database at `path`, sets WAL, busy_timeout and applies the
-  // embedded migrations. FAILED_PRECONDITION if the schema is newer than this binary's;
-  // INTERNAL for an unreadable file or a failing migration.
-  static absl::StatusOr<std::unique_ptr<SqliteStore>> Open(const std::string& path);
+  // Opens (creating if missing, mode 0600) the database at `path`, checks it (db_checks.h:
+  // writable, then `check`), sets WAL, busy_timeout and applies the embedded migrations.
+  // FAILED_PRECONDITION if the file cannot be written or the schema is newer than this
+  // binary's; DATA_LOSS if the check finds damage; INTERNAL for an unreadable file or a
+  // failing migration.
+  static absl::StatusOr<std::unique_ptr<SqliteStore>> Open(const std::string& path,
+                                                           StoreOptions options = {});
   ~SqliteStore() override;
 
   std::shared_future<absl::Status> Submit(WriteBatch batch) override;
@@ -67,6 +82,7 @@ class SqliteStore final : public JobStore, public ReadStore {
     uint64_t groups = 0;
     uint64_t batches = 0;
     uint64_t checkpoints = 0;  // completed background checkpoints
+    uint64_t truncations = 0;  // of them, TRUNCATE checkpoints (the WAL passed its limit)
   };
   WriteStats GetWriteStats();
   // Seconds per write group, BEGIN IMMEDIATE to the end of COMMIT (the fsync included for a
@@ -81,7 +97,7 @@ class SqliteStore final : public JobStore, public ReadStore {
   };
   class Writer;  // the writer connection and its prepared statements
 
-  SqliteStore(std::string path, SqliteDb writer_db, int schema_version);
+  SqliteStore(std::string path, SqliteDb writer_db, int schema_version, int64_t wal_limit_pages);
   void WriterLoop();
   void CheckpointLoop(SqliteDb db);
   static int OnWalCommit(void* self, sqlite3* db, const char* name, int pages);
@@ -91,6 +107,7 @@ class SqliteStore final : public JobStore, public ReadStore {
 
   const std::string path_;
   const int schema_version_;
+  const int64_t wal_limit_pages_;
   std::unique_ptr<Writer> writer_;
 
   std::mutex mu_;
@@ -105,6 +122,7 @@ class SqliteStore final : public JobStore, public ReadStore {
 
   std::condition_variable checkpoint_cv_;  // with mu_
   bool checkpoint_wanted_ = false;         // guarded by mu_
+  bool checkpoint_truncate_ = false;       // guarded by mu_; the WAL passed wal_limit_pages_
 
   // Last: started after everything above is initialised.
   std::thread thread_;

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "common/base/version.h"
+#include "common/formats/limits.h"
 #include "common/formats/result_writers.h"
 #include "common/formats/spec_file.h"
 #include "common/formats/staged_dir.h"
@@ -228,6 +229,12 @@ int Run(const Args& a) {
   if (a.vtk && !(outputs->vtk_interval_s() > 0))
     return Usage("--vtk needs scenario.outputs.vtk_interval_s > 0 or --vtk-interval SECONDS");
   if (!a.vtk) outputs->set_vtk_interval_s(0.0);  // snapshots only on request
+  if (const ResourceEstimate e = EstimateResources(*spec); e.snapshots > kMaxSnapshots) {
+    return Fail(absl::InvalidArgumentError(
+                    absl::StrCat("scenario.outputs.vtk_interval_s: ", e.snapshots,
+                                 " VTK snapshots, more than the limit ", kMaxSnapshots)),
+                kBadInput);
+  }
 
   absl::StatusOr<StagedDir> dir = StagedDir::Create(a.out, a.overwrite);
   if (!dir.ok()) return Fail(dir.status(), kOutputError);

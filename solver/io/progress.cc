@@ -14,6 +14,11 @@ ProgressPrinter::Mode ProgressPrinter::ModeFor(std::FILE* out, bool quiet) {
 
 std::string ProgressPrinter::Describe(const RunProgress& p) {
   char buf[160];
+  if (p.steps == 0 && p.packing_max_sweeps > 0) {  // generating the agglomerate (issue 7 item 3)
+    std::snprintf(buf, sizeof buf, "packing the agglomerate: %u of at most %u sweeps",
+                  p.packing_sweeps, p.packing_max_sweeps);
+    return buf;
+  }
   std::snprintf(buf, sizeof buf, "%5.1f %%  t %.4e s  F %8.3f N  d %.4f mm  %.0f steps/s",
                 100.0 * std::clamp(p.fraction, 0.0, 1.0), p.model_time_s, p.piston_force_n,
                 p.displacement_m * 1e3, p.steps_per_s);

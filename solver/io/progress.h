@@ -30,7 +30,8 @@ class ProgressPrinter {
   void Finish();
 
   // The text of one report, without line ending: percentage, model time (s), piston force (N),
-  // displacement (mm), steps/s. Exposed for tests.
+  // displacement (mm), steps/s; while an agglomerate is packed (step 0), the packing sweeps
+  // done and their limit. Exposed for tests.
   static std::string Describe(const RunProgress& p);
 
  private:

@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/base/version.h"
+#include "common/formats/limits.h"
 #include "common/formats/validate.h"
 #include "solver/backend/cpu/system.h"
 #include "solver/scenario/outputs.h"
@@ -60,17 +61,6 @@ v1::Wall* AddPlane(v1::Scene* s, const std::string& name, std::uint32_t material
   return w;
 }
 
-// Model time a run is expected to take, for default output intervals and the domain margin.
-double ExpectedDuration(const v1::Scenario& sc, double height, double gap) {
-  if (sc.has_dynamic()) return sc.dynamic().end_time_s();
-  if (sc.stop().max_time_s() > 0.0) return sc.stop().max_time_s();
-  const double v = sc.compaction().piston_velocity_m_s();
-  double travel = height;
-  if (sc.stop().max_displacement_m() > 0.0)
-    travel = std::min(travel, sc.stop().max_displacement_m());
-  return (gap + travel) / v;
-}
-
 }  // namespace
 
 absl::StatusOr<v1::Scene> PrepareScene(const v1::Scene& scene, v1::StructureStats* stats) {
@@ -84,7 +74,19 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   const v1::Scenario& sc = spec.scenario();
   if (sc.has_speed_up()) return internal::RunWithSpeedUp(spec, options);  // quasistatic.cc
   v1::SimulationResult result;
-  absl::StatusOr<v1::Scene> prepared = PrepareScene(spec.scene(), result.mutable_structure());
+  // Generation is polled for cancel and reports progress (fraction 0, packing sweeps).
+  ExpandControl expand;
+  expand.cancelled = options.cancelled;
+  if (options.on_progress) {
+    expand.on_sweep = [&options](std::uint32_t sweeps, std::uint32_t max_sweeps, double) {
+      RunProgress p;
+      p.packing_sweeps = sweeps;
+      p.packing_max_sweeps = max_sweeps;
+      options.on_progress(p);
+    };
+  }
+  absl::StatusOr<v1::Scene> prepared =
+      ExpandAgglomerate(spec.scene(), result.mutable_structure(), expand);
   if (!prepared.ok()) return prepared.status();
   v1::Scene scene = *std::move(prepared);
   if (auto st = internal::ValidateScene(scene, sc.has_compaction()); !st.ok()) return st;
@@ -143,7 +145,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
 
   // Domain: the scene's box, or the particles' box grown by its size (at least 10 r_max), the
   // distance the fastest particle can travel and the free-fall drop over the expected run.
-  const double duration = ExpectedDuration(sc, height, gap);
+  const double duration = ExpectedRunDuration(sc, height, gap);  // limits.h
   CpuSystemOptions opt;
   opt.time_step_s = dt;
   opt.skin_m = (sc.verlet_skin_ratio() > 0.0 ? sc.verlet_skin_ratio() : 0.1) * ext.r_min;

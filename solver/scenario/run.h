@@ -34,6 +34,9 @@ struct RunProgress {
   double steps_per_s = 0.0;
   double piston_force_n = 0.0;  // compaction only
   double displacement_m = 0.0;  // compaction only
+  // While an agglomerate is generated (before step 0): packing sweeps done and the limit.
+  std::uint32_t packing_sweeps = 0;
+  std::uint32_t packing_max_sweeps = 0;
 };
 
 // A wall at the snapshot's time: a plane (point, unit normal towards the particles) or a
@@ -72,7 +75,7 @@ struct RunOptions {
   // rule, to exercise a team size (determinism tests, scaling benchmarks).
   bool exact_threads = false;
   std::function<void(const RunProgress&)> on_progress;  // every outputs.progress_interval_steps
-  std::function<bool()> cancelled;                      // polled with on_progress
+  std::function<bool()> cancelled;  // polled with on_progress and during agglomerate packing
   // Every outputs.vtk_interval_s from t = 0, and once more at the stop (final = true) unless
   // the last interval snapshot fell on it.
   std::function<void(const Snapshot&)> on_snapshot;

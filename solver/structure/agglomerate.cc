@@ -30,6 +30,11 @@ PackingParams ToPacking(const AgglomerateParams& a) {
 }  // namespace
 
 absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::StructureStats* stats) {
+  return ExpandAgglomerate(scene, stats, ExpandControl{});
+}
+
+absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::StructureStats* stats,
+                                            const ExpandControl& control) {
   if (!scene.has_agglomerate()) {
     if (stats != nullptr) *stats = StatsOfParticles(scene);
     return scene;
@@ -43,7 +48,19 @@ absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::Structur
   absl::StatusOr<AgglomerateParams> resolved = ResolveAgglomerate(scene.agglomerate());
   if (!resolved.ok()) return resolved.status();
 
-  PackingResult packed = PackSpheresInSphere(ToPacking(*resolved));
+  PackingParams packing = ToPacking(*resolved);
+  packing.cancelled = control.cancelled;
+  if (control.on_sweep) {
+    packing.on_sweep = [&control, max = packing.max_iterations](std::uint32_t sweeps,
+                                                                double overlap) {
+      control.on_sweep(sweeps, max, overlap);
+    };
+  }
+  PackingResult packed = PackSpheresInSphere(packing);
+  if (packed.cancelled) {
+    return absl::CancelledError(absl::StrCat("scene.agglomerate: generation cancelled after ",
+                                             packed.iterations, " sweeps"));
+  }
   const double r = resolved->particle_radius_m;
   // Store the particles in Z-order (cells of one diameter): see spatial_order.h for why.
   {

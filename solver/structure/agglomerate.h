@@ -1,6 +1,9 @@
 // Expansion of a scene's AgglomerateSpec into explicit particles and bonds (physics.md §1).
 #pragma once
 
+#include <cstdint>
+#include <functional>
+
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scene.pb.h"
@@ -30,5 +33,17 @@ namespace bpmcal {
 //   "scene.agglomerate.particle_radius_m: must be > 0 and < diameter_m/2".
 // Deterministic: same spec (seed included) -> the same bits. Thread-safe (no shared state).
 absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::StructureStats* stats);
+
+// The same, stoppable and observable (both callbacks optional, called on the calling thread
+// every kPackingPollSweeps packing sweeps): returns CANCELLED ("scene.agglomerate: generation
+// cancelled after N sweeps") once `cancelled` returns true; `on_sweep` gets the sweeps done,
+// the sweep limit and the current largest overlap [m].
+struct ExpandControl {
+  std::function<bool()> cancelled;
+  std::function<void(std::uint32_t sweeps, std::uint32_t max_sweeps, double max_overlap_m)>
+      on_sweep;
+};
+absl::StatusOr<v1::Scene> ExpandAgglomerate(const v1::Scene& scene, v1::StructureStats* stats,
+                                            const ExpandControl& control);
 
 }  // namespace bpmcal

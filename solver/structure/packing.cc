@@ -42,6 +42,13 @@ PackingResult PackSpheresInSphere(const PackingParams& params) {
   std::vector<Vec3> shift(x.size());
   CellGrid grid;
   for (;;) {
+    if (result.iterations % kPackingPollSweeps == 0) {
+      if (params.cancelled && params.cancelled()) {
+        result.cancelled = true;
+        break;
+      }
+      if (params.on_sweep) params.on_sweep(result.iterations, result.max_overlap_m);
+    }
     grid.Build(x.data(), x.size(), contact);
     std::fill(shift.begin(), shift.end(), Vec3{});
     double max_overlap = 0.0;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "solver/model/vec3.h"
@@ -16,13 +17,23 @@ struct PackingParams {
   std::uint64_t seed = 0;
   double overlap_tolerance_m = 1e-7;  // converged when every pair overlaps less than this
   std::uint32_t max_iterations = 100000;
+  // Optional, called on the calling thread every kPackingPollSweeps sweeps (and before the
+  // first): `cancelled` returning true stops the packing (PackingResult::cancelled);
+  // `on_sweep` gets the sweeps done so far and the current largest overlap [m].
+  std::function<bool()> cancelled;
+  std::function<void(std::uint32_t sweeps, double max_overlap_m)> on_sweep;
 };
+
+// How often PackSpheresInSphere polls cancelled / reports on_sweep: one sweep is O(N), so a
+// cancel waits for at most 16 sweeps of the largest allowed packing, not for all of them.
+inline constexpr std::uint32_t kPackingPollSweeps = 16;
 
 struct PackingResult {
   std::vector<Vec3> positions_m;  // N centres, all within R - r of the centre (up to rounding)
   double max_overlap_m = 0.0;     // largest r_i + r_j - |x_i - x_j| over all pairs (>= 0)
   std::uint32_t iterations = 0;   // relaxation sweeps done
-  bool converged = false;         // false: stopped by max_iterations
+  bool converged = false;         // false: stopped by max_iterations (or cancelled)
+  bool cancelled = false;         // params.cancelled() returned true; positions are partial
 };
 
 // Algorithm: N centres uniformly at random in the ball of radius R - r (rejection sampling from

@@ -62,6 +62,12 @@ for u in "${check[@]}"; do
   grep -Eq '^Restart=(on-failure|on-abnormal|no)$' "$f" || fail "$u: Restart= must not restart a clean or config exit"
   grep -Eq '^RestartPreventExitStatus=.*\b2\b' "$f" || fail "$u: RestartPreventExitStatus lacks 2"
 done
+# Issue 7 item 8: the system-wide coordinator serves every user of the host; it must not
+# start without tokens (also under the TLS drop-in, which replaces ExecStart).
+sed -n '/^ExecStart=/,/[^\\]$/p' "$work/bpmcal-coordinator.service" | grep -q -- '--require-tokens' ||
+  fail "coordinator unit: ExecStart lacks --require-tokens"
+sed -n '/^ExecStart=./,/[^\\]$/p' "$work/bpmcal-coordinator.service.d/tls.conf" | grep -q -- '--require-tokens' ||
+  fail "TLS drop-in: ExecStart lacks --require-tokens"
 for u in bpmcal-worker@0.service bpmcal-worker-cpu.service; do
   grep -Eq '^RestartPreventExitStatus=.*\b7\b' "$work/$u" || fail "$u: RestartPreventExitStatus lacks 7"
 done

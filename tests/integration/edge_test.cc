@@ -184,6 +184,15 @@ TEST_F(ServiceTest, CliSimulateEndToEnd) {
   EXPECT_EQ(RunCli({"--server", addr, "frobnicate"}, dir_.path(), &out, &err), 2);
   EXPECT_EQ(RunCli({"--server", addr, "jobs", "--bogus"}, dir_.path(), &out, &err), 2);
   EXPECT_EQ(RunCli({"--server", "127.0.0.1:1", "jobs"}, dir_.path(), &out, &err), 6);
+  // Issue 7 item 9: simulate against an unreachable coordinator exits 6 with the one-line
+  // diagnosis of the reachability check (refused: reported after 1.5 s), not after retrying
+  // the submission for ~3 s and sleeping another 3.2 s.
+  EXPECT_EQ(RunCli({"--server", "127.0.0.1:1", "simulate", spec_path, "--out", dir_.File("o3")},
+                   dir_.path(), &out, &err),
+            6)
+      << err;
+  EXPECT_NE(err.find("cannot reach the coordinator at 127.0.0.1:1 within 1.5 s"), std::string::npos)
+      << err;
   EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs"), 1);
 }
 

@@ -27,6 +27,17 @@ TEST(ProgressPrinter, DescribeShowsPercentTimeForceDisplacementRate) {
   EXPECT_THAT(ProgressPrinter::Describe(Sample(1.7)), ::testing::StartsWith("100.0 %"));
 }
 
+// Issue 7 item 3: generating a large agglomerate takes seconds before step 0; the user sees
+// the packing advance instead of a bar stuck at 0 %.
+TEST(ProgressPrinter, DescribeShowsPackingSweepsBeforeTheFirstStep) {
+  RunProgress p;
+  p.packing_sweeps = 32;
+  p.packing_max_sweeps = 100000;
+  EXPECT_EQ(ProgressPrinter::Describe(p), "packing the agglomerate: 32 of at most 100000 sweeps");
+  p.steps = 1;  // once stepping, the usual line
+  EXPECT_THAT(ProgressPrinter::Describe(p), ::testing::StartsWith("  0.0 %"));
+}
+
 TEST(ProgressPrinter, LinesModeIsThrottledAndQuietPrintsNothing) {
   testing_io::TempDir dir;
   std::FILE* f = std::fopen(dir.File("log").c_str(), "w");

@@ -13,5 +13,6 @@ find_program(BPMCAL_GIT git)
 find_program(BPMCAL_CLANG_FORMAT clang-format)
 if(BPMCAL_GIT AND BPMCAL_CLANG_FORMAT AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
   add_test(NAME format.check COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-format.sh)
-  set_tests_properties(format.check PROPERTIES LABELS unit TIMEOUT 120)
+  # 600 s: one clang-format process per file; on the loaded 2-core VM 120 s was not enough.
+  set_tests_properties(format.check PROPERTIES LABELS unit TIMEOUT 600)
 endif()

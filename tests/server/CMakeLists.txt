@@ -43,3 +43,11 @@ add_executable(handler_test handler_test.cc)
 target_link_libraries(handler_test PRIVATE bpmcal_server_service GTest::gtest_main)
 target_include_directories(handler_test PRIVATE ${CMAKE_SOURCE_DIR})
 gtest_discover_tests(handler_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)
+
+# Start-up checks of the database file (read-only, damaged, created 0600).
+add_executable(db_checks_test db_checks_test.cc)
+target_link_libraries(db_checks_test PRIVATE bpmcal_server_service GTest::gtest_main)
+target_compile_definitions(db_checks_test PRIVATE
+  BPMCAL_COORDINATOR_PATH="$<TARGET_FILE:bpmcal-coordinator>")
+add_dependencies(db_checks_test bpmcal-coordinator)
+gtest_discover_tests(db_checks_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 30)

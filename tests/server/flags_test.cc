@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "common/net/default_address.h"
 #include "gtest/gtest.h"
 
 namespace bpmcal::server {
@@ -62,7 +63,7 @@ TEST_F(FlagsTest, VersionLogLevelsAndStrayArguments) {
 TEST_F(FlagsTest, DefaultsFollowTheDocumentedCommandLine) {
   auto f = Parse({"--db", "x.db"});
   ASSERT_TRUE(f.ok()) << f.status();
-  EXPECT_EQ(f->listen, "127.0.0.1:7400");
+  EXPECT_EQ(f->listen, net::DefaultLocalAddress());  // the per-user socket: no tokens needed
   EXPECT_EQ(f->lease_seconds, 30.0);
   EXPECT_EQ(f->heartbeat_ms, 7500);  // lease / 4 = 30 s / 4
   EXPECT_EQ(f->max_attempts, 3u);
@@ -103,6 +104,27 @@ TEST_F(FlagsTest, NonLoopbackListenRequiresBothTokens) {
   EXPECT_EQ(f->client_token, "a");
   // One token for both roles would make the roles meaningless.
   EXPECT_FALSE(Parse({"--db", "x", "--client-token", "same", "--worker-token", "same"}).ok());
+}
+
+// Issue 7 item 8: the system-wide unit serves every user of the host, so it passes
+// --require-tokens: without both tokens it refuses even loopback and the Unix socket.
+TEST_F(FlagsTest, RequireTokensRefusesAnyAddressWithoutBothTokens) {
+  for (const char* listen : {"127.0.0.1:7400", "unix:/tmp/x.sock"}) {
+    auto none = Parse({"--db", "x", "--listen", listen, "--require-tokens"});
+    ASSERT_FALSE(none.ok()) << listen;
+    EXPECT_EQ(none.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(none.status().message().find("--require-tokens"), std::string::npos);
+    EXPECT_FALSE(
+        Parse({"--db", "x", "--listen", listen, "--require-tokens", "--client-token", "a"}).ok());
+    auto both = Parse({"--db", "x", "--listen", listen, "--require-tokens", "--client-token", "a",
+                       "--worker-token", "b"});
+    ASSERT_TRUE(both.ok()) << both.status();
+    EXPECT_TRUE(both->require_tokens);
+  }
+  EXPECT_FALSE(Parse({"--db", "x", "--require-tokens=yes"}).ok());  // takes no value
+  auto without = Parse({"--db", "x", "--listen", "127.0.0.1:7400"});
+  ASSERT_TRUE(without.ok()) << without.status();  // loopback without tokens: allowed (warned)
+  EXPECT_FALSE(without->require_tokens);
 }
 
 TEST_F(FlagsTest, LoopbackDetection) {

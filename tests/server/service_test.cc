@@ -2,10 +2,12 @@
 // with client/worker tokens configured.
 #include <openssl/sha.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "grpcpp/create_channel.h"
+#include "grpcpp/generic/generic_stub.h"
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
 #include "server/service/coordinator_server.h"
@@ -39,10 +41,10 @@ class ServiceTest : public ::testing::Test {
     auto server = CoordinatorServer::Start(std::move(*store), o);
     ASSERT_TRUE(server.ok()) << server.status();
     server_ = std::move(*server);
-    auto channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
-                                       grpc::InsecureChannelCredentials());
-    client_ = v1::CalibrationService::NewStub(channel);
-    worker_ = v1::WorkerService::NewStub(channel);
+    channel_ = grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
+                                   grpc::InsecureChannelCredentials());
+    client_ = v1::CalibrationService::NewStub(channel_);
+    worker_ = v1::WorkerService::NewStub(channel_);
   }
   void TearDown() override { server_.reset(); }
 
@@ -80,6 +82,7 @@ class ServiceTest : public ::testing::Test {
   test_util::TempDir tmp_{"bpmcal-service-test"};  // removed with its files after the test
   fs::path dir_;
   std::unique_ptr<CoordinatorServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::CalibrationService::Stub> client_;
   std::unique_ptr<v1::WorkerService::Stub> worker_;
 };
@@ -175,6 +178,160 @@ TEST_F(ServiceTest, OversizedMessageIsRefusedNotFatal) {
   EXPECT_EQ(Submit(req, &resp).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   req.set_name("ok");
   EXPECT_TRUE(Submit(req, &resp).ok());  // the server lives on
+}
+
+// Issue 7 item 2: a small spec asking for a huge resource is refused at submission naming the
+// field and the limit (10k materials took 4.7 GB through the n² contact table on a worker).
+TEST_F(ServiceTest, SpecOverAResourceLimitIsRefusedAtSubmission) {
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = ValidSpec();
+  for (int m = 0; m < 10000; ++m)
+    *req.mutable_spec()->mutable_scene()->add_materials() = req.spec().scene().materials(0);
+  v1::SubmitSimulationResponse resp;
+  grpc::Status s = Submit(req, &resp);
+  ExpectInvalid(s, "spec.scene.materials");
+  EXPECT_NE(s.error_message().find("10001 materials, more than the limit 256"), std::string::npos)
+      << s.error_message();
+  *req.mutable_spec() = ValidSpec();
+  for (int k = 0; k < 100000; ++k)
+    req.mutable_spec()->mutable_scenario()->mutable_dynamic()->add_output_times_s(1e-9 * k);
+  ExpectInvalid(Submit(req, &resp), "spec.scenario.dynamic.output_times_s");
+}
+
+// Issue 7 item 9: a refused upload is answered with its status after the client's last
+// chunk, not by resetting the stream under its writes: every Write of an 8 MB upload with a
+// bad kind (refused at the first chunk) or without a token succeeds, and Finish carries the
+// reason.
+TEST_F(ServiceTest, RefusedArtifactUploadEndsWithItsStatusNotAReset) {
+  for (const std::string token : {std::string(kClientToken), std::string()}) {
+    v1::PutArtifactResponse resp;
+    auto ctx = Ctx(token);
+    auto writer = client_->PutArtifact(ctx.get(), &resp);
+    for (int k = 0; k < 8; ++k) {
+      v1::PutArtifactChunk c;
+      if (k == 0) c.set_kind("not a kind!");
+      c.set_data(std::string(1'000'000, 'a'));
+      ASSERT_TRUE(writer->Write(c)) << "chunk " << k << " with token '" << token << "'";
+    }
+    writer->WritesDone();
+    const grpc::Status s = writer->Finish();
+    if (token.empty()) {
+      EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAUTHENTICATED) << s.error_message();
+    } else {
+      ExpectInvalid(s, "kind");
+    }
+  }
+}
+
+// Issue 7 item 5: a result with a non-finite number is not stored as SUCCEEDED: CompleteJob
+// answers INVALID_ARGUMENT naming the field and the job is FAILED with that reason.
+TEST_F(ServiceTest, NonFiniteResultFailsTheJobNamingTheField) {
+  const std::string w = RegisterCpuWorker("host:cpu0");
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = ValidSpec();
+  v1::SubmitSimulationResponse sub;
+  ASSERT_TRUE(Submit(req, &sub).ok());
+  v1::AcquireJobRequest acq;
+  acq.set_worker_id(w);
+  acq.set_wait_ms(1000);
+  v1::AcquireJobResponse leases;
+  ASSERT_TRUE(worker_->AcquireJob(Ctx(kWorkerToken).get(), acq, &leases).ok());
+  ASSERT_EQ(leases.leases_size(), 1);
+  v1::CompleteJobRequest done;
+  done.set_worker_id(w);
+  done.set_lease_id(leases.leases(0).lease_id());
+  done.mutable_result()->add_histogram_edges_pa(0.0);
+  done.mutable_result()->add_histogram_edges_pa(std::nan(""));
+  v1::CompleteJobResponse done_resp;
+  grpc::Status s = worker_->CompleteJob(Ctx(kWorkerToken).get(), done, &done_resp);
+  ExpectInvalid(s, "result.histogram_edges_pa[1]");
+  v1::GetJobRequest get;
+  get.set_id(sub.job().id());
+  v1::GetJobResponse got;
+  ASSERT_TRUE(client_->GetJob(Ctx(kClientToken).get(), get, &got).ok());
+  EXPECT_EQ(got.job().state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(got.job().error().rfind("result.histogram_edges_pa[1]: not finite", 0), 0u)
+      << got.job().error();
+}
+
+// Raw bytes in, raw bytes out: Debian's gRPC installs no generated stubs for grpc.health.v1
+// and the reflection service, so the tests speak their wire format directly.
+std::string Bytes(const grpc::ByteBuffer& b) {
+  std::vector<grpc::Slice> slices;
+  std::string out;
+  if (b.Dump(&slices).ok()) {
+    for (const grpc::Slice& s : slices)
+      out.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  }
+  return out;
+}
+
+// One request, one reply on `method` without a token (bidirectional streaming is used for
+// both: a unary method is a stream of one message each way on the wire).
+grpc::Status RawCall(const std::shared_ptr<grpc::Channel>& channel, const std::string& method,
+                     const std::string& request, std::string* reply) {
+  grpc::GenericStub stub(channel);
+  grpc::CompletionQueue cq;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  std::unique_ptr<grpc::GenericClientAsyncReaderWriter> call = stub.PrepareCall(&ctx, method, &cq);
+  auto step = [&cq](void* tag) {
+    void* got = nullptr;
+    bool ok = false;
+    return cq.Next(&got, &ok) && got == tag && ok;
+  };
+  grpc::Slice slice(request);
+  grpc::ByteBuffer out(&slice, 1), in;
+  bool ok = (call->StartCall(reinterpret_cast<void*>(1)), step(reinterpret_cast<void*>(1)));
+  ok = ok && (call->Write(out, reinterpret_cast<void*>(2)), step(reinterpret_cast<void*>(2)));
+  ok = ok && (call->WritesDone(reinterpret_cast<void*>(3)), step(reinterpret_cast<void*>(3)));
+  if (ok && (call->Read(&in, reinterpret_cast<void*>(4)), step(reinterpret_cast<void*>(4)))) {
+    *reply = Bytes(in);
+  }
+  grpc::Status status;
+  call->Finish(&status, reinterpret_cast<void*>(5));
+  step(reinterpret_cast<void*>(5));
+  cq.Shutdown();
+  void* tag = nullptr;
+  bool ignored = false;
+  while (cq.Next(&tag, &ignored)) {
+  }
+  return status;
+}
+
+// Issue 7 item 8: health checking and reflection stay open without a token (probes and
+// tooling need them) but carry no job data: the health reply is the serving status alone, the
+// reflection service list names the services, and neither holds a submitted job's id, name or
+// spec, while every job RPC without a token is refused.
+TEST_F(ServiceTest, HealthAndReflectionAreOpenButHoldNoJobData) {
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = ValidSpec();
+  req.set_name("private-job-name-4711");
+  v1::SubmitSimulationResponse resp;
+  ASSERT_TRUE(Submit(req, &resp).ok());
+  const std::string id = resp.job().id();
+
+  std::string health;
+  grpc::Status h = RawCall(channel_, "/grpc.health.v1.Health/Check", "", &health);
+  ASSERT_TRUE(h.ok()) << h.error_message();
+  EXPECT_EQ(health, std::string("\x08\x01"));  // HealthCheckResponse{status: SERVING}, nothing else
+
+  // ServerReflectionRequest{list_services: ""}: field 7, length-delimited, empty.
+  std::string services;
+  grpc::Status r =
+      RawCall(channel_, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+              std::string("\x3a\x00", 2), &services);
+  ASSERT_TRUE(r.ok()) << r.error_message();
+  EXPECT_NE(services.find("bpmcal.v1.CalibrationService"), std::string::npos);
+  EXPECT_NE(services.find("bpmcal.v1.WorkerService"), std::string::npos);
+  for (const std::string& secret : {id, req.name()}) {
+    EXPECT_EQ(health.find(secret), std::string::npos) << secret;
+    EXPECT_EQ(services.find(secret), std::string::npos) << secret;
+  }
+  v1::ListJobsRequest list;
+  v1::ListJobsResponse jobs;
+  EXPECT_EQ(client_->ListJobs(Ctx("").get(), list, &jobs).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
 }
 
 TEST_F(ServiceTest, FullCycleRecordsOnceAndCancelReachesHeartbeat) {

@@ -1,6 +1,8 @@
 // SqliteStore and the migration runner on real SQLite files in a temporary directory.
 #include "server/store/sqlite_store.h"
 
+#include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <thread>
 
@@ -164,6 +166,41 @@ TEST_F(StoreTest, CheckpointsRunInTheBackground) {
   EXPECT_GE((*store)->GetWriteStats().checkpoints, 1u);
   store->reset();
   EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), 150);
+}
+
+// Issue 7 item 7: the -wal file stays bounded while results are written and read at the
+// same time. Limit 4 MiB; 48 batches of 512 KiB = 24 MiB written, a reader thread queries in
+// a loop throughout. The WAL may pass the limit by what is committed before the checkpointer
+// gets the lock (allowed: 8 MiB on a loaded machine), never by the whole 24 MiB.
+TEST_F(StoreTest, WalStaysBoundedUnderSteadyWritesAndReads) {
+  const std::string path = Path("wal.db");
+  StoreOptions options;
+  options.wal_limit_bytes = 4 << 20;
+  auto store = SqliteStore::Open(path, options);
+  ASSERT_TRUE(store.ok()) << store.status();
+  std::atomic<bool> stop{false};
+  std::thread reader([&] {
+    while (!stop.load()) (void)(*store)->MaxJobSeq();
+  });
+  const std::string spec(512 << 10, 's');
+  uintmax_t max_wal = 0;
+  for (int i = 1; i <= 48; ++i) {
+    WriteBatch b;
+    b.mutations.push_back(InsertJob{NewJobRecord(i), spec});
+    ASSERT_TRUE((*store)->Submit(std::move(b)).get().ok());
+    std::error_code ec;
+    const uintmax_t wal = fs::file_size(path + "-wal", ec);
+    if (!ec) max_wal = std::max(max_wal, wal);
+  }
+  stop = true;
+  reader.join();
+  EXPECT_LE(max_wal, uintmax_t{12} << 20) << "largest -wal seen: " << max_wal;
+  for (int i = 0; i < 500 && (*store)->GetWriteStats().truncations == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GE((*store)->GetWriteStats().truncations, 1u);
+  store->reset();
+  EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), 48);
 }
 
 TEST_F(StoreTest, AFailingBatchDoesNotSpoilItsGroup) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "gtest/gtest.h"
 
@@ -73,6 +74,28 @@ TEST(PackSpheresInSphere, ImpossibleDensityStopsAtTheIterationLimit) {
   EXPECT_FALSE(res.converged);
   EXPECT_EQ(res.iterations, 500u);
   EXPECT_GT(res.max_overlap_m, 1e-9);
+}
+
+// Issue 7 item 3: generation is cancellable and reports progress. cancelled and on_sweep are
+// polled before sweeps 0, 16, 32, ...: a cancel answered true on the third poll stops the
+// packing at exactly 2 x kPackingPollSweeps sweeps, and on_sweep saw sweeps 0 and 16 before.
+TEST(PackSpheresInSphere, CancelStopsThePackingAtTheNextPoll) {
+  PackingParams p;
+  p.envelope_radius_m = 1.0;
+  p.particle_radius_m = 0.3;
+  p.count = 30;  // too dense to converge (see above), so only the cancel can stop it early
+  p.seed = 3;
+  p.overlap_tolerance_m = 1e-9;
+  p.max_iterations = 100000;
+  int polls = 0;
+  std::vector<std::uint32_t> seen;
+  p.cancelled = [&] { return ++polls == 3; };
+  p.on_sweep = [&](std::uint32_t sweeps, double) { seen.push_back(sweeps); };
+  const PackingResult res = PackSpheresInSphere(p);
+  EXPECT_TRUE(res.cancelled);
+  EXPECT_FALSE(res.converged);
+  EXPECT_EQ(res.iterations, 2 * kPackingPollSweeps);
+  EXPECT_EQ(seen, (std::vector<std::uint32_t>{0, kPackingPollSweeps}));
 }
 
 TEST(PackSpheresInSphere, SingleSphereNeedsNoSweep) {
