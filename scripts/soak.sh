@@ -64,7 +64,7 @@ cli simulate "$spec" --name soak-ref --out "$dir/ref" >/dev/null 2>>"$dir/cli.lo
 # Submissions happen before the kills too: a submission whose reply is lost to a coordinator
 # kill would be retried under a new idempotency key, i.e. a second job by design of the CLI.
 for ((i = 1; i <= n; i++)); do
-  cli simulate "$spec" --name "soak-$i" --out "$dir/o$i" --no-wait >/dev/null 2>>"$dir/cli.log"
+  cli simulate "$spec" --name "soak-$i" --no-wait >/dev/null 2>>"$dir/cli.log"
 done
 
 start_s=$SECONDS
