@@ -3,8 +3,9 @@
 // no leak, no UB" (checked by ASan/UBSan/LSan):
 // - every rejection names a field: ValidateSpec's message starts with "scene" or "scenario";
 // - a spec that parses prints to JSON that parses back to an equal message (field values
-//   compared with ==, NaN equal to NaN: protobuf's JSON printer drops -0.0 as a default value, so a
-//   -0.0 comes back as +0.0; found by this target on examples/bonded-pair).
+//   compared with ==, unset fields as their defaults, NaN equal to NaN: protobuf's JSON printer
+//   drops -0.0 as a default value, so a -0.0 comes back as +0.0; found by this target on
+//   examples/bonded-pair).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -47,6 +48,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   comparator.set_treat_nan_as_equal(true);  // "NaN" parses; NaN != NaN would be a false alarm
   google::protobuf::util::MessageDifferencer differencer;
   differencer.set_field_comparator(&comparator);
+  // A proto3 scalar holding -0.0 counts as "set" (its bits are not zero) but the JSON printer
+  // drops it as a default value; EQUIVALENT compares an unset field as its default, so that
+  // -0.0 == +0.0 by value instead of "field missing".
+  differencer.set_message_field_comparison(google::protobuf::util::MessageDifferencer::EQUIVALENT);
   if (!differencer.Compare(again, spec)) {
     Violation("JSON round trip changed the spec", spec.ShortDebugString());
   }

@@ -1,5 +1,6 @@
 // `bpmcal experiment import` end to end: the real binary, its exit codes, the JSON it writes.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -30,7 +31,11 @@ struct Result {
 class ExperimentCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "experiment_cli";
+    // One folder per test and process: ctest runs this file's tests in parallel, and other
+    // checkouts on the same host may run them at the same time.
+    dir_ = fs::path(::testing::TempDir()) /
+           (std::string("experiment_cli_") + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "data");
     fs::create_directories(dir_ / "exp");
