@@ -13,6 +13,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "google/protobuf/stubs/logging.h"
+
 #include "server/service/artifact_upload.h"
 
 namespace {
@@ -33,6 +35,14 @@ bool NamesField(const absl::Status& s) {
 }
 
 }  // namespace
+
+// Protobuf logs every malformed input it parses (e.g. invalid UTF-8 in a string field) to
+// stderr; at thousands of inputs a second that is most of the time spent. Refusals are checked
+// through the returned statuses instead.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   bpmcal::server::ArtifactUpload upload(kLimit);

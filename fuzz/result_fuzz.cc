@@ -11,7 +11,17 @@
 #include <cstdlib>
 #include <string>
 
+#include "google/protobuf/stubs/logging.h"
+
 #include "common/formats/result_checks.h"
+
+// Protobuf logs every malformed input it parses (e.g. invalid UTF-8 in a string field) to
+// stderr; at thousands of inputs a second that is most of the time spent. Refusals are checked
+// through the returned statuses instead.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   bpmcal::v1::SimulationResult result;

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "google/protobuf/stubs/logging.h"
+
 #include "common/formats/spec_file.h"
 #include "common/formats/validate.h"
 #include "google/protobuf/util/field_comparator.h"
@@ -25,6 +27,14 @@ namespace {
 }
 
 }  // namespace
+
+// Protobuf logs every malformed input it parses (e.g. invalid UTF-8 in a string field) to
+// stderr; at thousands of inputs a second that is most of the time spent. Refusals are checked
+// through the returned statuses instead.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -41,7 +41,7 @@ for target in "${targets[@]}"; do
     > "$dir/fuzz-$target.log" 2>&1
   rc=$?
   set -e
-  grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)|^#[0-9]+ *DONE|ERROR|SUMMARY|property violated' \
+  grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)|^#[0-9]+ *DONE|^==[0-9]+== ERROR|SUMMARY|property violated' \
     "$dir/fuzz-$target.log" || true
   if ((rc != 0)); then
     echo "fuzz target $target failed (exit $rc); log: $dir/fuzz-$target.log" >&2

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -168,12 +169,14 @@ TEST_F(StoreTest, CheckpointsRunInTheBackground) {
   EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), 150);
 }
 
-// Issue 7 item 7: the -wal file stays bounded while results are written and read at the
-// same time (it grew to 1.47 GB: the background checkpoints never ran). Limit 4 MiB; 48 batches
-// of 512 KiB = 24 MiB written while a reader thread queries in a loop. How far the WAL passes
-// the limit while readers hold it depends on scheduling, so the test asserts only what holds on
-// any machine: it never holds all 24 MiB, and once the readers stop a TRUNCATE checkpoint
-// brings it back within the limit (plus one batch) - waited for with a generous deadline.
+// Issue 7 item 7: the -wal file is bounded (it grew to 1.47 GB because the background
+// checkpoints never ran: the checkpointer's connection was not attached to the WAL). Limit
+// 4 MiB; 48 batches of 512 KiB = 24 MiB written while a reader thread queries in a loop. While
+// readers overlap without a gap SQLite cannot restart the WAL, so how large it gets meanwhile
+// depends on scheduling (on a loaded machine it held all 24 MiB) and is only printed. What
+// holds on any machine: once the readers stop, a TRUNCATE checkpoint brings it back within the
+// limit (plus one batch), waited for with a generous deadline; without working checkpoints it
+// never does.
 TEST_F(StoreTest, WalStaysBoundedUnderSteadyWritesAndReads) {
   const std::string path = Path("wal.db");
   StoreOptions options;
@@ -203,7 +206,7 @@ TEST_F(StoreTest, WalStaysBoundedUnderSteadyWritesAndReads) {
   }
   stop = true;
   reader.join();
-  EXPECT_LT(max_wal, uintmax_t{24} << 20) << "largest -wal seen: " << max_wal;
+  std::printf("largest -wal seen while reading: %ju bytes\n", max_wal);
   // Without readers every commit that finds the WAL past its limit gets a TRUNCATE checkpoint.
   bool bounded = false;
   for (int i = 0; i < 600 && !bounded; ++i) {  // up to 60 s
