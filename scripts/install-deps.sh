@@ -17,12 +17,13 @@ packages=(
   libcpp-httplib-dev
 )
 # Test-only: tests/deploy (systemd-analyze, a one-node Slurm, manifest and metrics checks),
-# the format check (clang-format 14, scripts/check-format.sh) and the dashboard's browser test
-# (headless chromium driven over DevTools by python3-websocket; fonts-liberation for the text).
+# the format check (clang-format 14, scripts/check-format.sh), the fuzz targets (clang 14 with
+# libFuzzer, ASan and UBSan: scripts/fuzz.sh) and the dashboard's browser test (headless
+# chromium driven over DevTools by python3-websocket; fonts-liberation for the text).
 test_packages=(
   systemd slurm-wlm slurmctld slurmd slurm-client munge
   python3-yaml python3-kubernetes python3-prometheus-client
-  clang-format
+  clang-format clang libclang-rt-14-dev
   chromium fonts-liberation python3-websocket
 )
 ((build_only)) || packages+=("${test_packages[@]}")

@@ -1,5 +1,6 @@
 // `bpmcal experiment import` end to end: the real binary, its exit codes, the JSON it writes.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>

@@ -1,6 +1,9 @@
 // SqliteStore and the migration runner on real SQLite files in a temporary directory.
 #include "server/store/sqlite_store.h"
 
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -164,6 +167,60 @@ TEST_F(StoreTest, CheckpointsRunInTheBackground) {
   EXPECT_GE((*store)->GetWriteStats().checkpoints, 1u);
   store->reset();
   EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), 150);
+}
+
+// Issue 7 item 7: the -wal file is bounded (it grew to 1.47 GB because the background
+// checkpoints never ran: the checkpointer's connection was not attached to the WAL). Limit
+// 4 MiB; 48 batches of 512 KiB = 24 MiB written while a reader thread queries in a loop. While
+// readers overlap without a gap SQLite cannot restart the WAL, so how large it gets meanwhile
+// depends on scheduling (on a loaded machine it held all 24 MiB) and is only printed. What
+// holds on any machine: once the readers stop, a TRUNCATE checkpoint brings it back within the
+// limit (plus one batch), waited for with a generous deadline; without working checkpoints it
+// never does.
+TEST_F(StoreTest, WalStaysBoundedUnderSteadyWritesAndReads) {
+  const std::string path = Path("wal.db");
+  StoreOptions options;
+  options.wal_limit_bytes = 4 << 20;
+  auto store = SqliteStore::Open(path, options);
+  ASSERT_TRUE(store.ok()) << store.status();
+  std::atomic<bool> stop{false};
+  std::thread reader([&] {
+    while (!stop.load()) (void)(*store)->MaxJobSeq();
+  });
+  const std::string spec(512 << 10, 's');
+  auto wal_size = [&] {
+    std::error_code ec;
+    const uintmax_t wal = fs::file_size(path + "-wal", ec);
+    return ec ? uintmax_t{0} : wal;
+  };
+  uintmax_t max_wal = 0;
+  int next = 1;
+  auto write_one = [&] {
+    WriteBatch b;
+    b.mutations.push_back(InsertJob{NewJobRecord(next++), spec});
+    return (*store)->Submit(std::move(b)).get();
+  };
+  for (int i = 0; i < 48; ++i) {
+    ASSERT_TRUE(write_one().ok());
+    max_wal = std::max(max_wal, wal_size());
+  }
+  stop = true;
+  reader.join();
+  std::printf("largest -wal seen while reading: %ju bytes\n", max_wal);
+  // Without readers every commit that finds the WAL past its limit gets a TRUNCATE checkpoint.
+  bool bounded = false;
+  for (int i = 0; i < 600 && !bounded; ++i) {  // up to 60 s
+    bounded = (*store)->GetWriteStats().truncations >= 1 &&
+              wal_size() <= (uintmax_t{4} << 20) + spec.size();
+    if (!bounded) {
+      if (i % 50 == 0) ASSERT_TRUE(write_one().ok());  // a commit, to trigger the checkpointer
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  EXPECT_TRUE(bounded) << "truncations " << (*store)->GetWriteStats().truncations << ", -wal "
+                       << wal_size() << " bytes";
+  store->reset();
+  EXPECT_EQ(Query(path, "SELECT count(*) FROM jobs"), next - 1);
 }
 
 TEST_F(StoreTest, AFailingBatchDoesNotSpoilItsGroup) {
