@@ -15,74 +15,66 @@
 #include "absl/strings/str_format.h"
 #include "common/formats/agglomerate_params.h"
 #include "common/formats/scene_laws.h"
+#include "common/formats/system_resolve.h"
 #include "common/formats/validate.h"
 #include "solver/model/bond.h"
 #include "solver/model/contact.h"
 
 namespace bpmcal {
 namespace internal {
-namespace {
 
-double Mass(const v1::Scene& s, const v1::Particle& p) {
-  const double r = p.radius_m();
-  return s.materials(p.material()).density_kg_m3() * (4.0 / 3.0) * M_PI * r * r * r;
-}
-
-}  // namespace
-
-double StabilityLimit(const v1::Scene& s) {
+double StabilityLimit(const SystemSpec& s) {
   double limit = std::numeric_limits<double>::infinity();
   auto osc = [&](double m, double k) {
     if (k > 0.0 && m > 0.0) limit = std::min(limit, 2.0 * std::sqrt(m / k));
   };
   // Particles: Rayleigh time and the stiffest contact with a like particle and with each wall.
-  // Stiffnesses come from the contact law's own functions (solver/model/contact.h); the law
-  // switches do not change them, so the default rules are used.
-  const LawRules rules;
-  for (const v1::Particle& p : s.particles()) {
-    const v1::Material& mat = s.materials(p.material());
-    const double r = p.radius_m(), nu = mat.poisson_ratio(), e = mat.youngs_modulus_pa();
+  // Stiffnesses come from the contact law's own functions (solver/model/contact.h) on the
+  // resolved constants; the law switches do not change them.
+  const ParticleArrays& pa = s.particles;
+  const std::size_t nm = s.material_count();
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    const std::uint32_t a = pa.material[i];
+    const MaterialProps& mat = s.materials[a];
+    const double r = pa.radius[i], nu = mat.poisson_ratio, e = mat.youngs_modulus_pa;
     const double g = e / (2.0 * (1.0 + nu));
-    limit = std::min(limit, M_PI * r * std::sqrt(mat.density_kg_m3() / g) / (0.1631 * nu + 0.8766));
-    const double m = Mass(s, p);
+    limit = std::min(limit, M_PI * r * std::sqrt(mat.density_kg_m3 / g) / (0.1631 * nu + 0.8766));
+    const double m = pa.mass[i];
     const double r_pp = 0.5 * r;
     const double xi_pp = kReferenceOverlap * r_pp;
-    const ContactParams pp = MakePairContactParams(mat, mat, s.particle_contact(), rules);
+    const ContactParams& pp = s.pp_params[a * nm + a];
     osc(0.5 * m, HertzNormalStiffness(pp, xi_pp, r_pp));
     osc(0.5 * m, HertzTangentialStiffness(pp, xi_pp, r_pp));
-    for (const v1::Wall& w : s.walls()) {
-      const ContactParams pw =
-          MakePairContactParams(mat, s.materials(w.material()), s.wall_contact(), rules);
+    for (std::size_t w = 0; w < s.walls.size(); ++w) {
+      const ContactParams& pw = s.pw_params[w * nm + a];
       osc(m, HertzNormalStiffness(pw, kReferenceOverlap * r, r));
       osc(m, HertzTangentialStiffness(pw, kReferenceOverlap * r, r));
     }
   }
-  // Bonds: the stiffnesses of MakeBondShape (solver/model/bond.h) with the resolved law.
-  const BondParams bp = MakeBondParams(s.bond_law());
+  // Bonds: the stiffnesses of their resolved shapes (MakeBondShape, solver/model/bond.h).
+  const BondParams& bp = s.bond_params;
   const double alpha =
       bp.law.elastic_only
           ? 1.0
           : std::max({1.0, bp.law.interlocking_ratio, bp.law.tension_interlocking_ratio});
-  for (const v1::Bond& b : s.bonds()) {
-    const v1::Particle& pi = s.particles(b.i());
-    const v1::Particle& pj = s.particles(b.j());
-    const double rb = b.radius_m() > 0.0 ? b.radius_m() : s.default_bond_radius_m();
-    const double dx = pi.position_m().x() - pj.position_m().x();
-    const double dy = pi.position_m().y() - pj.position_m().y();
-    const double dz = pi.position_m().z() - pj.position_m().z();
-    const double l0 =
-        b.initial_length_m() > 0.0 ? b.initial_length_m() : std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double m = std::min(Mass(s, pi), Mass(s, pj));
-    const double r = std::min(pi.radius_m(), pj.radius_m());
+  for (std::size_t b = 0; b < s.bond_count(); ++b) {
+    const std::uint32_t i = s.bonds.i[b], j = s.bonds.j[b];
+    const double m = std::min(pa.mass[i], pa.mass[j]);
+    const double r = std::min(pa.radius[i], pa.radius[j]);
     const double rot_i = 0.4 * m * r * r;
-    const BondShape sh = MakeBondShape(bp, rb, l0, m);
+    const BondShape& sh = s.bonds.shape[b];
     osc(m, alpha * sh.ea * sh.inv_l0);
     osc(m, sh.k_t);
     osc(rot_i, sh.k_be);
     osc(rot_i, sh.k_tw);
-    osc(rot_i, sh.k_t * 0.25 * l0 * l0);
+    osc(rot_i, sh.k_t * 0.25 * sh.l0 * sh.l0);
   }
   return limit;
+}
+
+double StabilityLimit(const v1::Scene& s) {
+  absl::StatusOr<SystemSpec> resolved = ResolveScene(s);
+  return resolved.ok() ? StabilityLimit(*resolved) : 0.0;  // callers validate first; 0 refuses
 }
 
 double SpecStabilityLimit(const v1::SimulationSpec& spec) {

@@ -32,6 +32,10 @@ double RecommendedTimeStep(const v1::Scene& prepared_scene);
 
 }  // namespace bpmcal
 
+namespace bpmcal {
+struct SystemSpec;  // solver/model/system_spec.h
+}  // namespace bpmcal
+
 namespace bpmcal::internal {
 
 // Safety factor of RecommendedTimeStep: Δt_rec = kTimeStepSafety × Δt_limit. 0.1 leaves room
@@ -48,7 +52,12 @@ inline constexpr double kReferenceOverlap = 0.05;
 // Stability limit Δt_limit [s] of a prepared scene: min(Rayleigh time, 2 sqrt(m/k) over bonds
 // (k_nb, α_b k_nb, α_bt k_nb, k_tb; bending, twisting and the shear-arm coupling against the
 // particle inertia) and contacts (Hertz k_n, k_t at ξ = kReferenceOverlap r*)).
+// Computed on the resolved scene (ResolveScene, common/formats/system_resolve.h); a scene that
+// does not resolve gives 0 (refuses every Δt: callers validate first).
 double StabilityLimit(const v1::Scene& prepared_scene);
+// The same limit of an already resolved scene (what RunSimulation checks before it creates the
+// backend). Only the scene part of `spec` is read.
+double StabilityLimit(const SystemSpec& spec);
 
 // Validates a scene; `expanded` = true checks it as prepared (explicit particles only).
 absl::Status ValidateScene(const v1::Scene& scene, bool needs_walls_law);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "solver/model/contact_point.h"
 #include "solver/model/hd.h"
 #include "solver/model/vec3.h"
 
@@ -135,9 +136,9 @@ BPMCAL_HD BPMCAL_INLINE ContactLoads HertzMindlinContact(const ContactParams& p,
   const Vec3 n = c.n;
   const double k_n = HertzNormalStiffness(p, c.overlap, c.r_eff);
   const double k_t = HertzTangentialStiffness(p, c.overlap, c.r_eff);
-  const Vec3 a_i = -(c.r_i - 0.5 * c.overlap) * n;
-  const Vec3 a_j = (c.r_j - 0.5 * c.overlap) * n;
-  const Vec3 v_rel = (c.v_i + Cross(c.w_i, a_i)) - (c.v_j + Cross(c.w_j, a_j));
+  const Vec3 a_i = ContactArm(c.r_i, c.overlap, n);
+  const Vec3 a_j = ContactArm(c.r_j, c.overlap, -n);
+  const Vec3 v_rel = PointVelocity(c.v_i, c.w_i, a_i) - PointVelocity(c.v_j, c.w_j, a_j);
   const double v_n = Dot(v_rel, n);
   const Vec3 v_t = v_rel - v_n * n;
 

@@ -15,3 +15,10 @@ target_link_libraries(scenario_quasistatic_test PRIVATE bpmcal_solver GTest::gte
 target_compile_definitions(scenario_quasistatic_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(scenario_quasistatic_test TEST_PREFIX "scenario." PROPERTIES LABELS unit
                      TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_MODE PRE_TEST)
+
+# Bits of whole runs pinned across the backend seam (issue 11): examples/ specs, hashed outputs.
+add_executable(scenario_seam_bits_test seam_bits_test.cc)
+target_link_libraries(scenario_seam_bits_test PRIVATE bpmcal_solver GTest::gtest_main)
+target_compile_definitions(scenario_seam_bits_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(scenario_seam_bits_test TEST_PREFIX "scenario." PROPERTIES LABELS unit
+                     TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_MODE PRE_TEST)
