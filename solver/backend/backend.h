@@ -41,11 +41,13 @@
 
 namespace bpmcal {
 
-// Fires after a step where Dot(wall_force(wall), direction) >= threshold [N]. For a strict
-// "> F" pass std::nextafter(F, +inf) (exactly equivalent for doubles).
+// Fires after a step where sign × wall_force(wall)[axis] >= threshold [N] (axis 0, 1, 2 = x,
+// y, z; sign ±1). For a strict "> F" pass std::nextafter(F, +inf) (exactly equivalent for
+// doubles).
 struct WallForceWatch {
   std::uint32_t wall = 0;
-  Vec3 direction{0.0, 0.0, 1.0};
+  int axis = 2;
+  double sign = 1.0;
   double threshold = 0.0;
 };
 
@@ -98,6 +100,9 @@ struct ParticleView {
   const Vec3* moment = nullptr;    // [N m]
   const double* radius = nullptr;
   const std::uint32_t* agglomerate = nullptr;
+  const std::uint8_t* motion = nullptr;  // ParticleMotionFlags
+  const double* inv_mass = nullptr;      // [1/kg]
+  const double* inv_inertia = nullptr;   // [1/(kg m²)]
 };
 
 // One bond's state and loads at t. Loads on i; on j: force −force_i, moment moment_j.
@@ -140,6 +145,7 @@ class SceneReader {
   // pressing down on the particles reads +z).
   virtual Vec3 wall_force(std::size_t w) const = 0;
   virtual const LawRules& rules() const = 0;
+  virtual Vec3 gravity() const = 0;            // [m/s²]
   virtual std::uint32_t rebuilds() const = 0;  // neighbour-list rebuilds so far
   virtual OverlapReport overlap_report() const = 0;
   // "cpu", "cuda", ...; and the device in words ("cpu x4 threads", the GPU's name).

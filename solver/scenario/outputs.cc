@@ -5,12 +5,12 @@
 
 namespace bpmcal::internal {
 
-std::vector<double> HistogramEdges(const v1::BondHistogram& h, const v1::BondLaw& law) {
+std::vector<double> HistogramEdges(const v1::BondHistogram& h, const BondParams& law) {
   const std::uint32_t bins = h.bins() > 0 ? h.bins() : 40;
   double lo = h.min_pa(), hi = h.max_pa();
   if (lo == 0.0 && hi == 0.0) {
-    const double eps = law.yield_strain() > 0.0 ? law.yield_strain() : 0.1;
-    hi = 2.0 * law.youngs_modulus_pa() * eps;
+    const double eps = law.law.yield_strain > 0.0 ? law.law.yield_strain : 0.1;
+    hi = 2.0 * law.youngs_modulus * eps;
     lo = -hi;
     if (!(hi > lo)) hi = 1.0, lo = -1.0;
   }
@@ -19,28 +19,17 @@ std::vector<double> HistogramEdges(const v1::BondHistogram& h, const v1::BondLaw
   return edges;
 }
 
-void AddBondSample(const CpuSystem& sys, const std::vector<double>& edges, double displacement_m,
+void AddBondSample(const SceneReader& sys, const std::vector<double>& edges, double displacement_m,
                    v1::SimulationResult* result) {
   v1::BondStatsSample* s = result->add_bond_stats();
   s->set_time_s(sys.time());
   s->set_displacement_m(displacement_m);
-  const std::size_t bins = edges.size() - 1;
-  std::vector<std::uint32_t> hist(bins, 0);
-  std::uint32_t count[4] = {0, 0, 0, 0};
-  const double lo = edges.front(), width = (edges.back() - edges.front()) / bins;
-  for (std::size_t b = 0; b < sys.bond_count(); ++b) {
-    const std::uint8_t st = sys.bond_state(b);
-    ++count[st < 4 ? st : 3];
-    if (st == kBondRemoved) continue;
-    const double x = (sys.bond_stress()[b] - lo) / width;
-    const long k = x < 0.0 ? 0 : std::min(static_cast<long>(x), static_cast<long>(bins) - 1);
-    ++hist[k];
-  }
-  s->set_intact(count[kBondIntact]);
-  s->set_quasi_broken_compression(count[kBondQuasiBrokenCompression]);
-  s->set_quasi_broken_tension(count[kBondQuasiBrokenTension]);
-  s->set_removed(count[kBondRemoved]);
-  for (std::uint32_t v : hist) s->add_stress_histogram(v);
+  const BondStatistics st = sys.BondStats(edges);
+  s->set_intact(st.count[kBondIntact]);
+  s->set_quasi_broken_compression(st.count[kBondQuasiBrokenCompression]);
+  s->set_quasi_broken_tension(st.count[kBondQuasiBrokenTension]);
+  s->set_removed(st.count[kBondRemoved]);
+  for (std::uint32_t v : st.histogram) s->add_stress_histogram(v);
 }
 
 namespace {
@@ -51,17 +40,19 @@ void SetVec(const Vec3& a, v1::Vec3* out) {
 }
 }  // namespace
 
-void AddStateSample(const CpuSystem& sys, const v1::DynamicRun& dyn, v1::SimulationResult* result) {
+void AddStateSample(const SceneReader& sys, const v1::DynamicRun& dyn,
+                    v1::SimulationResult* result) {
   v1::StateSample* s = result->add_states();
   s->set_time_s(sys.time());
+  const ParticleView pv = sys.Particles();
   auto add = [&](std::uint32_t i) {
     v1::ParticleState* p = s->add_particles();
     p->set_index(i);
-    SetVec(sys.positions()[i], p->mutable_position_m());
-    SetVec(sys.velocities()[i], p->mutable_velocity_m_s());
-    SetVec(sys.spins()[i], p->mutable_angular_velocity_rad_s());
-    SetVec(sys.forces()[i], p->mutable_force_n());
-    SetVec(sys.moments()[i], p->mutable_moment_n_m());
+    SetVec(pv.position[i], p->mutable_position_m());
+    SetVec(pv.velocity[i], p->mutable_velocity_m_s());
+    SetVec(pv.spin[i], p->mutable_angular_velocity_rad_s());
+    SetVec(pv.force[i], p->mutable_force_n());
+    SetVec(pv.moment[i], p->mutable_moment_n_m());
   };
   if (dyn.particles_size() == 0) {
     for (std::uint32_t i = 0; i < sys.particle_count(); ++i) add(i);

@@ -68,7 +68,7 @@ QuasiStaticMonitor::QuasiStaticMonitor(const v1::Scene& scene, const v1::Compact
                                           : kDefaultMaxKineticElasticRatio);
 }
 
-void QuasiStaticMonitor::Sample(const CpuSystem& sys, const v1::CurvePoint& p, double gap_m) {
+void QuasiStaticMonitor::Sample(const SceneReader& sys, const v1::CurvePoint& p, double gap_m) {
   const double inf = std::numeric_limits<double>::infinity();
   const double f = p.piston_force_n(), fb = p.bottom_force_n();
   const double rate = gap_m > 0.0 ? velocity_ / gap_m : inf;

@@ -14,7 +14,7 @@
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
-#include "solver/backend/cpu/system.h"
+#include "solver/backend/backend.h"
 #include "solver/scenario/run.h"
 
 namespace bpmcal {
@@ -49,7 +49,7 @@ class QuasiStaticMonitor {
   QuasiStaticMonitor(const v1::Scene& scene, const v1::Compaction& c, double height_m,
                      const v1::SpeedUp& guard);
   // `gap_m` = current piston-bottom distance; `p` the curve point just recorded.
-  void Sample(const CpuSystem& sys, const v1::CurvePoint& p, double gap_m);
+  void Sample(const SceneReader& sys, const v1::CurvePoint& p, double gap_m);
   v1::QuasiStaticReport Report() const;
 
  private:

@@ -1,4 +1,4 @@
-// Quasi-static checks (solver/scenario/quasistatic.h, rate_check.h, CpuSystem::Energies) against
+// Quasi-static checks (solver/scenario/quasistatic.h, rate_check.h, Backend::Energies) against
 // values derived by hand in each test; docs/validation.md states the definitions.
 #include "solver/scenario/quasistatic.h"
 
@@ -6,8 +6,9 @@
 #include <limits>
 
 #include "common/formats/spec_file.h"
+#include "common/formats/system_resolve.h"
 #include "gtest/gtest.h"
-#include "solver/backend/cpu/system.h"
+#include "solver/backend/backend.h"
 #include "solver/scenario/rate_check.h"
 #include "solver/scenario/run.h"
 #include "tests/scenario/scenario_testing.h"
@@ -21,14 +22,17 @@ using scenario_testing::SetVec;
 
 constexpr double kE = 1e7, kNu = 0.25, kRho = 1000.0;  // BaseScene's material 0
 
-std::unique_ptr<CpuSystem> Make(const v1::Scene& scene) {
-  CpuSystemOptions opt;
-  opt.time_step_s = 1e-8;
-  opt.skin_m = 1e-5;
+std::unique_ptr<Backend> Make(const v1::Scene& scene) {
+  absl::StatusOr<SystemSpec> spec = ResolveScene(scene);
+  EXPECT_TRUE(spec.ok()) << spec.status();
+  if (!spec.ok()) return nullptr;
+  spec->time_step_s = 1e-8;
+  spec->skin_m = 1e-5;
+  spec->domain_min = {-1, -1, -1};
+  spec->domain_max = {1, 1, 1};
+  BackendOptions opt;
   opt.threads = 1;
-  opt.domain_min = {-1, -1, -1};
-  opt.domain_max = {1, 1, 1};
-  absl::StatusOr<std::unique_ptr<CpuSystem>> sys = CpuSystem::Create(scene, opt);
+  absl::StatusOr<std::unique_ptr<Backend>> sys = CreateCpuBackend(*spec, opt);
   EXPECT_TRUE(sys.ok()) << sys.status();
   return sys.ok() ? *std::move(sys) : nullptr;
 }
@@ -41,7 +45,7 @@ TEST(Energies, HertzContactAndKineticByHand) {
   v1::Particle* free = AddParticle(&s, 0, 0.5, 0, r);  // far away, moving and spinning
   SetVec(free->mutable_velocity_m_s(), 0.3, 0, -0.4);  // |v| = 0.5 m/s
   SetVec(free->mutable_angular_velocity_rad_s(), 0, 0, 20);
-  std::unique_ptr<CpuSystem> sys = Make(s);
+  std::unique_ptr<Backend> sys = Make(s);
   ASSERT_NE(sys, nullptr);
   const SystemEnergies e = sys->Energies();
   // Hertz: 1/E* = 2 (1 - nu^2) / E, r* = r / 2, U = (8/15) E* sqrt(r*) xi^2.5.
@@ -65,7 +69,7 @@ TEST(Energies, StretchedBondByHand) {
   b->set_j(1);
   b->set_radius_m(rb);
   b->set_initial_length_m(l0);
-  std::unique_ptr<CpuSystem> sys = Make(s);
+  std::unique_ptr<Backend> sys = Make(s);
   ASSERT_NE(sys, nullptr);
   const SystemEnergies e = sys->Energies();
   // Intact, elastic: U = (E_b A / L0) (L - L0)^2 / 2 with E_b = 4e6 (BaseScene), A = pi rb^2.

@@ -18,40 +18,30 @@
 #include <cmath>
 
 #include "solver/backend/cpu/system.h"
+#include "solver/model/kinematics.h"
+#include "solver/model/neighbor_rule.h"
 
 namespace bpmcal {
 
 double CpuSystem::WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const {
+  // solver/model/kinematics.h: the plane moves with p(t) = p0 + v t.
   const CpuWall& wall = walls_[w];
   if (wall.kind == CpuWall::kPlane) {
-    // Gap along the unit normal n from the moving point p(t) = p0 + v t. Two-sided (MUSEN's
-    // plates): the distance |h| from either side, the normal pointing at the particle's side.
-    const double h = Dot(x_[i] - WallPoint(w), wall.normal);
-    if (rules_.wall_contact == WallSideRule::kTwoSided && h < 0.0) {
-      *normal = -wall.normal;
-      return radius_[i] + h;
-    }
-    *normal = wall.normal;
-    return radius_[i] - h;
+    return PlaneOverlap(rules_.wall_contact, WallPoint(w), wall.normal, x_[i], radius_[i], normal);
   }
-  // Inside of a vertical cylinder: radial distance ρ from the axis; the wall normal at the
-  // contact points from the wall towards the axis, n = −ρ̂.
-  const double dx = x_[i].x - wall.point.x, dy = x_[i].y - wall.point.y;
-  const double rho = std::sqrt(dx * dx + dy * dy);
-  *normal = rho > 0.0 ? Vec3{-dx / rho, -dy / rho, 0.0} : Vec3{1.0, 0.0, 0.0};
-  return radius_[i] + rho - wall.radius;
+  return CylinderOverlap(wall.point, wall.radius, x_[i], radius_[i], normal);
 }
 
 bool CpuSystem::NeedsRebuild(double max_disp2) const {
   const double delta = std::sqrt(max_disp2);
-  if (2.0 * delta > skin_) return true;
+  if (VerletListsStale(delta, 0.0, skin_)) return true;  // without walls first: cheap
   double wall_move = 0.0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     if (walls_[w].kind != CpuWall::kPlane) continue;
     wall_move =
         std::max(wall_move, std::fabs(Dot(WallPoint(w) - wall_point_build_[w], walls_[w].normal)));
   }
-  return delta + wall_move > skin_;
+  return VerletListsStale(delta, wall_move, skin_);
 }
 
 void CpuSystem::Rebuild() {

@@ -8,120 +8,61 @@
 
 #include "absl/strings/str_cat.h"
 #include "solver/backend/cpu/simd.h"
+#include "solver/model/integrator.h"
+#include "solver/model/kinematics.h"
 
 namespace bpmcal {
-namespace {
 
-Vec3 ToVec(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-}  // namespace
-
-absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& scene,
-                                                             const CpuSystemOptions& options) {
+absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& spec, int threads) {
   std::unique_ptr<CpuSystem> s(new CpuSystem());
-  if (!(options.time_step_s > 0.0)) return absl::InvalidArgumentError("time step must be > 0");
-  if (!(options.skin_m > 0.0)) return absl::InvalidArgumentError("Verlet skin must be > 0");
-  s->dt_ = options.time_step_s;
-  s->skin_ = options.skin_m;
-  s->threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
-  s->domain_min_ = options.domain_min;
-  s->domain_max_ = options.domain_max;
-  s->gravity_ = ToVec(scene.gravity_m_s2());
-  s->rules_ = ResolveLawRules(scene);
+  if (!(spec.time_step_s > 0.0)) return absl::InvalidArgumentError("time step must be > 0");
+  if (!(spec.skin_m > 0.0)) return absl::InvalidArgumentError("Verlet skin must be > 0");
+  s->dt_ = spec.time_step_s;
+  s->skin_ = spec.skin_m;
+  s->threads_ = threads > 0 ? threads : omp_get_max_threads();
+  s->domain_min_ = spec.domain_min;
+  s->domain_max_ = spec.domain_max;
+  s->gravity_ = spec.gravity;
+  s->rules_ = spec.rules;
   s->tally_.assign(s->threads_, OverlapTally{});
 
-  const std::size_t nm = scene.materials_size();
-  s->n_materials_ = nm;
-  const std::size_t n = scene.particles_size();
-  s->x_.resize(n);
-  s->v_.resize(n);
-  s->w_.resize(n);
+  // Particles: the resolved arrays as they are (SystemSpec holds the invariants).
+  const ParticleArrays& pa = spec.particles;
+  const std::size_t n = pa.size();
+  s->n_materials_ = spec.material_count();
+  s->x_ = pa.position;
+  s->v_ = pa.velocity;
+  s->w_ = pa.spin;
   s->f_.assign(n, Vec3{});
   s->m_.assign(n, Vec3{});
-  s->radius_.resize(n);
-  s->mass_.resize(n);
-  s->inv_mass_.resize(n);
-  s->inv_inertia_.resize(n);
-  s->material_.resize(n);
-  s->agglomerate_.resize(n);
+  s->radius_ = pa.radius;
+  s->mass_ = pa.mass;
+  s->inv_mass_ = pa.inv_mass;
+  s->inv_inertia_ = pa.inv_inertia;
+  s->material_ = pa.material;
+  s->agglomerate_ = pa.agglomerate;
+  s->motion_ = pa.motion;
+  s->prescribed_v_ = pa.prescribed_velocity;
+  s->prescribed_w_ = pa.prescribed_spin;
+  s->external_f_ = pa.external_force;
+  s->external_m_ = pa.external_moment;
   for (std::size_t i = 0; i < n; ++i) {
-    const v1::Particle& p = scene.particles(i);
-    if (p.material() >= nm) {
+    if (pa.material[i] >= s->n_materials_) {
       return absl::InvalidArgumentError(
           absl::StrCat("scene.particles[", i, "].material: no such material"));
     }
-    const double r = p.radius_m();
-    const double rho = scene.materials(p.material()).density_kg_m3();
-    const double mass = rho * (4.0 / 3.0) * M_PI * r * r * r;
-    s->x_[i] = ToVec(p.position_m());
-    s->v_[i] = ToVec(p.velocity_m_s());
-    s->w_[i] = ToVec(p.angular_velocity_rad_s());
-    s->radius_[i] = r;
-    s->mass_[i] = mass;
-    s->inv_mass_[i] = 1.0 / mass;
-    s->inv_inertia_[i] = 1.0 / (0.4 * mass * r * r);  // solid sphere: I = (2/5) m r²
-    s->material_[i] = p.material();
-    s->agglomerate_[i] = p.agglomerate();
-    s->r_max_ = std::max(s->r_max_, r);
+    s->r_max_ = std::max(s->r_max_, pa.radius[i]);
   }
-
-  // Contact constants per material pair.
-  const v1::ContactLaw& pc = scene.particle_contact();
-  const v1::ContactLaw& wc = scene.wall_contact();
-  s->pp_params_.resize(nm * nm);
-  for (std::size_t a = 0; a < nm; ++a) {
-    for (std::size_t b = 0; b < nm; ++b) {
-      const v1::Material& ma = scene.materials(a);
-      const v1::Material& mb = scene.materials(b);
-      s->pp_params_[a * nm + b] = MakePairContactParams(ma, mb, pc, s->rules_);
-    }
-  }
-
-  // Walls.
-  for (int w = 0; w < scene.walls_size(); ++w) {
-    const v1::Wall& in = scene.walls(w);
-    CpuWall wall;
-    wall.name = in.name();
-    wall.material = in.material();
-    if (wall.material >= nm) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("scene.walls[", w, "].material: no such material"));
-    }
-    if (in.has_cylinder()) {
-      wall.kind = CpuWall::kCylinder;
-      wall.point = ToVec(in.cylinder().axis_point_m());
-      wall.radius = in.cylinder().radius_m();
-    } else {
-      wall.kind = CpuWall::kPlane;
-      wall.point = ToVec(in.plane().point_m());
-      const Vec3 nrm = ToVec(in.plane().normal());
-      const double len = Norm(nrm);
-      if (!(len > 0.0)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("scene.walls[", w, "].plane.normal: must not be zero"));
-      }
-      wall.normal = nrm / len;
-      wall.velocity = ToVec(in.velocity_m_s());
-    }
-    s->walls_.push_back(wall);
-  }
-  s->pw_params_.resize(s->walls_.size() * nm);
-  for (std::size_t w = 0; w < s->walls_.size(); ++w) {
-    const v1::Material& mw = scene.materials(s->walls_[w].material);
-    for (std::size_t a = 0; a < nm; ++a) {
-      const v1::Material& ma = scene.materials(a);
-      s->pw_params_[w * nm + a] = MakePairContactParams(ma, mw, wc, s->rules_);
-    }
-  }
+  s->pp_params_ = spec.pp_params;
+  s->walls_ = spec.walls;
+  s->pw_params_ = spec.pw_params;
   s->wall_force_.assign(s->walls_.size(), Vec3{});
 
   // Bonds.
-  const v1::BondLaw& bl = scene.bond_law();
-  s->bond_params_ = MakeBondParams(bl);
-  const BondParams& bp = s->bond_params_;
-  const std::size_t nb = scene.bonds_size();
-  s->bond_i_.resize(nb);
-  s->bond_j_.resize(nb);
+  s->bond_params_ = spec.bond_params;
+  const std::size_t nb = spec.bond_count();
+  s->bond_i_ = spec.bonds.i;
+  s->bond_j_ = spec.bonds.j;
   s->bond_slots_ = (nb + 3) / 4 * 4;
   s->bond_.Resize(s->bond_slots_);
   s->bond_pi_.assign(s->bond_slots_, 0);
@@ -135,17 +76,11 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
   }
   std::vector<std::uint32_t> degree(n + 1, 0);
   for (std::size_t b = 0; b < nb; ++b) {
-    const v1::Bond& in = scene.bonds(b);
-    const std::uint32_t i = in.i(), j = in.j();
+    const std::uint32_t i = spec.bonds.i[b], j = spec.bonds.j[b];
     if (i >= n || j >= n || i == j) {
       return absl::InvalidArgumentError(absl::StrCat("scene.bonds[", b, "]: bad particle index"));
     }
-    const Vec3 d = s->x_[i] - s->x_[j];
-    const double dist = Norm(d);
-    const double rb = in.radius_m() > 0.0 ? in.radius_m() : scene.default_bond_radius_m();
-    const double l0 = in.initial_length_m() > 0.0 ? in.initial_length_m() : dist;
-    const double m_eff = s->mass_[i] * s->mass_[j] / (s->mass_[i] + s->mass_[j]);
-    const BondShape sh = MakeBondShape(bp, rb, l0, m_eff);
+    const BondShape& sh = spec.bonds.shape[b];
     BondArrays& a = s->bond_;
     a.l0[b] = sh.l0;
     a.inv_l0[b] = sh.inv_l0;
@@ -155,11 +90,11 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const v1::Scene& sc
     a.k_be[b] = sh.k_be;
     a.c_n[b] = sh.c_n;
     a.c_t[b] = sh.c_t;
-    a.axis_x[b] = d.x / dist;
-    a.axis_y[b] = d.y / dist;
-    a.axis_z[b] = d.z / dist;
-    s->bond_i_[b] = s->bond_pi_[b] = i;
-    s->bond_j_[b] = s->bond_pj_[b] = j;
+    a.axis_x[b] = spec.bonds.axis0[b].x;
+    a.axis_y[b] = spec.bonds.axis0[b].y;
+    a.axis_z[b] = spec.bonds.axis0[b].z;
+    s->bond_pi_[b] = i;
+    s->bond_pj_[b] = j;
     ++degree[i + 1];
     ++degree[j + 1];
   }
@@ -210,18 +145,10 @@ std::int64_t CpuSystem::Step(std::string* cause) {
     // Drift: deterministic per particle; max and min reductions are order-independent.
 #pragma omp for schedule(static) reduction(max : max_disp2) reduction(min : bad)
     for (std::int64_t i = 0; i < n; ++i) {
-      v_[i] += dt * (inv_mass_[i] * f_[i] + g);
-      w_[i] += (dt * inv_inertia_[i]) * m_[i];
-      x_[i] += dt * v_[i];
-      const Vec3 p = x_[i];
-      const double sum =
-          p.x + p.y + p.z + v_[i].x + v_[i].y + v_[i].z + w_[i].x + w_[i].y + w_[i].z;
-      if (!std::isfinite(sum) || p.x < domain_min_.x || p.y < domain_min_.y ||
-          p.z < domain_min_.z || p.x > domain_max_.x || p.y > domain_max_.y ||
-          p.z > domain_max_.z) {
-        bad = std::min(bad, i);
-      }
-      max_disp2 = std::max(max_disp2, Norm2(p - x_build_[i]));
+      KickDrift(motion_[i], f_[i], m_[i], inv_mass_[i], inv_inertia_[i], g, dt, prescribed_v_[i],
+                prescribed_w_[i], &x_[i], &v_[i], &w_[i]);
+      if (Diverged(x_[i], v_[i], w_[i], domain_min_, domain_max_)) bad = std::min(bad, i);
+      max_disp2 = std::max(max_disp2, Norm2(x_[i] - x_build_[i]));
     }
 #pragma omp single
     {
@@ -323,17 +250,7 @@ __attribute__((flatten, target_clones("avx2", "default"))) bool CpuSystem::Compu
 }
 
 bool CpuSystem::ContactBlocked(std::int32_t bond) const {
-  if (bond < 0) return false;
-  const double st = bond_.state[bond];
-  switch (rules_.bonded_contact) {
-    case BondedContactRule::kAfterYield:
-      return st == static_cast<double>(kBondIntact);
-    case BondedContactRule::kNever:
-      return st != static_cast<double>(kBondRemoved);
-    case BondedContactRule::kAlways:
-      return false;
-  }
-  return false;
+  return bond >= 0 && BondBlocksContact(rules_.bonded_contact, static_cast<int>(bond_.state[bond]));
 }
 
 __attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k, OverlapTally* tally) {
@@ -343,9 +260,8 @@ __attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k, OverlapTally
   // towards less blocking, so a listed pair never needs its bond's state here (which lets the
   // pair loop run concurrently with the bond loop).
   const std::uint32_t i = pr.i, j = pr.j;
-  const Vec3 d = x_[i] - x_[j];
-  const double rs = radius_[i] + radius_[j];
-  if (Norm2(d) >= rs * rs) {
+  ContactKinematics c;
+  if (!SpherePairOverlap(x_[i], x_[j], radius_[i], radius_[j], &c.n, &c.overlap)) {
     // Separated: history dropped, slots zero. A pair that was already
     // inactive has zero slots and spring, so nothing is written (saves stores in the hot loop).
     if (pair_active_[k]) {
@@ -355,11 +271,6 @@ __attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k, OverlapTally
     }
     return;
   }
-  const double dist2 = Norm2(d);
-  const double dist = std::sqrt(dist2);
-  ContactKinematics c;
-  c.n = d / dist;
-  c.overlap = rs - dist;
   const double ratio = c.overlap / std::min(radius_[i], radius_[j]);
   tally->max_ratio = std::max(tally->max_ratio, ratio);
   std::uint8_t flags = pair_active_[k] | kActive;
@@ -368,14 +279,8 @@ __attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k, OverlapTally
     ++tally->contacts;
   }
   pair_active_[k] = flags;
-  c.r_i = radius_[i];
-  c.r_j = radius_[j];
-  c.r_eff = radius_[i] * radius_[j] / rs;
-  c.m_eff = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
-  c.v_i = v_[i];
-  c.w_i = w_[i];
-  c.v_j = v_[j];
-  c.w_j = w_[j];
+  c = PairKinematics(c.n, c.overlap, radius_[i], radius_[j], mass_[i], mass_[j], v_[i], w_[i],
+                     v_[j], w_[j]);
   const ContactLoads l = HertzMindlinContact(pp_params_[material_[i] * n_materials_ + material_[j]],
                                              c, history_dt_, &pair_spring_[k]);
   slot_f_[s] = l.force_i;
@@ -403,16 +308,8 @@ __attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k, OverlapT
     ++tally->contacts;
   }
   const CpuWall& wall = walls_[wp.wall];
-  ContactKinematics c;
-  c.n = normal;
-  c.overlap = overlap;
-  c.r_i = radius_[i];
-  c.r_j = 0.0;
-  c.r_eff = radius_[i];
-  c.m_eff = mass_[i];
-  c.v_i = v_[i];
-  c.w_i = w_[i];
-  c.v_j = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
+  const ContactKinematics c = WallKinematics(normal, overlap, radius_[i], mass_[i], v_[i], w_[i],
+                                             wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{});
   const ContactLoads l = HertzMindlinContact(pw_params_[wp.wall * n_materials_ + material_[i]], c,
                                              history_dt_, &wall_spring_[k]);
   slot_f_[s] = l.force_i;
@@ -442,6 +339,7 @@ void CpuSystem::LoadsInRegion() {
       f += slot_f_[inc_[e]];
       m += slot_m_[inc_[e]];
     }
+    AddExternalLoad(motion_[i], external_f_[i], external_m_[i], &f, &m);
     f_[i] = f;
     m_[i] = m;
   }

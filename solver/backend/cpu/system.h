@@ -9,12 +9,14 @@
 // list: bonds ascending, then pairs ascending (i, j), then walls ascending). No atomics, no
 // thread-order-dependent sums, so any OpenMP thread count gives the same bits.
 //
-// Integration (physics.md §2.3): symplectic (semi-implicit) Euler, i.e. leapfrog in kick-drift
-// form with velocities at half steps: v ← v + (F/m + g) Δt, x ← x + v Δt, ω ← ω + (M/I) Δt,
-// where F, M were evaluated at the current x with the current (half-step) v and ω. Spheres, so
-// I is isotropic (I = 0.4 m r²) and no orientation is needed. After each drift the loads are
-// evaluated at the new positions, so positions, velocities, forces and wall forces read after
-// Step() belong to the same instant.
+// The formulas are the shared solver/model/ functions (the CUDA backend compiles the same ones):
+// the laws (contact.h, bond.h), pair and wall kinematics and the bonded-contact rule
+// (kinematics.h), the kick–drift step with the §2.6 motion flags (integrator.h) and the Verlet
+// staleness rule (neighbor_rule.h). Integration (physics.md §2.3): leapfrog in kick–drift form;
+// after each drift the loads are evaluated at the new positions, so positions, forces and wall
+// forces read after Step() belong to time t, velocities and spins to t − Δt/2.
+//
+// The scenario layer reaches it through the Backend interface (cpu_backend.cc).
 //
 // Thread safety: a CpuSystem is used by one thread at a time (it spawns its own OpenMP team).
 #pragma once
@@ -25,61 +27,26 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "bpmcal/v1/scene.pb.h"
-#include "common/formats/scene_laws.h"
+#include "solver/backend/backend.h"
 #include "solver/model/bond.h"
 #include "solver/model/contact.h"
+#include "solver/model/kinematics.h"
+#include "solver/model/law_rules.h"
+#include "solver/model/system_spec.h"
 #include "solver/model/vec3.h"
 #include "solver/structure/cell_grid.h"
 
 namespace bpmcal {
 
-struct CpuWall {
-  enum Kind : std::uint8_t { kPlane = 0, kCylinder = 1 };
-  Kind kind = kPlane;
-  std::string name;
-  Vec3 point;           // plane: a point at t = 0 [m]; cylinder: a point on the axis (x, y used)
-  Vec3 normal;          // plane: unit normal towards the particles
-  Vec3 velocity;        // plane: translation velocity [m/s]
-  double radius = 0.0;  // cylinder radius [m]
-  std::uint32_t material = 0;
-};
-
-// Contacts outside Hertz's small-strain regime (physics.md §2.4): a contact "episode" (from
-// touch to separation) counts once when its overlap first exceeds ratio × r_min
-// (r_min = min(r_i, r_j); r_i for a wall).
-struct OverlapReport {
-  double threshold_ratio = 0.0;  // the ratio counted above [-]
-  std::uint64_t contacts = 0;    // contact episodes that exceeded it
-  double max_ratio = 0.0;        // largest ξ/r_min of any contact so far [-]
-  double first_time_s = -1.0;    // model time of the first excess [s]; −1 if none
-};
-
-struct CpuSystemOptions {
-  double time_step_s = 0.0;     // Δt > 0
-  double skin_m = 0.0;          // Verlet skin s > 0 [m]
-  int threads = 0;              // 0 = omp_get_max_threads()
-  Vec3 domain_min, domain_max;  // a particle centre outside this box is a divergence
-};
-
-// Mechanical energies of the current state [J] (CpuSystem::Energies, backend/cpu/energy.cc).
-struct SystemEnergies {
-  double kinetic = 0.0;  // sum of m v^2 / 2 + I w^2 / 2 (v, w as the integrator holds them)
-  double contact = 0.0;  // Hertz normal (8/15) E* sqrt(r*) xi^2.5 + Mindlin k_t |xi_t|^2 / 2
-  double bond = 0.0;     // recoverable bond strain energy (normal, shear, twist, bending)
-  double elastic() const { return contact + bond; }
-};
+using CpuWall = SpecWall;
 
 class CpuSystem {
  public:
-  // Builds the state of a prepared scene (explicit particles and bonds; bond radius and L0
-  // already resolved or resolved here from the scene defaults). The scene must have passed
-  // ValidateSpec; INVALID_ARGUMENT otherwise where detected. Computes the loads at t = 0
-  // without advancing any history (physics.md §2.3): after k steps every tangential spring and
-  // bond shear/twist/bending history holds exactly k increments. The law switches are resolved
-  // from the scene by ResolveLawRules.
-  static absl::StatusOr<std::unique_ptr<CpuSystem>> Create(const v1::Scene& scene,
-                                                           const CpuSystemOptions& options);
+  // Builds the state of a resolved scene (SystemSpec's invariants hold; time_step_s, skin_m > 0,
+  // INVALID_ARGUMENT otherwise). threads: the OpenMP team (0 = omp_get_max_threads()).
+  // Computes the loads at t = 0 without advancing any history (physics.md §2.3): after k steps
+  // every tangential spring and bond shear/twist/bending history holds exactly k increments.
+  static absl::StatusOr<std::unique_ptr<CpuSystem>> Create(const SystemSpec& spec, int threads);
 
   // Advances one time step (drift to t + Δt, then loads at the new state). Returns the index
   // of the lowest-numbered particle whose state became non-finite or whose centre left the
@@ -99,8 +66,9 @@ class CpuSystem {
   const std::vector<Vec3>& positions() const { return x_; }
   const std::vector<Vec3>& velocities() const { return v_; }
   const std::vector<Vec3>& spins() const { return w_; }
-  const std::vector<Vec3>& forces() const { return f_; }   // at the current state [N]
-  const std::vector<Vec3>& moments() const { return m_; }  // [N m]
+  const std::vector<Vec3>& forces() const { return f_; }               // at the current state [N]
+  const std::vector<std::uint8_t>& motion() const { return motion_; }  // ParticleMotionFlags
+  const std::vector<Vec3>& moments() const { return m_; }              // [N m]
   const std::vector<double>& radii() const { return radius_; }
   const std::vector<std::uint32_t>& agglomerates() const { return agglomerate_; }
   const std::vector<std::uint32_t>& bond_i() const { return bond_i_; }
@@ -108,11 +76,21 @@ class CpuSystem {
   // State of bond b (kBondIntact ... kBondRemoved).
   std::uint8_t bond_state(std::size_t b) const { return static_cast<std::uint8_t>(bond_.state[b]); }
   const std::vector<double>& bond_stress() const { return bond_stress_; }  // σ [Pa], tension +
+  // Bond counts per state and the stress histogram over `edges` (backend.h, BondStatistics).
+  BondStatistics BondStats(const std::vector<double>& edges) const;
+  // Per-bond and per-contact records at the current state (backend.h; records.cc).
+  void ReadBonds(std::vector<BondRecord>* out) const;
+  void ReadContacts(std::vector<ContactRecord>* out) const;
+  Vec3 gravity() const { return gravity_; }
+  const std::vector<double>& inv_masses() const { return inv_mass_; }
+  const std::vector<double>& inv_inertias() const { return inv_inertia_; }
 
   std::size_t wall_count() const { return walls_.size(); }
   const CpuWall& wall(std::size_t w) const { return walls_[w]; }
   // Current position of a plane's reference point (moves with its velocity) [m].
-  Vec3 WallPoint(std::size_t w) const { return walls_[w].point + time_ * walls_[w].velocity; }
+  Vec3 WallPoint(std::size_t w) const {
+    return WallPointAt(walls_[w].point, walls_[w].velocity, time_);
+  }
   // Total force the particles exert on wall w at the current state [N].
   Vec3 wall_force(std::size_t w) const { return wall_force_[w]; }
   // Index of the wall with this name, or -1.
@@ -148,6 +126,8 @@ class CpuSystem {
   std::vector<Vec3> x_, v_, w_, f_, m_, x_build_;
   std::vector<double> radius_, mass_, inv_mass_, inv_inertia_;
   std::vector<std::uint32_t> material_, agglomerate_;
+  std::vector<std::uint8_t> motion_;  // ParticleMotionFlags (physics.md §2.6)
+  std::vector<Vec3> prescribed_v_, prescribed_w_, external_f_, external_m_;
   // Bonds.
   std::vector<std::uint32_t> bond_i_, bond_j_;
   // Bond constants and history in structure-of-arrays form, padded to a multiple of 4 with

@@ -1,0 +1,75 @@
+// CpuSystem's reads for outputs (backend.h): bond statistics, per-bond and per-contact records.
+// Off the step path; O(bonds + pairs + wall pairs), serial.
+#include <algorithm>
+#include <cmath>
+
+#include "solver/backend/cpu/system.h"
+
+namespace bpmcal {
+
+BondStatistics CpuSystem::BondStats(const std::vector<double>& edges) const {
+  BondStatistics s;
+  const std::size_t bins = edges.size() - 1;
+  s.histogram.assign(bins, 0);
+  const double lo = edges.front(), width = (edges.back() - edges.front()) / bins;
+  for (std::size_t b = 0; b < bond_count(); ++b) {
+    const std::uint8_t st = bond_state(b);
+    ++s.count[st < 4 ? st : 3];
+    if (st == kBondRemoved) continue;
+    const double x = (bond_stress_[b] - lo) / width;
+    const long k = x < 0.0 ? 0 : std::min(static_cast<long>(x), static_cast<long>(bins) - 1);
+    ++s.histogram[k];
+  }
+  return s;
+}
+
+void CpuSystem::ReadBonds(std::vector<BondRecord>* out) const {
+  out->resize(bond_count());
+  for (std::size_t b = 0; b < bond_count(); ++b) {
+    BondRecord& r = (*out)[b];
+    r.i = bond_i_[b];
+    r.j = bond_j_[b];
+    r.state = bond_state(b);
+    r.force_i = slot_f_[2 * b];
+    r.moment_i = slot_m_[2 * b];
+    r.moment_j = slot_m_[2 * b + 1];
+    r.normal_strain = (Norm(x_[r.i] - x_[r.j]) - bond_.l0[b]) * bond_.inv_l0[b];
+    r.normal_stress_pa = bond_stress_[b];
+  }
+}
+
+void CpuSystem::ReadContacts(std::vector<ContactRecord>* out) const {
+  out->clear();
+  auto add = [&](std::uint32_t i, std::int32_t j, std::int32_t wall, Vec3 n, double overlap,
+                 std::size_t slot) {
+    ContactRecord r;
+    r.i = i;
+    r.j = j;
+    r.wall = wall;
+    r.normal = n;
+    r.overlap_m = overlap;
+    const Vec3 f = slot_f_[slot];
+    r.normal_force = Dot(f, n) * n;
+    r.tangential_force = f - r.normal_force;
+    r.moment_i = slot_m_[slot];
+    out->push_back(r);
+  };
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    if (!(pair_active_[k] & kActive)) continue;
+    const Pair& p = pairs_[k];
+    Vec3 n;
+    double overlap = 0.0;
+    if (!SpherePairOverlap(x_[p.i], x_[p.j], radius_[p.i], radius_[p.j], &n, &overlap)) continue;
+    add(p.i, static_cast<std::int32_t>(p.j), -1, n, overlap, 2 * (bond_slots_ + k));
+  }
+  const std::size_t base = 2 * (bond_slots_ + pairs_.size());
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    const WallPair& wp = wall_pairs_[k];
+    Vec3 n;
+    const double overlap = WallOverlap(wp.wall, wp.i, &n);
+    if (!(overlap > 0.0)) continue;
+    add(wp.i, -1, static_cast<std::int32_t>(wp.wall), n, overlap, base + 2 * k);
+  }
+}
+
+}  // namespace bpmcal
