@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -126,7 +127,15 @@ absl::Status WriteStatesCsv(const v1::SimulationResult& result, const std::strin
   std::string text =
       "time_s,index,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,"
       "fx_n,fy_n,fz_n,mx_n_m,my_n_m,mz_n_m\n";
-  std::string walls = "time_s,wall,fx_n,fy_n,fz_n\n";
+  // The header states the sign convention: the force the particles exert on the wall.
+  std::string walls = "time_s,wall,fx_on_wall_n,fy_on_wall_n,fz_on_wall_n\n";
+  std::string bonds =
+      "time_s,bond,i,j,state,fx_on_i_n,fy_on_i_n,fz_on_i_n,mx_on_i_n_m,my_on_i_n_m,mz_on_i_n_m,"
+      "mx_on_j_n_m,my_on_j_n_m,mz_on_j_n_m,normal_strain,normal_stress_pa\n";
+  std::string contacts =
+      "time_s,i,j,wall,nx,ny,nz,overlap_m,fnx_on_i_n,fny_on_i_n,fnz_on_i_n,ftx_on_i_n,"
+      "fty_on_i_n,ftz_on_i_n\n";
+  bool any_bonds = false, any_contacts = false;
   for (const v1::StateSample& s : result.states()) {
     for (const v1::ParticleState& p : s.particles()) {
       std::string row = absl::StrCat(FormatDouble(s.time_s()), ",", p.index());
@@ -142,8 +151,37 @@ absl::Status WriteStatesCsv(const v1::SimulationResult& result, const std::strin
       AppendVec(row, w.force_n());
       absl::StrAppend(&walls, row, "\n");
     }
+    for (const v1::BondSample& b : s.bonds()) {
+      any_bonds = true;
+      std::string row = absl::StrCat(FormatDouble(s.time_s()), ",", b.index(), ",", b.i(), ",",
+                                     b.j(), ",", static_cast<int>(b.state()));
+      AppendVec(row, b.force_n());
+      AppendVec(row, b.moment_i_n_m());
+      AppendVec(row, b.moment_j_n_m());
+      absl::StrAppend(&row, ",", FormatDouble(b.normal_strain()), ",",
+                      FormatDouble(b.normal_stress_pa()));
+      absl::StrAppend(&bonds, row, "\n");
+    }
+    for (const v1::ContactSample& c : s.contacts()) {
+      any_contacts = true;
+      std::string row =
+          absl::StrCat(FormatDouble(s.time_s()), ",", c.i(), ",", c.j(), ",", c.wall());
+      AppendVec(row, c.normal());
+      absl::StrAppend(&row, ",", FormatDouble(c.overlap_m()));
+      AppendVec(row, c.normal_force_n());
+      AppendVec(row, c.tangential_force_n());
+      absl::StrAppend(&contacts, row, "\n");
+    }
   }
   if (absl::Status st = WriteTextFile(path, text); !st.ok()) return st;
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  const std::string prefix = folder.empty() ? "" : folder + "/";
+  if (any_bonds) {
+    if (absl::Status st = WriteTextFile(prefix + "bonds.csv", bonds); !st.ok()) return st;
+  }
+  if (any_contacts) {
+    if (absl::Status st = WriteTextFile(prefix + "contacts.csv", contacts); !st.ok()) return st;
+  }
   return WriteTextFile(walls_path, walls);
 }
 

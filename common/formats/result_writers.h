@@ -33,8 +33,15 @@ absl::Status WriteBondStatsCsv(const v1::SimulationResult& result, const std::st
 std::vector<std::string> HistogramColumnNames(const std::vector<double>& edges_pa);
 
 // Dynamic runs. Columns: time_s,index,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,
-// wz_rad_s,fx_n,fy_n,fz_n,mx_n_m,my_n_m,mz_n_m (one row per particle per StateSample), and a
-// second file `walls_path`: time_s,wall,fx_n,fy_n,fz_n.
+// wz_rad_s,fx_n,fy_n,fz_n,mx_n_m,my_n_m,mz_n_m (one row per particle per StateSample; v and ω
+// synchronised with x), and a second file `walls_path`:
+// time_s,wall,fx_on_wall_n,fy_on_wall_n,fz_on_wall_n (the force the particles exert ON the wall).
+// When the samples hold them (scenario.dynamic.record_bonds / record_contacts), also, in the
+// folder of `path`: bonds.csv, time_s,bond,i,j,state,fx_on_i_n,fy_on_i_n,fz_on_i_n,
+// mx_on_i_n_m,my_on_i_n_m,mz_on_i_n_m,mx_on_j_n_m,my_on_j_n_m,mz_on_j_n_m,normal_strain,
+// normal_stress_pa (force on j = −force on i; state as BondState's number); and contacts.csv,
+// time_s,i,j,wall,nx,ny,nz,overlap_m,fnx_on_i_n,fny_on_i_n,fnz_on_i_n,ftx_on_i_n,fty_on_i_n,
+// ftz_on_i_n (j = −1 and the wall's name for a wall contact; n points at i).
 absl::Status WriteStatesCsv(const v1::SimulationResult& result, const std::string& path,
                             const std::string& walls_path);
 

@@ -44,7 +44,26 @@ absl::StatusOr<SystemSpec> ResolveScene(const v1::Scene& scene) {
     pa.inv_inertia[i] = 1.0 / (0.4 * mass * r * r);  // solid sphere: I = (2/5) m r²
     pa.material[i] = p.material();
     pa.agglomerate[i] = p.agglomerate();
-    pa.motion[i] = kMotionFree;
+    // Building blocks of physics.md §2.6 (ValidateSpec has refused contradictory settings).
+    std::uint8_t motion = kMotionFree;
+    if (p.fixed()) {
+      motion |= kMotionFixed;
+      pa.velocity[i] = pa.spin[i] = Vec3{};
+    }
+    if (p.has_prescribed_velocity_m_s()) {
+      motion |= kMotionPrescribedVelocity;
+      pa.prescribed_velocity[i] = pa.velocity[i] = ToVec(p.prescribed_velocity_m_s());
+    }
+    if (p.has_prescribed_angular_velocity_rad_s()) {
+      motion |= kMotionPrescribedSpin;
+      pa.prescribed_spin[i] = pa.spin[i] = ToVec(p.prescribed_angular_velocity_rad_s());
+    }
+    if (p.has_external_force_n() || p.has_external_moment_n_m()) {
+      motion |= kMotionExternalLoad;
+      pa.external_force[i] = ToVec(p.external_force_n());
+      pa.external_moment[i] = ToVec(p.external_moment_n_m());
+    }
+    pa.motion[i] = motion;
   }
 
   // Contact constants per material pair.

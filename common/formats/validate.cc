@@ -2,6 +2,7 @@
 // "scene.particles[3].radius_m: must be > 0" (INVALID_ARGUMENT).
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "common/formats/agglomerate_params.h"
@@ -137,6 +138,43 @@ absl::Status CheckScenario(const v1::Scenario& sc, int particles_or_minus1) {
   return absl::OkStatus();
 }
 
+// The building blocks of physics.md §2.6: finite values, and no two rules for one motion.
+absl::Status CheckMotion(const v1::Particle& p, const std::string& path) {
+  const auto is_zero = [](const v1::Vec3& v) {
+    return v.x() == 0.0 && v.y() == 0.0 && v.z() == 0.0;
+  };
+  const auto same = [](const v1::Vec3& a, const v1::Vec3& b) {
+    return a.x() == b.x() && a.y() == b.y() && a.z() == b.z();
+  };
+  for (const auto& [field, v] :
+       {std::pair<const char*, const v1::Vec3*>{".prescribed_velocity_m_s",
+                                                &p.prescribed_velocity_m_s()},
+        {".prescribed_angular_velocity_rad_s", &p.prescribed_angular_velocity_rad_s()},
+        {".external_force_n", &p.external_force_n()},
+        {".external_moment_n_m", &p.external_moment_n_m()}}) {
+    if (!Finite(*v)) return Bad(path + field, "must be finite");
+  }
+  if (p.fixed()) {
+    if (p.has_prescribed_velocity_m_s() || p.has_prescribed_angular_velocity_rad_s()) {
+      return Bad(path + ".fixed", "a fixed particle cannot have a prescribed velocity or spin");
+    }
+    if (!is_zero(p.velocity_m_s())) return Bad(path + ".velocity_m_s", "must be 0 when fixed");
+    if (!is_zero(p.angular_velocity_rad_s())) {
+      return Bad(path + ".angular_velocity_rad_s", "must be 0 when fixed");
+    }
+  }
+  if (p.has_prescribed_velocity_m_s() && !is_zero(p.velocity_m_s()) &&
+      !same(p.velocity_m_s(), p.prescribed_velocity_m_s())) {
+    return Bad(path + ".velocity_m_s", "must be unset or equal to prescribed_velocity_m_s");
+  }
+  if (p.has_prescribed_angular_velocity_rad_s() && !is_zero(p.angular_velocity_rad_s()) &&
+      !same(p.angular_velocity_rad_s(), p.prescribed_angular_velocity_rad_s())) {
+    return Bad(path + ".angular_velocity_rad_s",
+               "must be unset or equal to prescribed_angular_velocity_rad_s");
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 namespace internal {
@@ -198,6 +236,7 @@ absl::Status ValidateScene(const v1::Scene& s, bool needs_wall_law) {
     if (!Finite(p.angular_velocity_rad_s())) {
       return Bad(path + ".angular_velocity_rad_s", "must be finite");
     }
+    if (auto st = CheckMotion(p, path); !st.ok()) return st;
   }
   for (int b = 0; b < s.bonds_size(); ++b) {
     const v1::Bond& bd = s.bonds(b);

@@ -12,6 +12,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "common/base/version.h"
 #include "common/formats/result_writers.h"
@@ -168,10 +169,13 @@ std::string Parse(int argc, char** argv, Args& a) {
 }
 
 void PrintStats(const v1::StructureStats& s) {
+  // An explicit scene has no solid fraction (no envelope): the field is then left out.
+  const std::string phi =
+      s.has_solid_fraction() ? absl::StrFormat("  solid fraction %.4f", s.solid_fraction()) : "";
   std::printf(
-      "particles %u  bonds %u  mean coordination %.3f  solid fraction %.4f  largest overlap "
+      "particles %u  bonds %u  mean coordination %.3f%s  largest overlap "
       "%.3g m  packing %u sweeps (%s)\n",
-      s.particles(), s.bonds(), s.mean_coordination(), s.solid_fraction(), s.max_overlap_m(),
+      s.particles(), s.bonds(), s.mean_coordination(), phi.c_str(), s.max_overlap_m(),
       s.packing_iterations(), s.packing_converged() ? "converged" : "NOT converged: limit hit");
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "solver/model/integrator.h"
+
 namespace bpmcal::internal {
 namespace {
 
@@ -87,7 +89,14 @@ void RunObserver::TakeSnapshot(const SceneReader& sys, bool final) {
   s.time_s = sys.time();
   s.particle_count = pv.count;
   s.position_xyz = &pv.position[0].x;  // Vec3 is 3 packed doubles
-  s.velocity_xyz = &pv.velocity[0].x;
+  // Velocities synchronised with the positions, like the state samples (outputs.h).
+  snap_v_.resize(pv.count);
+  const Vec3 g = sys.gravity();
+  for (std::size_t i = 0; i < pv.count; ++i) {
+    snap_v_[i] = SynchronizedVelocity(pv.motion[i], pv.velocity[i], pv.force[i], pv.inv_mass[i], g,
+                                      sys.time_step());
+  }
+  s.velocity_xyz = &snap_v_[0].x;
   s.force_xyz = &pv.force[0].x;
   s.radius = pv.radius;
   s.agglomerate = pv.agglomerate;

@@ -76,6 +76,7 @@ class RunObserver {
   std::vector<std::uint32_t> snap_ij_;
   std::vector<std::uint8_t> snap_state_;
   std::vector<double> snap_stress_;
+  std::vector<Vec3> snap_v_;
 };
 
 }  // namespace bpmcal::internal

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/model/integrator.h"
+
 namespace bpmcal::internal {
 
 std::vector<double> HistogramEdges(const v1::BondHistogram& h, const BondParams& law) {
@@ -45,12 +47,17 @@ void AddStateSample(const SceneReader& sys, const v1::DynamicRun& dyn,
   v1::StateSample* s = result->add_states();
   s->set_time_s(sys.time());
   const ParticleView pv = sys.Particles();
+  const Vec3 g = sys.gravity();
+  const double dt = sys.time_step();
   auto add = [&](std::uint32_t i) {
     v1::ParticleState* p = s->add_particles();
     p->set_index(i);
     SetVec(pv.position[i], p->mutable_position_m());
-    SetVec(pv.velocity[i], p->mutable_velocity_m_s());
-    SetVec(pv.spin[i], p->mutable_angular_velocity_rad_s());
+    // Synchronised with the positions (the integrator holds v, ω at t − Δt/2).
+    SetVec(SynchronizedVelocity(pv.motion[i], pv.velocity[i], pv.force[i], pv.inv_mass[i], g, dt),
+           p->mutable_velocity_m_s());
+    SetVec(SynchronizedSpin(pv.motion[i], pv.spin[i], pv.moment[i], pv.inv_inertia[i], dt),
+           p->mutable_angular_velocity_rad_s());
     SetVec(pv.force[i], p->mutable_force_n());
     SetVec(pv.moment[i], p->mutable_moment_n_m());
   };
@@ -63,6 +70,37 @@ void AddStateSample(const SceneReader& sys, const v1::DynamicRun& dyn,
     v1::WallForce* wf = s->add_walls();
     wf->set_name(sys.wall(w).name);
     SetVec(sys.wall_force(w), wf->mutable_force_n());
+  }
+  if (dyn.record_bonds()) {
+    std::vector<BondRecord> bonds;
+    sys.ReadBonds(&bonds);
+    for (std::size_t b = 0; b < bonds.size(); ++b) {
+      const BondRecord& r = bonds[b];
+      v1::BondSample* o = s->add_bonds();
+      o->set_index(static_cast<std::uint32_t>(b));
+      o->set_i(r.i);
+      o->set_j(r.j);
+      o->set_state(static_cast<v1::BondState>(r.state));
+      SetVec(r.force_i, o->mutable_force_n());
+      SetVec(r.moment_i, o->mutable_moment_i_n_m());
+      SetVec(r.moment_j, o->mutable_moment_j_n_m());
+      o->set_normal_strain(r.normal_strain);
+      o->set_normal_stress_pa(r.normal_stress_pa);
+    }
+  }
+  if (dyn.record_contacts()) {
+    std::vector<ContactRecord> contacts;
+    sys.ReadContacts(&contacts);
+    for (const ContactRecord& r : contacts) {
+      v1::ContactSample* o = s->add_contacts();
+      o->set_i(r.i);
+      o->set_j(r.j);
+      if (r.wall >= 0) o->set_wall(sys.wall(r.wall).name);
+      SetVec(r.normal, o->mutable_normal());
+      o->set_overlap_m(r.overlap_m);
+      SetVec(r.normal_force, o->mutable_normal_force_n());
+      SetVec(r.tangential_force, o->mutable_tangential_force_n());
+    }
   }
 }
 

@@ -20,7 +20,9 @@ std::vector<double> HistogramEdges(const v1::BondHistogram& h, const BondParams&
 void AddBondSample(const SceneReader& sys, const std::vector<double>& edges, double displacement_m,
                    v1::SimulationResult* result);
 
-// Appends one state sample (chosen particles, empty = all; every wall's force).
+// Appends one state sample (chosen particles, empty = all; every wall's force; every bond and
+// touching contact when dyn asks for them). Velocities and spins are synchronised with the
+// positions (SynchronizedVelocity, solver/model/integrator.h).
 void AddStateSample(const SceneReader& sys, const v1::DynamicRun& dyn,
                     v1::SimulationResult* result);
 

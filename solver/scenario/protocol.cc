@@ -35,8 +35,9 @@ Extent Measure(const v1::Scene& s) {
     e.top = std::max(e.top, x.z() + p.radius_m());
     e.r_min = std::min(e.r_min, p.radius_m());
     e.r_max = std::max(e.r_max, p.radius_m());
-    const v1::Vec3& v = p.velocity_m_s();
-    e.v_max = std::max(e.v_max, std::sqrt(v.x() * v.x() + v.y() * v.y() + v.z() * v.z()));
+    for (const v1::Vec3* v : {&p.velocity_m_s(), &p.prescribed_velocity_m_s()}) {
+      e.v_max = std::max(e.v_max, std::sqrt(v->x() * v->x() + v->y() * v->y() + v->z() * v->z()));
+    }
   }
   return e;
 }

@@ -51,7 +51,7 @@ struct Snapshot {
   double time_s = 0.0;
   std::size_t particle_count = 0;
   const double* position_xyz = nullptr;  // 3 * particle_count
-  const double* velocity_xyz = nullptr;  // 3 * particle_count
+  const double* velocity_xyz = nullptr;  // 3 * particle_count, synchronised with positions
   const double* force_xyz = nullptr;     // 3 * particle_count
   const double* radius = nullptr;        // particle_count
   const std::uint32_t* agglomerate = nullptr;

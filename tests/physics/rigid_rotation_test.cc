@@ -12,6 +12,7 @@
 // The test asserts twice that bound (the mode estimate ignores the translational coupling).
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "solver/scenario/run.h"
@@ -94,6 +95,82 @@ TEST(RigidRotationTest, PreloadedBondedPairKeepsItsLoadsOverTenTurns) {
   // Normal force: with the half-step start the orbit breathes by O(φ²) (measured 4e-7 of F0);
   // tolerance 1e-5 of F0 (a start from v(0) gives 5e-3, see above).
   EXPECT_LE(fn_dev, 1e-5);
+}
+
+// A pre-loaded bonded chain (physics.md §2.6): five particles on a line through the rotation
+// axis, x_k = k L (k = −2 … 2), four bonds, in free rigid rotation about z. Each bond's
+// pre-tension is the centripetal force of the particles outside it: T_out = m Ω² 2L for the
+// two outer bonds, T_in = m Ω² (L + 2L) = 1.5 T_out for the inner ones; L0 = L/(1 + T/(E_b A))
+// sets it. Then the rigid rotation is an exact solution and every bond load stays constant.
+// Read through the per-bond records (scenario.dynamic.record_bonds). Tolerances: the normal
+// force as the pair's (1e-5 of T, the orbit's O(φ²) breathing with the half-step start); the
+// shear force stays bounded by the pair's per-step mismatch estimate (header) with the
+// chain's lowest shear–spin mode, taken as 4× the pair's bound; no secular growth (10 %).
+TEST(RigidRotationTest, PreloadedBondedChainKeepsEveryBondLoad) {
+  const double r = 152.5e-6, rb = 122.5e-6, rho = 90.0, eb = 4e6, nu_b = 0.2;
+  const double l = 2.0 * r;
+  const double area = physics_testing::kPi * rb * rb;
+  const double m = physics_testing::SphereMass(r, rho);
+  const double t_out = 0.01 * eb * area;  // 1 % strain in the outer bonds
+  const double omega = std::sqrt(t_out / (m * 2.0 * l));
+  const double t_in = 1.5 * t_out;
+  const double phi = 1e-3, dt = phi / omega;
+  const double turns = 5.0, end = turns * 2.0 * physics_testing::kPi / omega;
+  v1::Scene scene;
+  AddMaterial(&scene, "aerogel", 5e6, 0.2, rho);
+  physics_testing::SetContactLaw(scene.mutable_particle_contact(), 0.5, 0.4, 0.0);
+  physics_testing::SetTable2BondLaw(scene.mutable_bond_law());
+  // Half-step start as for the pair: velocities of the rigid motion at t = −Δt/2.
+  const double c = std::cos(0.5 * phi), sn = std::sin(0.5 * phi);
+  for (int k = -2; k <= 2; ++k) {
+    const double x = k * l;
+    AddParticle(&scene, {x, 0, 0}, {omega * x * sn, omega * x * c, 0}, {0, 0, omega}, r, 0);
+  }
+  std::vector<double> tension;
+  for (int b = 0; b < 4; ++b) {
+    const double t = (b == 0 || b == 3) ? t_out : t_in;
+    physics_testing::AddBond(&scene, b + 1, b, rb, l / (1.0 + t / (eb * area)));
+    tension.push_back(t);
+  }
+  v1::SimulationSpec spec = physics_testing::MakeDynamicSpec(
+      scene, dt, end, physics_testing::StepAlignedTimes(dt, 100, 100, end));
+  spec.mutable_scenario()->mutable_dynamic()->set_record_bonds(true);
+  auto result = RunSimulation(spec);
+  ASSERT_TRUE(result.ok()) << result.status();
+  ASSERT_GT(result->states_size(), 300);
+
+  const double k_t = eb / (2.0 * (1.0 + nu_b)) * area * 1.01 / l;
+  const double inertia = physics_testing::SphereInertia(m, r);
+  const double dv = l * (phi - std::sin(phi)) / dt;
+  const double omega_s = std::sqrt(k_t * 0.25 * l * l * 2.0 / inertia);
+  const double ft_bound = 4.0 * k_t * dv / omega_s;
+  const double turn = 2.0 * physics_testing::kPi / omega;
+  double fn_dev = 0.0, ft_max = 0.0, ft_early = 0.0, ft_late = 0.0, angle = 0.0;
+  for (const v1::StateSample& s : result->states()) {
+    ASSERT_EQ(s.bonds_size(), 4);
+    for (const v1::BondSample& b : s.bonds()) {
+      const Vec3 d = FromProto(physics_testing::FindParticle(s, b.i())->position_m()) -
+                     FromProto(physics_testing::FindParticle(s, b.j())->position_m());
+      const Vec3 n = d / Norm(d);
+      const Vec3 f = FromProto(b.force_n());
+      const double t = tension[b.index()];
+      fn_dev = std::max(fn_dev, std::fabs(-Dot(f, n) - t) / t);
+      const double ft = Norm(f - Dot(f, n) * n);
+      ft_max = std::max(ft_max, ft);
+      if (s.time_s() < turn) ft_early = std::max(ft_early, ft);
+      if (s.time_s() > (turns - 1.0) * turn) ft_late = std::max(ft_late, ft);
+      if (b.index() == 3) angle = std::atan2(n.y, n.x);
+    }
+  }
+  physics_testing::ReportValue("rigid chain: max | |F_n| - T | / T", fn_dev);
+  physics_testing::ReportValue("rigid chain: max |F_t| [N]", ft_max);
+  physics_testing::ReportValue("rigid chain: bound [N]", ft_bound);
+  physics_testing::ReportValue("rigid chain: max |F_t| turn 1 [N]", ft_early);
+  physics_testing::ReportValue("rigid chain: max |F_t| last turn [N]", ft_late);
+  EXPECT_LT(std::fabs(angle), 0.05);  // five turns end where they started
+  EXPECT_LE(fn_dev, 1e-5);
+  EXPECT_LE(ft_max, ft_bound);
+  EXPECT_LE(ft_late, 1.1 * ft_early);
 }
 
 }  // namespace

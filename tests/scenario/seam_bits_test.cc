@@ -1,8 +1,13 @@
-// Pins the bits of whole runs across the backend-seam refactor (issue 11 §1): the values below
-// were computed on main before RunSimulation drove the Backend interface (commit 8f0f2fd), so a
-// refactor that changes any bit of any output fails here. What is hashed: every curve point,
-// bond-statistics sample, state sample, histogram edge and structure statistic, the facts that
-// do not depend on the machine (steps, Δt, model time, stop reason, first contact, recommended
+// Pins the bits of whole runs across the backend-seam refactor (issue 11 §1). The values were
+// computed on main before RunSimulation drove the Backend interface (commit 8f0f2fd) and held
+// unchanged through the refactor (commit "seam: the CPU backend implements Backend"). Two
+// output changes of issue 8 §2.6 then re-pinned some of them on purpose: state samples and
+// snapshots write velocities synchronised with the positions (v + (F/m + g) Δt/2 instead of
+// the integrator's half-step v), and an explicit scene has no solid fraction. The coarse
+// bead's result hash (curve, bond statistics, facts) is still main's: the dynamics did not
+// change. A refactor that changes any bit of any output fails here. What is hashed: every curve
+// point, bond-statistics sample, state sample, histogram edge and structure statistic, the facts
+// that do not depend on the machine (steps, Δt, model time, stop reason, first contact, recommended
 // Δt, rebuilds, overlaps), and every VTK snapshot's arrays. Excluded: wall time, steps/s, code
 // version, device and thread count (machine facts). The hash is FNV-1a 64 over the
 // deterministic protobuf serialisation, which is stable for messages without maps.
@@ -112,15 +117,15 @@ TEST(SeamBitsTest, CoarseBeadCompactionIsBitIdenticalToMain) {
   const Hashes h = RunAndHash("coarse-aerogel/spec.json", CoarseToTwoNewtons);
   Print("coarse", h);
   EXPECT_EQ(h.result, 0x7f2d411119bfecbfull);
-  EXPECT_EQ(h.snapshots, 0x6e1a70a0622df89aull);
+  EXPECT_EQ(h.snapshots, 0xce812d465d6ea6f3ull);
   EXPECT_EQ(h.snapshot_count, 32);
 }
 
 TEST(SeamBitsTest, BondedPairDynamicRunIsBitIdenticalToMain) {
   const Hashes h = RunAndHash("bonded-pair/spec.json", BondedPair);
   Print("pair", h);
-  EXPECT_EQ(h.result, 0xfacc3a55aa0ab600ull);
-  EXPECT_EQ(h.snapshots, 0xc8399a55f7ea11c7ull);
+  EXPECT_EQ(h.result, 0x74f948e7fd0152ccull);
+  EXPECT_EQ(h.snapshots, 0x38d2c343c4bdbe65ull);
   EXPECT_EQ(h.snapshot_count, 5);
 }
 

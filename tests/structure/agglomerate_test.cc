@@ -90,9 +90,7 @@ TEST(ExpandAgglomerate, ParticleCountAndCentreAndGapOptions) {
 
 TEST(ExpandAgglomerate, UnsetAgglomerateReturnsSceneAndItsStats) {
   // Two spheres r = 1 mm touching (distance 2 mm) plus one at distance 1.9 mm from the second
-  // (overlap 0.1 mm); one bond. Centroid x = (0 + 2 + 3.9) / 3 = 1.9667 mm; envelope radius
-  // = max |x - c| + r = 1.9667 + 1 = 2.9667 mm (the first sphere) vs 1.9333 + 1 for the third.
-  // Solid fraction 3 (1 / 2.9667)^3 = 0.11491.
+  // (overlap 0.1 mm); one bond.
   v1::Scene scene;
   for (double x : {0.0, 2e-3, 3.9e-3}) {
     auto* p = scene.add_particles();
@@ -110,8 +108,8 @@ TEST(ExpandAgglomerate, UnsetAgglomerateReturnsSceneAndItsStats) {
   EXPECT_EQ(stats.bonds(), 1u);
   EXPECT_NEAR(stats.mean_coordination(), 2.0 / 3.0, 1e-15);
   EXPECT_NEAR(stats.max_overlap_m(), 1e-4, 1e-15);
-  const double envelope = (5.9e-3 / 3.0) + 1e-3;
-  EXPECT_NEAR(stats.solid_fraction(), 3 * std::pow(1e-3 / envelope, 3), 1e-12);
+  // An explicit scene has no envelope: no solid fraction (physics.md §3, issue 8).
+  EXPECT_FALSE(stats.has_solid_fraction());
   EXPECT_TRUE(stats.packing_converged());
 }
 
