@@ -21,8 +21,9 @@
 // advances them together; member(k) is the SceneReader of one of them, with exactly the reads
 // of a lone Backend, and each member takes its own AdvanceRequest, so each stops on its own
 // rules. A member's results must not depend on the batch it runs in (the same bits as alone).
-// scenario/'s run driver is written as a resumable observer (solver/scenario/observer.h) so one
-// loop can drive N members.
+// scenario/'s run driver is resumable (solver/scenario/driver.h, observer.h), so one loop drives
+// N members (RunSimulationBatch, solver/scenario/batch.h; the CPU reference batch runs its
+// members one after the other).
 //
 // Thread safety: a Backend (or BatchBackend) is used by one thread at a time. No exception
 // escapes; errors are absl::Status or the AdvanceResult.

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 #include "common/formats/result_writers.h"
@@ -149,7 +150,49 @@ TEST(WriteStatesCsv, OneRowPerParticleAndWall) {
   EXPECT_EQ(rows[1][6], "-0.5");    // vy
   EXPECT_EQ(rows[1][16], "2e-09");  // mz
   const auto walls = ParseCsv(ReadAll(dir.File("w.csv")));
+  // The header states the sign convention: the force ON the wall.
+  EXPECT_EQ(walls[0], (std::vector<std::string>{"time_s", "wall", "fx_on_wall_n", "fy_on_wall_n",
+                                                "fz_on_wall_n"}));
   EXPECT_EQ(walls[1], (std::vector<std::string>{"1e-04", "floor", "0", "0", "-1.25"}));
+  // No bond or contact records: no bonds.csv, contacts.csv.
+  EXPECT_FALSE(std::filesystem::exists(dir.File("bonds.csv")));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("contacts.csv")));
+}
+
+TEST(WriteStatesCsv, BondAndContactRecordsGoBesideTheStates) {
+  TempDir dir;
+  v1::SimulationResult r;
+  v1::StateSample* s = r.add_states();
+  s->set_time_s(2e-4);
+  v1::BondSample* b = s->add_bonds();
+  b->set_index(7);
+  b->set_i(1);
+  b->set_j(2);
+  b->set_state(v1::BOND_STATE_QUASI_BROKEN_TENSION);
+  b->mutable_force_n()->set_x(0.25);
+  b->mutable_moment_j_n_m()->set_z(-3e-9);
+  b->set_normal_strain(0.01);
+  b->set_normal_stress_pa(4e4);
+  v1::ContactSample* c = s->add_contacts();
+  c->set_i(4);
+  c->set_j(-1);
+  c->set_wall("piston");
+  c->mutable_normal()->set_z(-1.0);
+  c->set_overlap_m(1e-6);
+  c->mutable_normal_force_n()->set_z(-0.5);
+  c->mutable_tangential_force_n()->set_x(0.125);
+  ASSERT_TRUE(WriteStatesCsv(r, dir.File("states.csv"), dir.File("walls.csv")).ok());
+  const auto bonds = ParseCsv(ReadAll(dir.File("bonds.csv")));
+  ASSERT_EQ(bonds.size(), 2u);
+  ASSERT_EQ(bonds[0].size(), 16u);
+  EXPECT_EQ(bonds[0][5], "fx_on_i_n");
+  EXPECT_EQ(bonds[1], (std::vector<std::string>{"2e-04", "7", "1", "2", "2", "0.25", "0", "0", "0",
+                                                "0", "0", "0", "0", "-3e-09", "0.01", "40000"}));
+  const auto contacts = ParseCsv(ReadAll(dir.File("contacts.csv")));
+  ASSERT_EQ(contacts.size(), 2u);
+  ASSERT_EQ(contacts[0].size(), 14u);
+  EXPECT_EQ(contacts[1], (std::vector<std::string>{"2e-04", "4", "-1", "piston", "0", "0", "-1",
+                                                   "1e-06", "0", "0", "-0.5", "0.125", "0", "0"}));
 }
 
 TEST(WriteVtkSnapshot, XmlPolydataWithCountsFieldsWallsAndTime) {

@@ -17,7 +17,9 @@ using scenario_testing::SetVec;
 
 TEST(DynamicRun, FreeFallFollowsTheSymplecticEulerRecurrence) {
   // No contacts, gravity g = −9.81 z. The scheme v_{n+1} = v_n + g Δt, x_{n+1} = x_n + v_{n+1} Δt
-  // gives v_n = n g Δt and z_n = z_0 + g Δt² n(n+1)/2 exactly (up to rounding, 1e-12 relative).
+  // gives v_n = n g Δt and z_n = z_0 + g Δt² n(n+1)/2 exactly (up to rounding, 1e-12 relative);
+  // v_n is the integrator's half-step velocity v(t − Δt/2), and the state written is the one
+  // synchronised with z_n: v_n + g Δt/2 = (n + 1/2) g Δt.
   // Output at t = 0.5 Δt·(2k+1)... here: t = 99.5 Δt -> recorded at the first step with
   // t >= 99.5 Δt, i.e. n = 100.
   v1::SimulationSpec spec;
@@ -35,7 +37,7 @@ TEST(DynamicRun, FreeFallFollowsTheSymplecticEulerRecurrence) {
   EXPECT_EQ(r->states(0).time_s(), 0.0);
   const v1::StateSample& s = r->states(1);
   EXPECT_NEAR(s.time_s(), 100 * dt, 1e-18);
-  const double vz = 100 * -9.81 * dt, z = -9.81 * dt * dt * 100 * 101 / 2;
+  const double vz = 100.5 * -9.81 * dt, z = -9.81 * dt * dt * 100 * 101 / 2;
   EXPECT_NEAR(s.particles(0).velocity_m_s().z(), vz, 1e-12 * std::fabs(vz));
   EXPECT_NEAR(s.particles(0).position_m().z(), z, 1e-12 * std::fabs(z));
   EXPECT_EQ(r->facts().stop_reason(), v1::STOP_REASON_TIME);

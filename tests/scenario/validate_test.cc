@@ -44,6 +44,40 @@ TEST(ValidateSpec, NamesTheFieldOfABadParticle) {
   ExpectInvalid(spec, "scene.particles[1].velocity_m_s: must be finite");
 }
 
+TEST(ValidateSpec, RefusesContradictoryBuildingBlocks) {
+  // physics.md §2.6: one rule per motion; finite loads.
+  v1::SimulationSpec spec = DynamicSpec();
+  v1::Particle* p = spec.mutable_scene()->mutable_particles(0);
+  p->set_fixed(true);
+  p->mutable_prescribed_velocity_m_s()->set_x(1.0);
+  ExpectInvalid(spec,
+                "scene.particles[0].fixed: a fixed particle cannot have a prescribed velocity or "
+                "spin");
+  spec = DynamicSpec();
+  p = spec.mutable_scene()->mutable_particles(0);
+  p->set_fixed(true);
+  p->mutable_angular_velocity_rad_s()->set_z(3.0);
+  ExpectInvalid(spec, "scene.particles[0].angular_velocity_rad_s: must be 0 when fixed");
+  spec = DynamicSpec();
+  p = spec.mutable_scene()->mutable_particles(1);
+  p->mutable_prescribed_velocity_m_s()->set_x(1.0);
+  p->mutable_velocity_m_s()->set_x(2.0);
+  ExpectInvalid(spec,
+                "scene.particles[1].velocity_m_s: must be unset or equal to "
+                "prescribed_velocity_m_s");
+  spec = DynamicSpec();
+  spec.mutable_scene()->mutable_particles(1)->mutable_external_force_n()->set_z(INFINITY);
+  ExpectInvalid(spec, "scene.particles[1].external_force_n: must be finite");
+  // Consistent settings pass: a fixed particle and a driven one with a constant load.
+  spec = DynamicSpec();
+  spec.mutable_scene()->mutable_particles(0)->set_fixed(true);
+  p = spec.mutable_scene()->mutable_particles(1);
+  p->mutable_prescribed_velocity_m_s()->set_x(1.0);
+  p->mutable_velocity_m_s()->set_x(1.0);
+  p->mutable_external_moment_n_m()->set_z(1e-9);
+  EXPECT_TRUE(ValidateSpec(spec).ok()) << ValidateSpec(spec);
+}
+
 TEST(ValidateSpec, NamesTheFieldOfBadLawsAndBonds) {
   v1::SimulationSpec spec = DynamicSpec();
   spec.mutable_scene()->mutable_particle_contact()->set_restitution(0.0);
