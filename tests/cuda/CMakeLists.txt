@@ -1,8 +1,14 @@
-# CPU-vs-CUDA agreement of the model laws. Built when the CUDA backend is; skips (GTEST_SKIP)
-# on a machine without a GPU, such as CI.
+# CPU-vs-CUDA agreement of the model laws and of whole runs. Built when the CUDA backend is;
+# without a GPU (CI) the device tests report SKIPPED with the reason.
 if(NOT BPMCAL_HAVE_CUDA)
   return()
 endif()
 add_executable(cuda_law_agreement_test law_agreement_test.cc)
 target_link_libraries(cuda_law_agreement_test PRIVATE bpmcal_cuda GTest::gtest_main)
 gtest_discover_tests(cuda_law_agreement_test PROPERTIES LABELS "unit;cuda" DISCOVERY_MODE PRE_TEST)
+
+add_executable(cuda_batch_test batch_test.cc)
+target_link_libraries(cuda_batch_test PRIVATE bpmcal_cuda bpmcal_solver bpmcal_physics_testing
+                      GTest::gtest_main)
+gtest_discover_tests(cuda_batch_test PROPERTIES LABELS "cuda" TIMEOUT 300
+                     DISCOVERY_MODE PRE_TEST)
