@@ -15,7 +15,6 @@
 #include "solver/backend/cuda/batch.h"
 #include "tests/cuda/cuda_scenes.h"
 
-using bpmcal::cuda::BatchMemberInput;
 using bpmcal::cuda::BatchOptions;
 using bpmcal::cuda::CudaBatch;
 using bpmcal::cuda::MemberRequest;
@@ -50,7 +49,7 @@ int main(int argc, char** argv) {
   }
   std::printf("device: %s, %d SMs, %.1f GiB\n", info->name.c_str(), info->multiprocessors,
               info->total_bytes / 1073741824.0);
-  std::vector<BatchMemberInput> beads;
+  std::vector<bpmcal::SystemSpec> beads;
   std::size_t particles_total = 0;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     auto c = bpmcal::cuda_testing::MakeCompaction(bpmcal::cuda_testing::PaperBead(seed), 3e-3,
@@ -59,26 +58,27 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", std::string(c.status().message()).c_str());
       return 1;
     }
-    auto m = bpmcal::cuda::MemberFromScene(c->scene, c->gpu);
-    if (!m.ok()) return 1;
     std::printf("bead seed %llu: %zu particles, %zu bonds\n", static_cast<unsigned long long>(seed),
-                m->x.size(), m->bond_i.size());
-    particles_total += m->x.size();
-    beads.push_back(*std::move(m));
+                c->spec.particle_count(), c->spec.bond_count());
+    particles_total += c->spec.particle_count();
+    beads.push_back(std::move(c->spec));
   }
-  std::printf("%8s %6s %10s %12s %14s %16s %10s\n", "members", "shared", "steps", "wall_s",
-              "us_per_step", "particle_steps/s", "MB_device");
+  std::printf("%8s %6s %3s %10s %12s %14s %16s %10s\n", "members", "shared", "bps", "steps",
+              "wall_s", "us_per_step", "particle_steps/s", "MB_device");
   for (std::size_t size : sizes) {
-    for (bool shared : {true, false}) {
-      if (!shared && size != 1 && size != 132) continue;  // the global-memory path, for contrast
-      std::vector<BatchMemberInput> members;
+    for (int variant = 0; variant < 3; ++variant) {
+      // 0: shared memory, 1 block/SM registers; 1: the same with 2 blocks/SM; 2: global memory.
+      const bool shared = variant != 2;
+      if (variant == 2 && size != 1 && size != 132) continue;
+      std::vector<const bpmcal::SystemSpec*> members;
       std::size_t particles = 0;
       for (std::size_t k = 0; k < size; ++k) {
-        members.push_back(beads[k % beads.size()]);
-        particles += members.back().x.size();
+        members.push_back(&beads[k % beads.size()]);
+        particles += members.back()->particle_count();
       }
       BatchOptions o;
       o.shared_memory = shared;
+      o.blocks_per_sm = variant == 1 ? 2 : 1;
       auto batch = CudaBatch::Create(members, o);
       if (!batch.ok()) {
         std::printf("%8zu %6d refused: %s\n", size, shared,
@@ -91,8 +91,8 @@ int main(int argc, char** argv) {
       for (std::size_t m = 0; m < size; ++m) {
         if ((*batch)->state(m).status == bpmcal::cuda::kMemberRunning) ++running;
       }
-      std::printf("%8zu %6d %10llu %12.4f %14.3f %16.4g %10.1f%s\n", size, shared,
-                  static_cast<unsigned long long>(steps), secs, 1e6 * secs / steps,
+      std::printf("%8zu %6d %3d %10llu %12.4f %14.3f %16.4g %10.1f%s\n", size, shared,
+                  o.blocks_per_sm, static_cast<unsigned long long>(steps), secs, 1e6 * secs / steps,
                   particles * steps / secs, (*batch)->device_bytes() / 1e6,
                   running == size ? "" : "  (some members stopped!)");
     }

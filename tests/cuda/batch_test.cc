@@ -31,15 +31,9 @@ bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(T) * a.size()) == 0;
 }
 
-BatchMemberInput Member(const cuda_testing::Compaction& c) {
-  absl::StatusOr<BatchMemberInput> m = MemberFromScene(c.scene, c.gpu);
-  EXPECT_TRUE(m.ok()) << m.status();
-  return *m;
-}
-
 TEST(CudaBatch, RefusesBadMemberBeforeTouchingTheDevice) {
-  BatchMemberInput empty;
-  auto batch = CudaBatch::Create({empty});
+  SystemSpec empty;
+  auto batch = CudaBatch::Create({&empty});
   ASSERT_FALSE(batch.ok());
   EXPECT_EQ(batch.status().code(), absl::StatusCode::kInvalidArgument) << batch.status();
   EXPECT_NE(batch.status().message().find("member 0"), std::string::npos) << batch.status();
@@ -70,7 +64,7 @@ TEST(CudaBatch, CoarseBeadCompactionAgreesWithCpu) {
   ASSERT_GT(stop_cpu, 0u) << "the CPU run never reached the stop force";
 
   // GPU: chunks of kChunk steps with the stop force as a device watch.
-  auto gpu = CudaBatch::Create({Member(*c)});
+  auto gpu = CudaBatch::Create({&c->spec});
   ASSERT_TRUE(gpu.ok()) << gpu.status();
   CudaBatch& g = **gpu;
   std::vector<double> f_gpu;
@@ -150,20 +144,22 @@ MemberOutput Read(const CudaBatch& b, std::size_t m) {
 TEST(CudaBatch, MembersGiveTheSameBitsAsAloneAndFailAlone) {
   if (DeviceCount() == 0) GTEST_SKIP() << "no CUDA device";
   constexpr std::uint64_t kSteps = 3000;
-  std::vector<BatchMemberInput> members;
+  std::vector<SystemSpec> specs;
   for (std::uint64_t seed : {1, 2, 3}) {
     auto c = MakeCompaction(CoarseBead(seed), seed == 2 ? 0.2 : 0.1, 1e-12, 0.0);
     ASSERT_TRUE(c.ok()) << c.status();
-    members.push_back(Member(*c));
+    specs.push_back(c->spec);
   }
   auto paper = MakeCompaction(PaperBead(1), 3e-3, 1e-12, 5e-8);
   ASSERT_TRUE(paper.ok()) << paper.status();
-  members.push_back(Member(*paper));
-  // A member whose domain ends below its top particle: it diverges on its first step.
-  BatchMemberInput bad = members[0];
-  bad.domain_max.z = bad.x[0].z - 1e-6;
-  members.insert(members.begin() + 2, bad);
+  specs.push_back(paper->spec);
+  // A member whose domain ends below its first particle: it diverges on its first step.
+  SystemSpec bad = specs[0];
+  bad.domain_max.z = bad.particles.position[0].z - 1e-6;
+  specs.insert(specs.begin() + 2, bad);
   const std::size_t kBad = 2;
+  std::vector<const SystemSpec*> members;
+  for (const SystemSpec& s : specs) members.push_back(&s);
 
   auto batch = CudaBatch::Create(members);
   ASSERT_TRUE(batch.ok()) << batch.status();
@@ -208,7 +204,7 @@ TEST(CudaBatch, RefusesABatchThatDoesNotFit) {
   ASSERT_TRUE(c.ok()) << c.status();
   BatchOptions o;
   o.pairs_per_particle = 1u << 24;  // ~9e8 pair slots x ~230 B: far beyond any card
-  auto batch = CudaBatch::Create({Member(*c)}, o);
+  auto batch = CudaBatch::Create({&c->spec}, o);
   ASSERT_FALSE(batch.ok());
   EXPECT_EQ(batch.status().code(), absl::StatusCode::kResourceExhausted) << batch.status();
   EXPECT_NE(batch.status().message().find("device memory"), std::string::npos) << batch.status();

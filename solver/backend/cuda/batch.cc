@@ -23,36 +23,41 @@ absl::Status CudaError(cudaError_t e, const char* what) {
     if (e_ != cudaSuccess) return CudaError(e_, what); \
   } while (0)
 
-std::uint32_t PairCap(const BatchMemberInput& m, const BatchOptions& o) {
-  return std::max<std::uint32_t>(64, o.pairs_per_particle * static_cast<std::uint32_t>(m.x.size()));
+std::uint32_t PairCap(const SystemSpec& m, const BatchOptions& o) {
+  return std::max<std::uint32_t>(
+      64, o.pairs_per_particle * static_cast<std::uint32_t>(m.particle_count()));
 }
 
-absl::Status CheckMember(std::size_t k, const BatchMemberInput& m) {
-  const std::size_t n = m.x.size(), nb = m.bond_i.size(), nw = m.walls.size();
-  const std::size_t nm = m.n_materials;
+// SystemSpec's invariants are ResolveScene's job; this checks what the device code indexes with.
+absl::Status CheckMember(std::size_t k, const SystemSpec& m) {
+  const std::size_t n = m.particle_count(), nb = m.bond_count(), nw = m.walls.size();
+  const std::size_t nm = m.material_count();
   auto bad = [&](const std::string& what) {
     return absl::InvalidArgumentError(absl::StrCat("batch member ", k, ": ", what));
   };
+  const ParticleArrays& p = m.particles;
   if (n == 0) return bad("no particles");
-  if (m.v.size() != n || m.w.size() != n || m.radius.size() != n || m.mass.size() != n ||
-      m.material.size() != n) {
-    return bad("particle arrays of different lengths");
+  if (n > (1u << 30)) return bad("too many particles for one block");
+  for (std::size_t len :
+       {p.velocity.size(), p.spin.size(), p.radius.size(), p.mass.size(), p.inv_mass.size(),
+        p.inv_inertia.size(), p.material.size(), p.motion.size(), p.prescribed_velocity.size(),
+        p.prescribed_spin.size(), p.external_force.size(), p.external_moment.size()}) {
+    if (len != n) return bad("particle arrays of different lengths");
   }
-  if (m.bond_j.size() != nb || m.bond_shape.size() != nb) return bad("bond arrays differ");
+  if (m.bonds.j.size() != nb || m.bonds.shape.size() != nb || m.bonds.axis0.size() != nb) {
+    return bad("bond arrays of different lengths");
+  }
   if (nw > static_cast<std::size_t>(kMaxWalls)) {
     return bad(absl::StrCat(nw, " walls, at most ", kMaxWalls));
   }
-  if (nm == 0 || m.pp.size() != nm * nm || m.pw.size() != nw * nm) {
+  if (nm == 0 || m.pp_params.size() != nm * nm || m.pw_params.size() != nw * nm) {
     return bad("contact parameter tables do not match the materials and walls");
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (m.material[i] >= nm) return bad(absl::StrCat("particle ", i, ": no such material"));
-    if (!(m.radius[i] > 0.0) || !(m.mass[i] > 0.0)) {
-      return bad(absl::StrCat("particle ", i, ": radius and mass must be > 0"));
-    }
+    if (p.material[i] >= nm) return bad(absl::StrCat("particle ", i, ": no such material"));
   }
   for (std::size_t b = 0; b < nb; ++b) {
-    if (m.bond_i[b] >= n || m.bond_j[b] >= n || m.bond_i[b] == m.bond_j[b]) {
+    if (m.bonds.i[b] >= n || m.bonds.j[b] >= n || m.bonds.i[b] == m.bonds.j[b]) {
       return bad(absl::StrCat("bond ", b, ": bad particle index"));
     }
   }
@@ -118,9 +123,9 @@ absl::StatusOr<DeviceInfo> QueryDevice(int device) {
   return info;
 }
 
-std::uint64_t MemberDeviceBytes(const BatchMemberInput& m, const BatchOptions& o) {
-  const std::uint64_t n = m.x.size(), nb = m.bond_i.size(), nw = m.walls.size();
-  const std::uint64_t nm = m.n_materials;
+std::uint64_t MemberDeviceBytes(const SystemSpec& m, const BatchOptions& o) {
+  const std::uint64_t n = m.particle_count(), nb = m.bond_count(), nw = m.walls.size();
+  const std::uint64_t nm = m.material_count();
   return n * (kBytesPerParticle + o.neighbors_per_particle * kBytesPerNeighbor) + 8 +
          nb * kBytesPerBond + PairCap(m, o) * kBytesPerPair + nw * n * kBytesPerWallPair +
          (nm * nm + nw * nm) * sizeof(ContactParams) + kMaxWatches * sizeof(DevWatch) +
@@ -132,21 +137,22 @@ CudaBatch::~CudaBatch() {
 }
 
 absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
-    const std::vector<BatchMemberInput>& members, const BatchOptions& options) {
+    const std::vector<const SystemSpec*>& members, const BatchOptions& options) {
   if (members.empty()) return absl::InvalidArgumentError("empty batch");
   if (options.neighbors_per_particle == 0 || options.pairs_per_particle == 0) {
     return absl::InvalidArgumentError("neighbour and pair capacities must be > 0");
   }
   for (std::size_t k = 0; k < members.size(); ++k) {
-    if (auto st = CheckMember(k, members[k]); !st.ok()) return st;
+    if (members[k] == nullptr) return absl::InvalidArgumentError("batch member is null");
+    if (auto st = CheckMember(k, *members[k]); !st.ok()) return st;
   }
   absl::StatusOr<DeviceInfo> info = QueryDevice(options.device);
   if (!info.ok()) return info.status();
 
   // Memory accounting before any allocation: refuse what does not fit (5 % headroom).
   std::uint64_t bytes = 0, largest = 0;
-  for (const BatchMemberInput& m : members) {
-    const std::uint64_t b = MemberDeviceBytes(m, options);
+  for (const SystemSpec* m : members) {
+    const std::uint64_t b = MemberDeviceBytes(*m, options);
     bytes += b;
     largest = std::max(largest, b);
   }
@@ -169,28 +175,27 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
   // Offsets and concatenated host arrays.
   std::vector<MemberDesc>& descs = batch->members_;
   descs.resize(members.size());
-  std::vector<Vec3> x, v, w;
-  std::vector<double> radius, mass, inv_mass, inv_inertia;
-  std::vector<std::uint32_t> material, bond_i, bond_j, bof_start, bof_partner, bof_bond, binc_start,
-      binc;
+  ParticleArrays P;  // the members' particle arrays concatenated
+  std::vector<std::uint32_t> bond_i, bond_j, bof_start, bof_partner, bof_bond, binc_start, binc;
   std::vector<BondShape> shapes;
   std::vector<BondHistory> history;
   std::vector<ContactParams> pp, pw;
   std::uint64_t po = 0, bo = 0, po1 = 0, pco = 0, nbro = 0, wpo = 0;
   int shared_bytes = 0;
+  auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
   for (std::size_t k = 0; k < members.size(); ++k) {
-    const BatchMemberInput& in = members[k];
+    const SystemSpec& in = *members[k];
     MemberDesc& d = descs[k];
-    const std::uint32_t n = static_cast<std::uint32_t>(in.x.size());
-    const std::uint32_t nb = static_cast<std::uint32_t>(in.bond_i.size());
+    const std::uint32_t n = static_cast<std::uint32_t>(in.particle_count());
+    const std::uint32_t nb = static_cast<std::uint32_t>(in.bond_count());
     d.n = n;
     d.nb = nb;
     d.nw = static_cast<std::uint32_t>(in.walls.size());
-    d.nm = in.n_materials;
+    d.nm = static_cast<std::uint32_t>(in.material_count());
     d.pair_cap = PairCap(in, options);
     d.nbr_cap = options.neighbors_per_particle;
-    d.bonded_contact = static_cast<std::uint32_t>(in.rules.bonded_contact);
-    d.two_sided_walls = in.rules.wall_contact == WallSideRule::kTwoSided ? 1 : 0;
+    d.bonded_contact = in.rules.bonded_contact;
+    d.wall_side = in.rules.wall_contact;
     d.use_shared = options.shared_memory && SharedBytesFor(n) <= max_shared ? 1 : 0;
     if (d.use_shared) shared_bytes = std::max(shared_bytes, SharedBytesFor(n));
     d.po = po;
@@ -204,38 +209,48 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
     d.dt = in.time_step_s;
     d.skin = in.skin_m;
     double r_max = 0.0;
-    for (double r : in.radius) r_max = std::max(r_max, r);
+    for (double r : in.particles.radius) r_max = std::max(r_max, r);
     d.cutoff = 2.0 * r_max + in.skin_m;  // CpuSystem::Rebuild's cell-grid cutoff
     d.overlap_warning_ratio = in.rules.overlap_warning_ratio;
     d.gravity = in.gravity;
     d.domain_min = in.domain_min;
     d.domain_max = in.domain_max;
     d.bond = in.bond_params;
-    for (std::size_t ww = 0; ww < in.walls.size(); ++ww) d.walls[ww] = in.walls[ww];
-
-    // Particles (CpuSystem::Create's derived quantities).
-    x.insert(x.end(), in.x.begin(), in.x.end());
-    v.insert(v.end(), in.v.begin(), in.v.end());
-    w.insert(w.end(), in.w.begin(), in.w.end());
-    radius.insert(radius.end(), in.radius.begin(), in.radius.end());
-    mass.insert(mass.end(), in.mass.begin(), in.mass.end());
-    material.insert(material.end(), in.material.begin(), in.material.end());
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const double ms = in.mass[i], r = in.radius[i];
-      inv_mass.push_back(1.0 / ms);
-      inv_inertia.push_back(1.0 / (0.4 * ms * r * r));  // solid sphere: I = (2/5) m r²
+    for (std::size_t ww = 0; ww < in.walls.size(); ++ww) {
+      const SpecWall& sw = in.walls[ww];
+      DevWall& dw = d.walls[ww];
+      dw.kind = sw.kind;
+      dw.material = sw.material;
+      dw.point = sw.point;
+      dw.normal = sw.normal;
+      dw.velocity = sw.kind == SpecWall::kPlane ? sw.velocity : Vec3{};
+      dw.radius = sw.radius;
     }
-    // Bonds, the bond_of CSR (partner ascending) and the incidence list (bond ascending).
+
+    const ParticleArrays& ip = in.particles;
+    append(P.position, ip.position);
+    append(P.velocity, ip.velocity);
+    append(P.spin, ip.spin);
+    append(P.radius, ip.radius);
+    append(P.mass, ip.mass);
+    append(P.inv_mass, ip.inv_mass);
+    append(P.inv_inertia, ip.inv_inertia);
+    append(P.material, ip.material);
+    append(P.motion, ip.motion);
+    append(P.prescribed_velocity, ip.prescribed_velocity);
+    append(P.prescribed_spin, ip.prescribed_spin);
+    append(P.external_force, ip.external_force);
+    append(P.external_moment, ip.external_moment);
+    // Bonds, the bond_of CSR (partner ascending) and the incidence list (bond ascending), as
+    // CpuSystem::Create and BuildIncidence order them.
     std::vector<std::uint32_t> degree(n + 1, 0);
     for (std::uint32_t b = 0; b < nb; ++b) {
-      const std::uint32_t i = in.bond_i[b], j = in.bond_j[b];
+      const std::uint32_t i = in.bonds.i[b], j = in.bonds.j[b];
       bond_i.push_back(i);
       bond_j.push_back(j);
-      shapes.push_back(in.bond_shape[b]);
+      shapes.push_back(in.bonds.shape[b]);
       BondHistory h{};
-      const Vec3 dd = in.x[i] - in.x[j];
-      const double dist = Norm(dd);
-      h.axis = {dd.x / dist, dd.y / dist, dd.z / dist};
+      h.axis = in.bonds.axis0[b];
       history.push_back(h);
       ++degree[i + 1];
       ++degree[j + 1];
@@ -246,23 +261,24 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
     std::vector<std::uint32_t> inc(2 * nb);
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1), fill2 = fill;
     for (std::uint32_t b = 0; b < nb; ++b) {
-      const std::uint32_t i = in.bond_i[b], j = in.bond_j[b];
+      const std::uint32_t i = in.bonds.i[b], j = in.bonds.j[b];
       of[fill[i]++] = {j, b};
       of[fill[j]++] = {i, b};
       inc[fill2[i]++] = 2 * b;
       inc[fill2[j]++] = 2 * b + 1;
     }
-    for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t i = 0; i < n; ++i) {
       std::sort(of.begin() + start[i], of.begin() + start[i + 1]);
-    bof_start.insert(bof_start.end(), start.begin(), start.end());
-    binc_start.insert(binc_start.end(), start.begin(), start.end());
+    }
+    append(bof_start, start);
+    append(binc_start, start);
     for (const auto& e : of) {
       bof_partner.push_back(e.first);
       bof_bond.push_back(e.second);
     }
-    binc.insert(binc.end(), inc.begin(), inc.end());
-    pp.insert(pp.end(), in.pp.begin(), in.pp.end());
-    pw.insert(pw.end(), in.pw.begin(), in.pw.end());
+    append(binc, inc);
+    append(pp, in.pp_params);
+    append(pw, in.pw_params);
 
     po += n;
     bo += nb;
@@ -272,6 +288,7 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
     wpo += static_cast<std::uint64_t>(d.nw) * n;
   }
   batch->shared_bytes_ = shared_bytes;
+  batch->blocks_per_sm_ = options.blocks_per_sm;
 
   BatchArrays& a = B.a;
   auto up = [&](auto** out, const auto& host) { return B.Upload(out, host); };
@@ -283,17 +300,24 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
   BondShape* dshape = nullptr;
   BondHistory* dhist = nullptr;
   ContactParams *dpp = nullptr, *dpw = nullptr;
-  for (absl::Status s : {up(&dx, x),
-                         up(&dv, v),
-                         up(&dw, w),
+  std::uint8_t* dmotion = nullptr;
+  Vec3 *dpv = nullptr, *dpw_ = nullptr, *dfe = nullptr, *dme = nullptr;
+  for (absl::Status s : {up(&dx, P.position),
+                         up(&dv, P.velocity),
+                         up(&dw, P.spin),
+                         up(&dmotion, P.motion),
+                         up(&dpv, P.prescribed_velocity),
+                         up(&dpw_, P.prescribed_spin),
+                         up(&dfe, P.external_force),
+                         up(&dme, P.external_moment),
                          B.Alloc(&a.f, po),
                          B.Alloc(&a.m, po),
                          B.Alloc(&a.x_build, po),
-                         up(&drad, radius),
-                         up(&dmass, mass),
-                         up(&dinvm, inv_mass),
-                         up(&dinvi, inv_inertia),
-                         up(&dmat, material),
+                         up(&drad, P.radius),
+                         up(&dmass, P.mass),
+                         up(&dinvm, P.inv_mass),
+                         up(&dinvi, P.inv_inertia),
+                         up(&dmat, P.material),
                          up(&dbi, bond_i),
                          up(&dbj, bond_j),
                          up(&dshape, shapes),
@@ -339,6 +363,8 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
   if (!st.ok()) return st;
   a.x = dx, a.v = dv, a.w = dw;
   a.radius = drad, a.mass = dmass, a.inv_mass = dinvm, a.inv_inertia = dinvi, a.material = dmat;
+  a.motion = dmotion, a.prescribed_v = dpv, a.prescribed_w = dpw_, a.external_f = dfe;
+  a.external_m = dme;
   a.bond_i = dbi, a.bond_j = dbj, a.bond_shape = dshape, a.bond_history = dhist;
   a.bof_start = dbs, a.bof_partner = dbp, a.bof_bond = dbb, a.binc_start = dis, a.binc = di;
   a.pp = dpp, a.pw = dpw;
@@ -355,8 +381,8 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
                      "cudaMallocHost");
 
   BPMCAL_CUDA_RETURN(
-      static_cast<cudaError_t>(
-          LaunchBatch(a, static_cast<std::uint32_t>(descs.size()), shared_bytes, true, B.stream)),
+      static_cast<cudaError_t>(LaunchBatch(a, static_cast<std::uint32_t>(descs.size()),
+                                           shared_bytes, true, options.blocks_per_sm, B.stream)),
       "initial loads");
   BPMCAL_CUDA_RETURN(cudaStreamSynchronize(B.stream), "initial loads");
   BPMCAL_CUDA_RETURN(cudaMemcpy(batch->states_.data(), B.state, sizeof(MemberState) * descs.size(),
@@ -398,9 +424,10 @@ absl::Status CudaBatch::Run(const std::vector<MemberRequest>& requests) {
   BPMCAL_CUDA_RETURN(cudaMemcpyAsync(B.watches, watches.data(), sizeof(DevWatch) * watches.size(),
                                      cudaMemcpyHostToDevice, B.stream),
                      "upload watches");
-  BPMCAL_CUDA_RETURN(static_cast<cudaError_t>(LaunchBatch(B.a, static_cast<std::uint32_t>(size()),
-                                                          shared_bytes_, false, B.stream)),
-                     "batch launch");
+  BPMCAL_CUDA_RETURN(
+      static_cast<cudaError_t>(LaunchBatch(B.a, static_cast<std::uint32_t>(size()), shared_bytes_,
+                                           false, blocks_per_sm_, B.stream)),
+      "batch launch");
   BPMCAL_CUDA_RETURN(cudaMemcpyAsync(pinned_states_, B.state, sizeof(MemberState) * size(),
                                      cudaMemcpyDeviceToHost, B.stream),
                      "read states");

@@ -22,29 +22,10 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "common/formats/scene_laws.h"
 #include "solver/backend/cuda/batch_layout.h"
+#include "solver/model/system_spec.h"
 
 namespace bpmcal::cuda {
-
-// One member, resolved (SI; every default already applied). Stand-in for the backend seam's
-// SystemSpec until it lands; the same fields.
-struct BatchMemberInput {
-  std::vector<Vec3> x, v, w;   // position [m], velocity [m/s], spin [rad/s]
-  std::vector<double> radius;  // [m]
-  std::vector<double> mass;    // [kg]
-  std::vector<std::uint32_t> material;
-  std::vector<std::uint32_t> bond_i, bond_j;
-  std::vector<BondShape> bond_shape;
-  std::vector<DevWall> walls;  // at most kMaxWalls
-  std::uint32_t n_materials = 0;
-  std::vector<ContactParams> pp;  // [mi * n_materials + mj]
-  std::vector<ContactParams> pw;  // [w * n_materials + mi]
-  BondParams bond_params;
-  LawRules rules;
-  double time_step_s = 0.0, skin_m = 0.0;
-  Vec3 gravity, domain_min, domain_max;
-};
 
 // What one member does in one Run: up to max_steps steps (0: stay), ending early after the
 // first step on which a watch fires (at most kMaxWatches).
@@ -58,6 +39,9 @@ struct BatchOptions {
   std::uint32_t neighbors_per_particle = 48;  // both sides of every listed pair
   std::uint32_t pairs_per_particle = 24;      // capacity of the pair list / particle
   bool shared_memory = true;                  // hold particle state in shared memory if it fits
+  // Kernel variant: 1 = up to 255 registers a thread (one member per SM at a time), 2 = 128
+  // registers (two per SM, some register spills). The bits do not depend on it.
+  int blocks_per_sm = 1;
 };
 
 struct DeviceInfo {
@@ -69,16 +53,17 @@ struct DeviceInfo {
 absl::StatusOr<DeviceInfo> QueryDevice(int device);
 
 // Device bytes a member takes under `options` (the accounting Create checks).
-std::uint64_t MemberDeviceBytes(const BatchMemberInput& m, const BatchOptions& options);
+std::uint64_t MemberDeviceBytes(const SystemSpec& m, const BatchOptions& options);
 
 class CudaBatch {
  public:
-  // Uploads the members and evaluates the loads at t = 0 (CpuSystem::Create's initial build).
+  // Uploads the members (SystemSpecs with their run part set: Δt, skin, domain; not retained)
+  // and evaluates the loads at t = 0 (CpuSystem::Create's initial build).
   // INVALID_ARGUMENT for a bad member (bad indices, too many walls, empty, ...);
   // RESOURCE_EXHAUSTED when the batch does not fit the device's free memory (message gives the
   // bytes per member and the largest batch that fits); UNAVAILABLE without a device.
   static absl::StatusOr<std::unique_ptr<CudaBatch>> Create(
-      const std::vector<BatchMemberInput>& members, const BatchOptions& options = {});
+      const std::vector<const SystemSpec*>& members, const BatchOptions& options = {});
   ~CudaBatch();
   CudaBatch(const CudaBatch&) = delete;
   CudaBatch& operator=(const CudaBatch&) = delete;
@@ -113,6 +98,7 @@ class CudaBatch {
   std::vector<MemberState> states_;
   MemberState* pinned_states_ = nullptr;  // page-locked copy target
   int shared_bytes_ = 0;
+  int blocks_per_sm_ = 1;
   std::uint64_t bytes_ = 0;
 };
 

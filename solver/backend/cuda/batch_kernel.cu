@@ -16,7 +16,9 @@
 
 #include "solver/backend/cuda/batch_kernel.h"
 #include "solver/backend/cuda/batch_layout.h"
-#include "solver/backend/cuda/device_model.cuh"
+#include "solver/model/integrator.h"
+#include "solver/model/kinematics.h"
+#include "solver/model/neighbor_rule.h"
 
 namespace bpmcal::cuda {
 namespace {
@@ -36,9 +38,9 @@ struct BlockVars {
   double time;
 };
 
-// Wall w's reference point at model time t (CpuSystem::WallPoint).
-__device__ __forceinline__ Vec3 WallPointAt(const DevWall& wall, double t) {
-  return wall.point + t * wall.velocity;
+// Wall w's reference point at model time t (cylinders do not move: velocity 0).
+__device__ __forceinline__ Vec3 WallPointOf(const DevWall& wall, double t) {
+  return WallPointAt(wall.point, wall.velocity, t);
 }
 
 // Exclusive prefix sum of in[0..n) into out[0..n), block-wide, returns the total. Fixed
@@ -93,7 +95,7 @@ struct Member {
   // CpuSystem::ContactBlocked with the bond's current state.
   __device__ bool Blocked(std::int32_t bond) const {
     if (bond < 0) return false;
-    return BondedContactBlocks(d.bonded_contact, a.bond_history[d.bo + bond].state);
+    return BondBlocksContact(d.bonded_contact, static_cast<int>(a.bond_history[d.bo + bond].state));
   }
 
   __device__ std::int32_t FindBond(std::uint32_t i, std::uint32_t j) const {
@@ -108,8 +110,11 @@ struct Member {
 
   __device__ double WallOverlapOf(std::uint32_t w, std::uint32_t i, double t, Vec3* normal) const {
     const DevWall& wall = d.walls[w];
-    return WallOverlap(wall.kind, WallPointAt(wall, t), wall.normal, wall.radius,
-                       d.two_sided_walls != 0, p.x[i], a.radius[d.po + i], normal);
+    if (wall.kind == 0) {
+      return PlaneOverlap(d.wall_side, WallPointOf(wall, t), wall.normal, p.x[i],
+                          a.radius[d.po + i], normal);
+    }
+    return CylinderOverlap(wall.point, wall.radius, p.x[i], a.radius[d.po + i], normal);
   }
 
   // Neighbour lists, spring transfer and gather lists (CpuSystem::Rebuild); block-wide.
@@ -235,7 +240,7 @@ struct Member {
       }
       a.x_build[d.po + i] = p.x[i];
     }
-    if (tid < d.nw) st.wall_point_build[tid] = WallPointAt(d.walls[tid], t);
+    if (tid < d.nw) st.wall_point_build[tid] = WallPointOf(d.walls[tid], t);
     if (tid == 0) {
       st.cur = new_buf;
       st.npairs = np;
@@ -273,24 +278,19 @@ struct Member {
     for (std::uint32_t k = tid; k < np; k += nt) {
       const std::uint32_t i = a.pair_i[po + k], j = a.pair_j[po + k];
       const std::uint64_t s = d.pco + k;
-      const Vec3 dv = p.x[i] - p.x[j];
       const double ri = a.radius[d.po + i], rj = a.radius[d.po + j];
-      const double rs = ri + rj;
       std::uint8_t flags = a.pair_flags[po + k];
-      if (Norm2(dv) >= rs * rs) {
-        if (flags) {
+      Vec3 nrm;
+      double overlap = 0.0;
+      if (!SpherePairOverlap(p.x[i], p.x[j], ri, rj, &nrm, &overlap)) {
+        if (flags) {  // separated: history dropped, slots zero (written once)
           a.pair_flags[po + k] = 0;
           a.pair_spring[po + k] = Vec3{};
           a.pair_fi[s] = a.pair_fj[s] = a.pair_mi[s] = a.pair_mj[s] = Vec3{};
         }
         continue;
       }
-      const double dist2 = Norm2(dv);
-      const double dist = sqrt(dist2);
-      ContactKinematics c;
-      c.n = dv / dist;
-      c.overlap = rs - dist;
-      const double ratio = c.overlap / fmin(ri, rj);
+      const double ratio = overlap / fmin(ri, rj);
       TallyRatio(ratio);
       flags |= kActive;
       if (ratio > d.overlap_warning_ratio && !(flags & kOverlapCounted)) {
@@ -298,15 +298,8 @@ struct Member {
         atomicAdd(&bv.overlap_new, 1ull);
       }
       a.pair_flags[po + k] = flags;
-      const double mi = a.mass[d.po + i], mj = a.mass[d.po + j];
-      c.r_i = ri;
-      c.r_j = rj;
-      c.r_eff = ri * rj / rs;
-      c.m_eff = mi * mj / (mi + mj);
-      c.v_i = p.v[i];
-      c.w_i = p.w[i];
-      c.v_j = p.v[j];
-      c.w_j = p.w[j];
+      const ContactKinematics c = PairKinematics(nrm, overlap, ri, rj, a.mass[d.po + i],
+                                                 a.mass[d.po + j], p.v[i], p.w[i], p.v[j], p.w[j]);
       Vec3 spring = a.pair_spring[po + k];
       const ContactParams& cp = a.pp[d.ppo + a.material[d.po + i] * d.nm + a.material[d.po + j]];
       const ContactLoads l = HertzMindlinContact(cp, c, hdt, &spring);
@@ -337,16 +330,8 @@ struct Member {
         atomicAdd(&bv.overlap_new, 1ull);
       }
       const DevWall& wall = d.walls[w];
-      ContactKinematics c;
-      c.n = normal;
-      c.overlap = overlap;
-      c.r_i = ri;
-      c.r_j = 0.0;
-      c.r_eff = ri;
-      c.m_eff = a.mass[d.po + i];
-      c.v_i = p.v[i];
-      c.w_i = p.w[i];
-      c.v_j = wall.kind == 0 ? wall.velocity : Vec3{};
+      const ContactKinematics c = WallKinematics(normal, overlap, ri, a.mass[d.po + i], p.v[i],
+                                                 p.w[i], wall.kind == 0 ? wall.velocity : Vec3{});
       Vec3 spring = a.wall_spring[s];
       const ContactLoads l =
           HertzMindlinContact(a.pw[d.pwo + w * d.nm + a.material[d.po + i]], c, hdt, &spring);
@@ -389,6 +374,8 @@ struct Member {
         f += a.wall_f[s];
         m += a.wall_m[s];
       }
+      const std::uint64_t gi = d.po + i;
+      AddExternalLoad(a.motion[gi], a.external_f[gi], a.external_m[gi], &f, &m);
       p.f[i] = f;
       p.m[i] = m;
     }
@@ -402,7 +389,8 @@ struct Member {
     }
     __syncthreads();
     if (tid == 0) {
-      st.bond_state_changed = bv.changed && d.bonded_contact != 2 /* kAlways */ ? 1 : 0;
+      // Only a state change can unblock a pair; with "always" no pair is ever blocked.
+      st.bond_state_changed = bv.changed && d.bonded_contact != BondedContactRule::kAlways ? 1 : 0;
       bv.changed = 0;
       st.overlap_contacts += bv.overlap_new;
       bv.overlap_new = 0;
@@ -423,7 +411,10 @@ struct Member {
   }
 };
 
-__global__ void __launch_bounds__(kBlockThreads) BatchKernel(BatchArrays a, int init) {
+// kMinBlocks: blocks per SM the register allocation must allow (1: up to 255 registers per
+// thread, no spills; 2: 128 registers, some spills, twice the resident members).
+template <int kMinBlocks>
+__global__ void __launch_bounds__(kBlockThreads, kMinBlocks) BatchKernel(BatchArrays a, int init) {
   extern __shared__ double smem_raw[];
   __shared__ BlockVars bv;
   __shared__ std::uint32_t scratch[kBlockThreads + 1];
@@ -492,16 +483,12 @@ __global__ void __launch_bounds__(kBlockThreads) BatchKernel(BatchArrays a, int 
       for (std::uint32_t i = tid; i < n; i += blockDim.x) {
         const std::uint64_t gi = d.po + i;
         Vec3 v = p.v[i], w = p.w[i], x = p.x[i];
-        KickDrift(dt, a.inv_mass[gi], a.inv_inertia[gi], d.gravity, p.f[i], p.m[i], &x, &v, &w);
+        KickDrift(a.motion[gi], p.f[i], p.m[i], a.inv_mass[gi], a.inv_inertia[gi], d.gravity, dt,
+                  a.prescribed_v[gi], a.prescribed_w[gi], &x, &v, &w);
         p.v[i] = v;
         p.w[i] = w;
         p.x[i] = x;
-        const double sum = x.x + x.y + x.z + v.x + v.y + v.z + w.x + w.y + w.z;
-        const bool finite = isfinite(sum);
-        if (!finite || x.x < d.domain_min.x || x.y < d.domain_min.y || x.z < d.domain_min.z ||
-            x.x > d.domain_max.x || x.y > d.domain_max.y || x.z > d.domain_max.z) {
-          atomicMin(&bv.bad, static_cast<int>(i));
-        }
+        if (Diverged(x, v, w, d.domain_min, d.domain_max)) atomicMin(&bv.bad, static_cast<int>(i));
         const double disp2 = Norm2(x - a.x_build[gi]);
         if (disp2 > 0.0) atomicMax(&bv.max_disp2_bits, __double_as_longlong(disp2));
       }
@@ -516,7 +503,7 @@ __global__ void __launch_bounds__(kBlockThreads) BatchKernel(BatchArrays a, int 
           const double sum = x.x + x.y + x.z + v.x + v.y + v.z + w.x + w.y + w.z;
           st.status = kMemberDiverged;
           st.bad_particle = i;
-          st.bad_cause = isfinite(sum) ? 2 : 1;
+          st.bad_cause = sum - sum == 0.0 ? 2 : 1;  // finite: it left the domain
         } else if (st.bond_state_changed) {
           bv.rebuild = 1;
         } else {
@@ -528,7 +515,7 @@ __global__ void __launch_bounds__(kBlockThreads) BatchKernel(BatchArrays a, int 
             for (std::uint32_t w = 0; w < d.nw; ++w) {
               if (d.walls[w].kind != 0) continue;
               wall_move = fmax(wall_move,
-                               fabs(Dot(WallPointAt(d.walls[w], bv.time) - st.wall_point_build[w],
+                               fabs(Dot(WallPointOf(d.walls[w], bv.time) - st.wall_point_build[w],
                                         d.walls[w].normal)));
             }
             bv.rebuild = delta + wall_move > d.skin;
@@ -589,18 +576,20 @@ int MaxSharedBytes(int device) {
   }
   // The kernel's static shared memory (MemberDesc, scratch, scalars) comes off the top.
   cudaFuncAttributes attr{};
-  if (cudaFuncGetAttributes(&attr, BatchKernel) != cudaSuccess) return 0;
+  if (cudaFuncGetAttributes(&attr, BatchKernel<1>) != cudaSuccess) return 0;
   return optin - static_cast<int>(attr.sharedSizeBytes);
 }
 
 int LaunchBatch(const BatchArrays& arrays, std::uint32_t members, int shared_bytes, bool init,
-                void* stream) {
+                int blocks_per_sm, void* stream) {
   if (members == 0) return cudaSuccess;
-  cudaError_t e =
-      cudaFuncSetAttribute(BatchKernel, cudaFuncAttributeMaxDynamicSharedMemorySize, shared_bytes);
+  void (*kernel)(BatchArrays, int) = BatchKernel<1>;
+  if (blocks_per_sm >= 2) kernel = BatchKernel<2>;
+  cudaError_t e = cudaFuncSetAttribute(reinterpret_cast<const void*>(kernel),
+                                       cudaFuncAttributeMaxDynamicSharedMemorySize, shared_bytes);
   if (e != cudaSuccess) return e;
-  BatchKernel<<<members, kBlockThreads, shared_bytes, static_cast<cudaStream_t>(stream)>>>(
-      arrays, init ? 1 : 0);
+  kernel<<<members, kBlockThreads, shared_bytes, static_cast<cudaStream_t>(stream)>>>(arrays,
+                                                                                      init ? 1 : 0);
   return cudaGetLastError();
 }
 

@@ -17,8 +17,9 @@ int SharedBytesFor(std::uint32_t particles);
 // (0 on error).
 int MaxSharedBytes(int device);
 // init: the first build and the loads at t = 0 (no step). Otherwise every running member
-// steps until it reaches its target step, stops, diverges, overflows or fills its samples.
+// steps until it reaches its target step, a watch fires, it diverges or a list overflows.
+// blocks_per_sm 1 or 2: the kernel variant's register budget (same bits either way).
 int LaunchBatch(const BatchArrays& arrays, std::uint32_t members, int shared_bytes, bool init,
-                void* stream);
+                int blocks_per_sm, void* stream);
 
 }  // namespace bpmcal::cuda

@@ -17,6 +17,7 @@
 
 #include "solver/model/bond.h"
 #include "solver/model/contact.h"
+#include "solver/model/law_rules.h"
 #include "solver/model/vec3.h"
 
 namespace bpmcal::cuda {
@@ -25,7 +26,7 @@ inline constexpr int kMaxWalls = 8;        // walls per member (a compaction has
 inline constexpr int kBlockThreads = 256;  // threads per member (one block)
 
 struct DevWall {
-  std::uint32_t kind = 0;  // 0 plane, 1 vertical cylinder (CpuWall::Kind)
+  std::uint32_t kind = 0;  // SpecWall::Kind: 0 plane, 1 vertical cylinder
   std::uint32_t material = 0;
   Vec3 point;     // plane: point at t = 0; cylinder: a point on the axis [m]
   Vec3 normal;    // plane: unit normal towards the particles
@@ -50,9 +51,9 @@ struct MemberDesc {
   std::uint32_t pair_cap = 0;                   // capacity of each pair buffer
   std::uint32_t nbr_cap = 0;                    // neighbour entries per particle
   std::uint32_t n_watches = 0;
-  std::uint32_t bonded_contact = 0;   // BondedContactRule
-  std::uint32_t two_sided_walls = 0;  // WallSideRule::kTwoSided
-  std::uint32_t use_shared = 0;       // particle state held in shared memory
+  BondedContactRule bonded_contact = BondedContactRule::kAfterYield;
+  WallSideRule wall_side = WallSideRule::kOneSided;
+  std::uint32_t use_shared = 0;  // particle state held in shared memory
   // Offsets into the concatenated arrays.
   std::uint64_t po = 0;    // particles: x, v, w, f, m, x_build, radius, ... (n each)
   std::uint64_t bo = 0;    // bonds (nb each); bond_of / bond incidence: 2 bo (2 nb each)
@@ -107,6 +108,9 @@ struct BatchArrays {
   Vec3 *x = nullptr, *v = nullptr, *w = nullptr, *f = nullptr, *m = nullptr, *x_build = nullptr;
   const double *radius = nullptr, *mass = nullptr, *inv_mass = nullptr, *inv_inertia = nullptr;
   const std::uint32_t* material = nullptr;
+  const std::uint8_t* motion = nullptr;  // ParticleMotionFlags (physics.md §2.6)
+  const Vec3 *prescribed_v = nullptr, *prescribed_w = nullptr;
+  const Vec3 *external_f = nullptr, *external_m = nullptr;
   // Bonds.
   const std::uint32_t *bond_i = nullptr, *bond_j = nullptr;
   const BondShape* bond_shape = nullptr;
@@ -139,7 +143,8 @@ struct BatchArrays {
 
 // Device bytes per particle, bond, pair slot and wall pair (batch.cc's accounting; the kernel's
 // arrays above, counted once). nbr_cap neighbour entries per particle are extra.
-inline constexpr std::uint64_t kBytesPerParticle = 6 * 24 + 4 * 8 + 4 + 4 * 4 + 2 * 4 + 2 * 4;
+inline constexpr std::uint64_t kBytesPerParticle =
+    6 * 24 + 4 * 8 + 4 + 1 + 4 * 24 + 4 * 4 + 2 * 4 + 2 * 4;
 inline constexpr std::uint64_t kBytesPerNeighbor = 4 + 4 + 4;
 inline constexpr std::uint64_t kBytesPerBond =
     2 * 4 + sizeof(BondShape) + sizeof(BondHistory) + 8 + 3 * 24 + 2 * (4 + 4 + 4);
