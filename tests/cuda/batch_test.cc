@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "solver/backend/backend.h"
 #include "solver/backend/cuda/batch.h"
 #include "solver/backend/cuda/law_kernels.h"
 #include "tests/cuda/cuda_scenes.h"
@@ -47,13 +48,15 @@ TEST(CudaBatch, CoarseBeadCompactionAgreesWithCpu) {
   ASSERT_TRUE(c.ok()) << c.status();
 
   // CPU: the force every kChunk steps, and the stop at the first step with F ≥ F_stop.
-  auto cpu = CpuSystem::Create(c->scene, c->cpu);
+  BackendOptions bo;
+  bo.threads = 1;
+  auto cpu = CreateCpuBackend(c->spec, bo);
   ASSERT_TRUE(cpu.ok()) << cpu.status();
   std::vector<double> f_cpu;
   std::uint64_t stop_cpu = 0;
-  std::string cause;
   while ((*cpu)->steps() < kMaxSteps) {
-    ASSERT_LT((*cpu)->Step(&cause), 0) << cause;
+    const AdvanceResult adv = (*cpu)->Advance(AdvanceRequest{1, {}});
+    ASSERT_LT(adv.diverged_particle, 0) << adv.cause;
     const double f = (*cpu)->wall_force(c->piston).z;
     if ((*cpu)->steps() % kChunk == 0) f_cpu.push_back(f);
     if (f >= kStopForce) {
@@ -70,7 +73,7 @@ TEST(CudaBatch, CoarseBeadCompactionAgreesWithCpu) {
   std::vector<double> f_gpu;
   MemberRequest req;
   req.max_steps = kChunk;
-  req.watches.push_back({static_cast<std::uint32_t>(c->piston), {0, 0, 1}, kStopForce});
+  req.watches.push_back({static_cast<std::uint32_t>(c->piston), 2, 1.0, kStopForce});
   while (g.state(0).steps < kMaxSteps) {
     ASSERT_TRUE(g.Run({req}).ok());
     ASSERT_NE(g.state(0).status, kMemberDiverged) << g.Failure(0);
@@ -99,7 +102,9 @@ TEST(CudaBatch, CoarseBeadCompactionAgreesWithCpu) {
   std::vector<std::uint8_t> st_gpu;
   ASSERT_TRUE(g.ReadBonds(0, &st_gpu, nullptr).ok());
   std::uint32_t count_cpu[4] = {0, 0, 0, 0}, count_gpu[4] = {0, 0, 0, 0};
-  for (std::size_t b = 0; b < (*cpu)->bond_count(); ++b) ++count_cpu[(*cpu)->bond_state(b)];
+  std::vector<BondRecord> bonds_cpu;
+  (*cpu)->ReadBonds(&bonds_cpu);
+  for (const BondRecord& b : bonds_cpu) ++count_cpu[b.state];
   for (std::uint8_t s : st_gpu) ++count_gpu[s];
   const double tol = 0.005 * static_cast<double>(st_gpu.size());
   for (int s = 0; s < 4; ++s) {
@@ -110,7 +115,9 @@ TEST(CudaBatch, CoarseBeadCompactionAgreesWithCpu) {
   // Bits (reported, and expected: the same operations in the same order).
   std::vector<Vec3> x_gpu;
   ASSERT_TRUE(g.ReadParticles(0, &x_gpu, nullptr, nullptr, nullptr).ok());
-  const bool bits = stop_gpu == stop_cpu && SameBits(x_gpu, (*cpu)->positions());
+  const ParticleView pv = (*cpu)->Particles();
+  const std::vector<Vec3> x_cpu(pv.position, pv.position + pv.count);
+  const bool bits = stop_gpu == stop_cpu && SameBits(x_gpu, x_cpu);
   ::testing::Test::RecordProperty("r2", std::to_string(r2));
   ::testing::Test::RecordProperty("stop_step_cpu", std::to_string(stop_cpu));
   ::testing::Test::RecordProperty("stop_step_gpu", std::to_string(stop_gpu));

@@ -11,7 +11,6 @@
 #include "bpmcal/v1/scene.pb.h"
 #include "common/formats/system_resolve.h"
 #include "common/formats/validate.h"
-#include "solver/backend/cpu/system.h"
 #include "solver/model/system_spec.h"
 #include "solver/scenario/run.h"
 #include "tests/physics/physics_testing.h"
@@ -55,11 +54,10 @@ inline v1::Scene PaperBead(std::uint64_t seed) {
 
 // A prepared bead between plates: bottom at the lowest particle bottom (normal +z), piston
 // `gap` above the top (normal −z) moving at −v_p ẑ; skin 0.1 r_min; domain the bead's box
-// grown by 10 bead sizes. `scene` and `cpu` build the CPU backend, `spec` (ResolveScene plus
-// the same run part) the CUDA one.
+// grown by 10 bead sizes; `spec` is ResolveScene of that scene plus the run part (Δt, skin,
+// domain), for either backend.
 struct Compaction {
   v1::Scene scene;
-  CpuSystemOptions cpu;
   SystemSpec spec;
   int piston = -1, bottom = -1;
 };
@@ -87,18 +85,13 @@ inline absl::StatusOr<Compaction> MakeCompaction(const v1::Scene& bead, double v
   c.piston = 1;
   if (dt <= 0.0) dt = RecommendedTimeStep(c.scene);
   const double size = 10.0 * (hi - lo);
-  c.cpu.time_step_s = dt;
-  c.cpu.skin_m = 0.1 * r_min;
-  c.cpu.threads = 1;
-  c.cpu.domain_min = bmin - Vec3{size, size, size};
-  c.cpu.domain_max = bmax + Vec3{size, size, size};
   absl::StatusOr<SystemSpec> spec = ResolveScene(c.scene);
   if (!spec.ok()) return spec.status();
   c.spec = *std::move(spec);
   c.spec.time_step_s = dt;
-  c.spec.skin_m = c.cpu.skin_m;
-  c.spec.domain_min = c.cpu.domain_min;
-  c.spec.domain_max = c.cpu.domain_max;
+  c.spec.skin_m = 0.1 * r_min;
+  c.spec.domain_min = bmin - Vec3{size, size, size};
+  c.spec.domain_max = bmax + Vec3{size, size, size};
   return c;
 }
 

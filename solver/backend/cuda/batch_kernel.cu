@@ -405,7 +405,9 @@ struct Member {
   __device__ int FiredWatch(const DevWatch* watches) const {
     for (std::uint32_t k = 0; k < d.n_watches; ++k) {
       const DevWatch& wt = watches[k];
-      if (Dot(st.wall_force[wt.wall], wt.direction) >= wt.threshold) return static_cast<int>(k);
+      const Vec3 f = st.wall_force[wt.wall];
+      const double c = wt.axis == 0 ? f.x : wt.axis == 1 ? f.y : f.z;
+      if (wt.sign * c >= wt.threshold) return static_cast<int>(k);
     }
     return -1;
   }

@@ -36,12 +36,13 @@ struct DevWall {
 
 inline constexpr int kMaxWatches = 4;  // wall-force watches per member
 
-// Fires after a step where Dot(wall_force[wall], direction) >= threshold [N] (the Backend
-// seam's WallForceWatch): the device-side stop conditions, checked every step, so a member
-// stops on the very step the CPU would.
+// Fires after a step where sign × wall_force[wall][axis] >= threshold [N] (the Backend seam's
+// WallForceWatch, same expression): the device-side stop conditions, checked every step, so a
+// member stops on the very step the CPU would.
 struct DevWatch {
   std::uint32_t wall = 0;
-  Vec3 direction;
+  std::int32_t axis = 2;  // 0, 1, 2 = x, y, z
+  double sign = 1.0;
   double threshold = 0.0;
 };
 
