@@ -39,7 +39,8 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
       options.exact_threads && options.threads > 0
           ? options.threads
           : ThreadsForRun(options.threads, run.system.particle_count() + run.system.bond_count());
-  absl::StatusOr<std::unique_ptr<Backend>> created = CreateCpuBackend(run.system, bo);
+  absl::StatusOr<std::unique_ptr<Backend>> created =
+      options.backend ? options.backend(run.system, bo) : CreateCpuBackend(run.system, bo);
   if (!created.ok()) return created.status();
   Backend& sys = **created;
 

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,7 @@
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
 #include "common/formats/validate.h"  // ValidateSpec, RecommendedTimeStep
+#include "solver/backend/backend.h"
 
 namespace bpmcal {
 
@@ -76,6 +78,12 @@ struct RunOptions {
   // Every outputs.vtk_interval_s from t = 0, and once more at the stop (final = true) unless
   // the last interval snapshot fell on it.
   std::function<void(const Snapshot&)> on_snapshot;
+  // The backend to run on; empty: the CPU backend (CreateCpuBackend with the team above).
+  // Injected by the caller so scenario/ links no GPU code (the CLI and worker pass
+  // CreateCudaBackend for --backend cuda). Results then carry that backend's name and device.
+  std::function<absl::StatusOr<std::unique_ptr<Backend>>(const SystemSpec&,
+                                                         const BackendOptions&)>
+      backend;
 };
 
 // Expands scene.agglomerate (if set) into particles and bonds; returns the scene to simulate

@@ -12,3 +12,9 @@ target_link_libraries(cuda_batch_test PRIVATE bpmcal_cuda bpmcal_solver bpmcal_p
                       GTest::gtest_main)
 gtest_discover_tests(cuda_batch_test PROPERTIES LABELS "cuda" TIMEOUT 300
                      DISCOVERY_MODE PRE_TEST)
+
+add_executable(cuda_run_agreement_test run_agreement_test.cc)
+target_link_libraries(cuda_run_agreement_test PRIVATE bpmcal_cuda bpmcal_solver
+                      bpmcal_physics_testing GTest::gtest_main)
+gtest_discover_tests(cuda_run_agreement_test PROPERTIES LABELS "cuda" TIMEOUT 300
+                     DISCOVERY_MODE PRE_TEST)

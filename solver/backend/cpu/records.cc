@@ -3,24 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/backend/bond_stats.h"
 #include "solver/backend/cpu/system.h"
 
 namespace bpmcal {
 
 BondStatistics CpuSystem::BondStats(const std::vector<double>& edges) const {
-  BondStatistics s;
-  const std::size_t bins = edges.size() - 1;
-  s.histogram.assign(bins, 0);
-  const double lo = edges.front(), width = (edges.back() - edges.front()) / bins;
-  for (std::size_t b = 0; b < bond_count(); ++b) {
-    const std::uint8_t st = bond_state(b);
-    ++s.count[st < 4 ? st : 3];
-    if (st == kBondRemoved) continue;
-    const double x = (bond_stress_[b] - lo) / width;
-    const long k = x < 0.0 ? 0 : std::min(static_cast<long>(x), static_cast<long>(bins) - 1);
-    ++s.histogram[k];
-  }
-  return s;
+  return BinBondStats(
+      bond_count(), [&](std::size_t b) { return bond_state(b); },
+      [&](std::size_t b) { return bond_stress_[b]; }, edges);
 }
 
 void CpuSystem::ReadBonds(std::vector<BondRecord>* out) const {

@@ -87,6 +87,19 @@ class CudaBatch {
   // Bond states (kBond* values) and normal stresses σ [Pa] of member m.
   absl::Status ReadBonds(std::size_t m, std::vector<std::uint8_t>* state,
                          std::vector<double>* stress) const;
+  // Everything a host reader needs of member m at its current step (one copy per array).
+  struct HostState {
+    std::vector<Vec3> x, v, w, f, m;                  // particles
+    std::vector<BondHistory> bond_history;            // bonds
+    std::vector<double> bond_stress;
+    std::vector<Vec3> bond_f, bond_mi, bond_mj;       // loads on i (on j: −f) and moments
+    std::vector<std::uint32_t> pair_i, pair_j;        // live pair list, ascending (i, j)
+    std::vector<std::uint8_t> pair_flags;             // bit 0: touched at the last evaluation
+    std::vector<Vec3> pair_spring, pair_fi, pair_mi;  // tangential spring, loads on i
+    std::vector<std::uint8_t> wall_listed;            // [w n + i]
+    std::vector<Vec3> wall_spring, wall_f, wall_m;    // [w n + i]
+  };
+  absl::Status ReadMember(std::size_t m, HostState* out) const;
   std::uint64_t device_bytes() const { return bytes_; }
   bool uses_shared_memory(std::size_t m) const { return members_[m].use_shared != 0; }
 
