@@ -35,3 +35,7 @@ endif()
 if(BPMCAL_HAVE_CUDA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/backend/cuda/CMakeLists.txt)
   add_subdirectory(backend/cuda)
 endif()
+if(BPMCAL_HAVE_CUDA AND TARGET bpmcal-sim AND TARGET bpmcal_cuda)
+  target_link_libraries(bpmcal-sim PRIVATE bpmcal_cuda)  # bpmcal-sim run --backend cuda
+  target_compile_definitions(bpmcal-sim PRIVATE BPMCAL_WITH_CUDA=1)
+endif()

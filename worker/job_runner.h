@@ -44,4 +44,9 @@ class JobRunner {
 // The result does not depend on the thread count (run.h contract).
 std::unique_ptr<JobRunner> MakeCpuJobRunner(int threads);
 
+// The CUDA backend on GPU `device` (only in a build with CUDA; cuda_job_runner.cc): advertises
+// BACKEND_CUDA, the device's name and memory. UNAVAILABLE without a driver or GPU,
+// INVALID_ARGUMENT for a device that does not exist. One job at a time.
+absl::StatusOr<std::unique_ptr<JobRunner>> MakeCudaJobRunner(int device);
+
 }  // namespace bpmcal::worker

@@ -48,12 +48,27 @@ int Main(int argc, char** argv) {
   }
   bpmcal::SetUpLogging("bpmcal-worker", flags->log_level);
 
-  if (flags->backend != "cpu") {
+  std::unique_ptr<bpmcal::worker::JobRunner> backend_runner;
+  if (flags->backend == "cuda") {
+#if defined(BPMCAL_WITH_CUDA)
+    auto cuda_runner = bpmcal::worker::MakeCudaJobRunner(flags->device);
+    if (!cuda_runner.ok()) {
+      spdlog::error("event=bad_backend backend=cuda device={} error=\"{}\"", flags->device,
+                    cuda_runner.status().ToString());
+      return kExitUsage;
+    }
+    backend_runner = *std::move(cuda_runner);
+#else
     spdlog::error(
-        "event=bad_backend backend={} reason=\"the CUDA backend is not built into "
-        "this worker yet\"",
-        flags->backend);
+        "event=bad_backend backend=cuda reason=\"this worker was built without the CUDA "
+        "backend\"");
     return kExitUsage;
+#endif
+  } else if (flags->backend != "cpu") {
+    spdlog::error("event=bad_backend backend={} reason=\"unknown backend\"", flags->backend);
+    return kExitUsage;
+  } else {
+    backend_runner = bpmcal::worker::MakeCpuJobRunner(flags->threads);
   }
   bpmcal::net::ConnectionOptions connection;
   connection.server = flags->server;
@@ -65,8 +80,7 @@ int Main(int argc, char** argv) {
     return kExitUsage;
   }
   bpmcal::worker::RunStats run_stats;
-  auto runner = bpmcal::worker::MakeMeteredJobRunner(
-      bpmcal::worker::MakeCpuJobRunner(flags->threads), &run_stats);
+  auto runner = bpmcal::worker::MakeMeteredJobRunner(std::move(backend_runner), &run_stats);
   const bpmcal::v1::Capabilities caps = runner->Capabilities();
   bpmcal::worker::Worker worker(flags->config, bpmcal::v1::WorkerService::NewStub(*channel),
                                 std::move(runner));

@@ -24,6 +24,9 @@
 #include "solver/scenario/rate_check.h"
 #include "solver/scenario/run.h"
 #include "solver/structure/agglomerate.h"
+#if defined(BPMCAL_WITH_CUDA)
+#include "solver/backend/cuda/cuda_backend.h"
+#endif
 
 namespace bpmcal {
 namespace {
@@ -46,7 +49,8 @@ usage:
       Expand scene.agglomerate (of a scene, a bare AgglomerateSpec or a spec file) into explicit
       particles and bonds; write the scene as JSON and print the structure statistics.
   bpmcal-sim run SPEC.json [--scenario SCENARIO.json] --out DIR [--threads N] [--vtk]
-                 [--vtk-interval SECONDS] [--overwrite] [--quiet]
+                 [--vtk-interval SECONDS] [--overwrite] [--quiet] [--backend cpu|cuda]
+                 [--device N]
       Run a simulation. SPEC.json is a SimulationSpec {"scene", "scenario"}; with --scenario it
       is a scene file and the scenario comes from SCENARIO.json. Writes into DIR: curve.csv,
       bond_stats.csv, summary.json, spec.json (the input), states.csv + walls.csv (dynamic
@@ -56,6 +60,8 @@ usage:
       --threads N      most OpenMP threads (0 = the usable cores); a run takes one per 2000
                        particles + bonds, never more than the cores; results do not
                        depend on it
+      --backend B      cpu (default) or cuda (needs a build with CUDA and a GPU); --device N
+                       picks the GPU (default 0); summary.json names backend and device
       --vtk            write snapshots every scenario.outputs.vtk_interval_s (or --vtk-interval)
       --overwrite      replace an existing, non-empty DIR
       --quiet          no progress output
@@ -112,6 +118,8 @@ struct Args {
   bool allow_unmapped = false;
   double prefix_fraction = 1.0, max_r2_loss = 1e-3;
   int threads = 0;
+  std::string backend = "cpu";
+  int device = 0;
   bool vtk = false, overwrite = false, quiet = false;
   double vtk_interval_s = 0.0;
 };
@@ -133,6 +141,12 @@ std::string Parse(int argc, char** argv, Args& a) {
     } else if (arg == "--threads") {
       if (!value(v) || !absl::SimpleAtoi(v, &a.threads) || a.threads < 0)
         return "--threads needs an integer >= 0";
+    } else if (arg == "--backend") {
+      if (!value(a.backend) || (a.backend != "cpu" && a.backend != "cuda"))
+        return "--backend needs cpu or cuda";
+    } else if (arg == "--device") {
+      if (!value(v) || !absl::SimpleAtoi(v, &a.device) || a.device < 0)
+        return "--device needs an integer >= 0";
     } else if (arg == "--vtk-interval") {
       if (!value(v) || !absl::SimpleAtod(v, &a.vtk_interval_s) || !(a.vtk_interval_s > 0))
         return "--vtk-interval needs a time in s > 0";
@@ -244,6 +258,20 @@ int Run(const Args& a) {
   ProgressPrinter progress(stderr, ProgressPrinter::ModeFor(stderr, a.quiet));
   RunOptions options;
   options.threads = a.threads;
+  if (a.backend == "cuda") {
+#if defined(BPMCAL_WITH_CUDA)
+    const int device = a.device;
+    options.backend = [device](const SystemSpec& s, const BackendOptions& b) {
+      BackendOptions o = b;
+      o.device = device;
+      return CreateCudaBackend(s, o);
+    };
+#else
+    return Fail(absl::FailedPreconditionError(
+                    "--backend cuda: this bpmcal-sim was built without the CUDA backend"),
+                kUsage);
+#endif
+  }
   options.on_progress = [&](const RunProgress& p) { progress.Report(p); };
   options.cancelled = [] { return g_interrupted != 0; };
   if (a.vtk) {

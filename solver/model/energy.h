@@ -23,8 +23,8 @@ namespace bpmcal {
 
 // U_n + U_t of a contact with overlap ξ > 0 [m], effective radius r* [m] and tangential
 // spring ξ_t [m] [J].
-BPMCAL_HD BPMCAL_INLINE double ContactElasticEnergy(const ContactParams& p, double r_eff,
-                                                    double xi, Vec3 spring) {
+BPMCAL_HD BPMCAL_INLINE double ContactElasticEnergy(const ContactParams& p, double r_eff, double xi,
+                                                    Vec3 spring) {
   const double root = sqrt(r_eff * xi);
   const double normal = (8.0 / 15.0) * p.e_star * root * xi * xi;
   const double k_t = 8.0 * p.g_star * root;

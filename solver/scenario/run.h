@@ -81,8 +81,7 @@ struct RunOptions {
   // The backend to run on; empty: the CPU backend (CreateCpuBackend with the team above).
   // Injected by the caller so scenario/ links no GPU code (the CLI and worker pass
   // CreateCudaBackend for --backend cuda). Results then carry that backend's name and device.
-  std::function<absl::StatusOr<std::unique_ptr<Backend>>(const SystemSpec&,
-                                                         const BackendOptions&)>
+  std::function<absl::StatusOr<std::unique_ptr<Backend>>(const SystemSpec&, const BackendOptions&)>
       backend;
 };
 

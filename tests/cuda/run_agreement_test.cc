@@ -58,28 +58,28 @@ TEST(CudaRun, CoarseBeadCompactionMatchesCpuThroughRunSimulation) {
   ASSERT_GT(gpu->bond_stats_size(), 0);
   const v1::BondStatsSample& bc = cpu->bond_stats(cpu->bond_stats_size() - 1);
   const v1::BondStatsSample& bg = gpu->bond_stats(gpu->bond_stats_size() - 1);
-  const double bonds = bc.intact() + bc.quasi_broken_compression() + bc.quasi_broken_tension() +
-                       bc.removed();
+  const double bonds =
+      bc.intact() + bc.quasi_broken_compression() + bc.quasi_broken_tension() + bc.removed();
   const double tol = 0.005 * bonds;
   EXPECT_LE(std::fabs(double(bg.intact()) - bc.intact()), tol);
   EXPECT_LE(std::fabs(double(bg.quasi_broken_compression()) - bc.quasi_broken_compression()), tol);
   EXPECT_LE(std::fabs(double(bg.quasi_broken_tension()) - bc.quasi_broken_tension()), tol);
   EXPECT_LE(std::fabs(double(bg.removed()) - bc.removed()), tol);
   // The same bits are expected (same operations in the same order); reported, not required.
-  const bool same = cpu->SerializeAsString().size() > 0 &&
-                    cpu->curve_size() == gpu->curve_size() &&
+  const bool same = cpu->SerializeAsString().size() > 0 && cpu->curve_size() == gpu->curve_size() &&
                     cpu->facts().steps() == gpu->facts().steps();
   bool bits = same;
   for (int k = 0; bits && k < n; ++k) {
     const double a = cpu->curve(k).piston_force_n(), b = gpu->curve(k).piston_force_n();
     bits = std::memcmp(&a, &b, sizeof(double)) == 0;
   }
-  std::printf("RunSimulation coarse bead: steps cpu %llu gpu %llu, curve points %d/%d, R2 %.12f, "
-              "curve bit-identical: %s, cpu %.3f s, gpu %.3f s (%s)\n",
-              static_cast<unsigned long long>(cpu->facts().steps()),
-              static_cast<unsigned long long>(gpu->facts().steps()), cpu->curve_size(),
-              gpu->curve_size(), r2, bits ? "yes" : "no", cpu->facts().wall_time_s(),
-              gpu->facts().wall_time_s(), gpu->facts().device().c_str());
+  std::printf(
+      "RunSimulation coarse bead: steps cpu %llu gpu %llu, curve points %d/%d, R2 %.12f, "
+      "curve bit-identical: %s, cpu %.3f s, gpu %.3f s (%s)\n",
+      static_cast<unsigned long long>(cpu->facts().steps()),
+      static_cast<unsigned long long>(gpu->facts().steps()), cpu->curve_size(), gpu->curve_size(),
+      r2, bits ? "yes" : "no", cpu->facts().wall_time_s(), gpu->facts().wall_time_s(),
+      gpu->facts().device().c_str());
 }
 
 }  // namespace

@@ -514,30 +514,27 @@ absl::Status CudaBatch::ReadMember(std::size_t m, HostState* o) const {
   const BatchArrays& a = buf_->a;
   const std::uint64_t live = 2 * d.pco + static_cast<std::uint64_t>(states_[m].cur) * d.pair_cap;
   const std::uint64_t np = states_[m].npairs, nwp = static_cast<std::uint64_t>(d.nw) * d.n;
-  for (absl::Status s : {Download(&o->x, a.x, d.po, d.n), Download(&o->v, a.v, d.po, d.n),
-                         Download(&o->w, a.w, d.po, d.n), Download(&o->f, a.f, d.po, d.n),
-                         Download(&o->m, a.m, d.po, d.n),
-                         Download(&o->bond_history,
-                                  static_cast<const BondHistory*>(a.bond_history), d.bo, d.nb),
-                         Download(&o->bond_stress, static_cast<const double*>(a.bond_stress), d.bo,
-                                  d.nb),
-                         Download(&o->bond_f, static_cast<const Vec3*>(a.bond_f), d.bo, d.nb),
-                         Download(&o->bond_mi, static_cast<const Vec3*>(a.bond_mi), d.bo, d.nb),
-                         Download(&o->bond_mj, static_cast<const Vec3*>(a.bond_mj), d.bo, d.nb),
-                         Download(&o->pair_i, static_cast<const std::uint32_t*>(a.pair_i), live, np),
-                         Download(&o->pair_j, static_cast<const std::uint32_t*>(a.pair_j), live, np),
-                         Download(&o->pair_flags, static_cast<const std::uint8_t*>(a.pair_flags),
-                                  live, np),
-                         Download(&o->pair_spring, static_cast<const Vec3*>(a.pair_spring), live,
-                                  np),
-                         Download(&o->pair_fi, static_cast<const Vec3*>(a.pair_fi), d.pco, np),
-                         Download(&o->pair_mi, static_cast<const Vec3*>(a.pair_mi), d.pco, np),
-                         Download(&o->wall_listed, static_cast<const std::uint8_t*>(a.wall_listed),
-                                  d.wpo, nwp),
-                         Download(&o->wall_spring, static_cast<const Vec3*>(a.wall_spring), d.wpo,
-                                  nwp),
-                         Download(&o->wall_f, static_cast<const Vec3*>(a.wall_f), d.wpo, nwp),
-                         Download(&o->wall_m, static_cast<const Vec3*>(a.wall_m), d.wpo, nwp)}) {
+  for (absl::Status s :
+       {Download(&o->x, a.x, d.po, d.n),
+        Download(&o->v, a.v, d.po, d.n),
+        Download(&o->w, a.w, d.po, d.n),
+        Download(&o->f, a.f, d.po, d.n),
+        Download(&o->m, a.m, d.po, d.n),
+        Download(&o->bond_history, static_cast<const BondHistory*>(a.bond_history), d.bo, d.nb),
+        Download(&o->bond_stress, static_cast<const double*>(a.bond_stress), d.bo, d.nb),
+        Download(&o->bond_f, static_cast<const Vec3*>(a.bond_f), d.bo, d.nb),
+        Download(&o->bond_mi, static_cast<const Vec3*>(a.bond_mi), d.bo, d.nb),
+        Download(&o->bond_mj, static_cast<const Vec3*>(a.bond_mj), d.bo, d.nb),
+        Download(&o->pair_i, static_cast<const std::uint32_t*>(a.pair_i), live, np),
+        Download(&o->pair_j, static_cast<const std::uint32_t*>(a.pair_j), live, np),
+        Download(&o->pair_flags, static_cast<const std::uint8_t*>(a.pair_flags), live, np),
+        Download(&o->pair_spring, static_cast<const Vec3*>(a.pair_spring), live, np),
+        Download(&o->pair_fi, static_cast<const Vec3*>(a.pair_fi), d.pco, np),
+        Download(&o->pair_mi, static_cast<const Vec3*>(a.pair_mi), d.pco, np),
+        Download(&o->wall_listed, static_cast<const std::uint8_t*>(a.wall_listed), d.wpo, nwp),
+        Download(&o->wall_spring, static_cast<const Vec3*>(a.wall_spring), d.wpo, nwp),
+        Download(&o->wall_f, static_cast<const Vec3*>(a.wall_f), d.wpo, nwp),
+        Download(&o->wall_m, static_cast<const Vec3*>(a.wall_m), d.wpo, nwp)}) {
     if (!s.ok()) return s;
   }
   return absl::OkStatus();

@@ -89,8 +89,8 @@ class CudaBatch {
                          std::vector<double>* stress) const;
   // Everything a host reader needs of member m at its current step (one copy per array).
   struct HostState {
-    std::vector<Vec3> x, v, w, f, m;                  // particles
-    std::vector<BondHistory> bond_history;            // bonds
+    std::vector<Vec3> x, v, w, f, m;        // particles
+    std::vector<BondHistory> bond_history;  // bonds
     std::vector<double> bond_stress;
     std::vector<Vec3> bond_f, bond_mi, bond_mj;       // loads on i (on j: −f) and moments
     std::vector<std::uint32_t> pair_i, pair_j;        // live pair list, ascending (i, j)

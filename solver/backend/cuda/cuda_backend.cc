@@ -335,8 +335,7 @@ absl::StatusOr<std::unique_ptr<BatchBackend>> CreateCudaBatchBackend(
 
 absl::StatusOr<std::unique_ptr<Backend>> CreateCudaBackend(const SystemSpec& spec,
                                                            const BackendOptions& options) {
-  absl::StatusOr<std::unique_ptr<BatchBackend>> batch =
-      CreateCudaBatchBackend({&spec}, options);
+  absl::StatusOr<std::unique_ptr<BatchBackend>> batch = CreateCudaBatchBackend({&spec}, options);
   if (!batch.ok()) return batch.status();
   return std::unique_ptr<Backend>(new CudaBackend(*std::move(batch)));
 }
