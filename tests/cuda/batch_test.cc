@@ -38,6 +38,21 @@ TEST(CudaBatch, RefusesBadMemberBeforeTouchingTheDevice) {
   ASSERT_FALSE(batch.ok());
   EXPECT_EQ(batch.status().code(), absl::StatusCode::kInvalidArgument) << batch.status();
   EXPECT_NE(batch.status().message().find("member 0"), std::string::npos) << batch.status();
+
+  // A valid member beside one with more walls than a member may have: the second is named.
+  auto c = MakeCompaction(CoarseBead(1), 0.1, 1e-12, 0.0);
+  ASSERT_TRUE(c.ok()) << c.status();
+  SystemSpec walls = c->spec;
+  while (walls.walls.size() <= static_cast<std::size_t>(kMaxWalls)) {
+    walls.walls.push_back(walls.walls[0]);
+    walls.pw_params.insert(walls.pw_params.end(), c->spec.pw_params.begin(),
+                           c->spec.pw_params.begin() + walls.material_count());
+  }
+  batch = CudaBatch::Create({&c->spec, &walls});
+  ASSERT_FALSE(batch.ok());
+  EXPECT_EQ(batch.status().code(), absl::StatusCode::kInvalidArgument) << batch.status();
+  EXPECT_NE(batch.status().message().find("member 1"), std::string::npos) << batch.status();
+  EXPECT_NE(batch.status().message().find("walls"), std::string::npos) << batch.status();
 }
 
 TEST(CudaBatch, CoarseBeadCompactionAgreesWithCpu) {
