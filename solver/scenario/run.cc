@@ -44,7 +44,8 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
                    ? options.threads
                    : ThreadsForRun(options.threads,
                                    set_up->system.particle_count() + set_up->system.bond_count());
-  absl::StatusOr<std::unique_ptr<Backend>> created = CreateCpuBackend(set_up->system, bo);
+  absl::StatusOr<std::unique_ptr<Backend>> created =
+      options.backend ? options.backend(set_up->system, bo) : CreateCpuBackend(set_up->system, bo);
   if (!created.ok()) return created.status();
   Backend& sys = **created;
   internal::RunDriver run(spec, *std::move(set_up), options, wall_start);
