@@ -31,7 +31,8 @@ absl::StatusOr<TableCounts> CountRows(sqlite3* db) {
       {"SELECT COUNT(*) FROM results", &c.results},
       {"SELECT COUNT(*) FROM curve_points", &c.curve_points},
       {"SELECT COUNT(*) FROM events", &c.events},
-      {"SELECT COUNT(*) FROM artifacts", &c.artifacts}};
+      {"SELECT COUNT(*) FROM artifacts", &c.artifacts},
+      {"SELECT COUNT(*) FROM job_artifacts", &c.job_artifacts}};
   for (const auto& [sql, out] : tables) {
     absl::StatusOr<int64_t> n = QueryInt(db, sql);
     if (!n.ok()) return n.status();
@@ -135,7 +136,9 @@ absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain
   const std::string old_artifacts =
       absl::StrCat("SELECT sha256 FROM artifacts a WHERE created_ms < ", report.cutoff_ms,
                    " AND NOT EXISTS (SELECT 1 FROM jobs j WHERE j.state IN ", kLiveStates,
-                   " AND instr(j.spec, CAST(a.sha256 AS BLOB)) > 0)");
+                   " AND instr(j.spec, CAST(a.sha256 AS BLOB)) > 0)"
+                   // A job file kept with its job (links of pruned jobs go first, below).
+                   " AND NOT EXISTS (SELECT 1 FROM job_artifacts l WHERE l.sha256 = a.sha256)");
   auto count = [db](const std::string& sql, int64_t* out) {
     absl::StatusOr<int64_t> n = QueryInt(db, sql.c_str());
     if (n.ok()) *out += *n;
@@ -149,6 +152,7 @@ absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain
              {absl::StrCat("SELECT COUNT(*) FROM results", in), &d.results},
              {absl::StrCat("SELECT COUNT(*) FROM curve_points", in), &d.curve_points},
              {absl::StrCat("SELECT COUNT(*) FROM events", in), &d.events},
+             {absl::StrCat("SELECT COUNT(*) FROM job_artifacts", in), &d.job_artifacts},
              {absl::StrCat("SELECT COUNT(*) FROM (", old_artifacts, ")"), &d.artifacts}}) {
       if (absl::Status s = count(sql, out); !s.ok()) return s;
     }
@@ -162,6 +166,7 @@ absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain
       {"DELETE FROM curve_points WHERE job_id IN (SELECT id FROM prune_ids)", &d.curve_points},
       {"DELETE FROM results WHERE job_id IN (SELECT id FROM prune_ids)", &d.results},
       {"DELETE FROM events WHERE job_id IN (SELECT id FROM prune_ids)", &d.events},
+      {"DELETE FROM job_artifacts WHERE job_id IN (SELECT id FROM prune_ids)", &d.job_artifacts},
       {"DELETE FROM jobs WHERE id IN (SELECT id FROM prune_ids)", &d.jobs}};
   while (true) {
     absl::Status s = Exec(db, "BEGIN IMMEDIATE");
@@ -201,7 +206,8 @@ namespace {
 
 std::string CountsText(const TableCounts& c) {
   return absl::StrCat("jobs=", c.jobs, " results=", c.results, " curve_points=", c.curve_points,
-                      " events=", c.events, " artifacts=", c.artifacts);
+                      " events=", c.events, " artifacts=", c.artifacts,
+                      " job_artifacts=", c.job_artifacts);
 }
 
 }  // namespace

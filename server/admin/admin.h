@@ -21,6 +21,7 @@ struct TableCounts {
   int64_t curve_points = 0;
   int64_t events = 0;
   int64_t artifacts = 0;
+  int64_t job_artifacts = 0;  // links of a job's files (migrations/0008_job_artifacts.sql)
 };
 
 // Copies `db_path` to `out_path` with the SQLite online backup API in one step, i.e. one
@@ -39,10 +40,10 @@ struct PruneReport {
 
 // Retention: deletes every job that ended (SUCCEEDED, FAILED, CANCELLED) before
 // now_ms - retain_days, unless it belongs to a campaign still created/running, together with
-// its result, curve points and events; then every artifact uploaded before the cutoff that
-// no QUEUED or LEASED job's spec names (by its sha256). Runs in transactions of at most
-// kPruneChunk jobs, so the coordinator's writer waits at most one short chunk.
-// INVALID_ARGUMENT for retain_days < 1; INTERNAL for SQLite errors (chunks already committed
+// its result, curve points, events and file links; then every artifact uploaded before the cutoff
+// that no QUEUED or LEASED job's spec names (by its sha256) and no kept job links as a file. Runs
+// in transactions of at most kPruneChunk jobs, so the coordinator's writer waits at most one short
+// chunk. INVALID_ARGUMENT for retain_days < 1; INTERNAL for SQLite errors (chunks already committed
 // stay deleted; running it again continues).
 absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain_days,
                                           int64_t now_ms, bool dry_run);

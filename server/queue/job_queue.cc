@@ -351,6 +351,18 @@ absl::StatusOr<HeartbeatReply> JobQueue::Heartbeat(const std::string& worker_id,
   return reply;
 }
 
+absl::StatusOr<std::string> JobQueue::LiveLeaseJob(const std::string& worker_id,
+                                                   const std::string& lease_id) {
+  std::unique_lock<std::mutex> lock(mu_);
+  ExpireDueLocked(clock_->NowMs());
+  auto it = live_.find(JobIdOfLease(lease_id));
+  if (it == live_.end() || !HoldsLease(it->second, lease_id, worker_id)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("lease_id: ", lease_id, " is not a live lease of worker ", worker_id));
+  }
+  return it->second.id;
+}
+
 absl::StatusOr<v1::JobState> JobQueue::StateForNonHolder(
     std::unique_lock<std::mutex>& lock,
     std::unordered_map<std::string, JobRecord>::const_iterator it, const std::string& job_id) {

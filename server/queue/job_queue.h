@@ -142,6 +142,12 @@ class JobQueue {
                                            const std::string& lease_id,
                                            const v1::JobProgress& progress);
 
+  // The job of lease_id when it is that job's live lease and worker_id holds it (expired
+  // leases are expired first); FAILED_PRECONDITION "lease_id: ... is not a live lease of worker
+  // ..." otherwise. Changes nothing else. For uploads tied to a lease (PutJobArtifact).
+  absl::StatusOr<std::string> LiveLeaseJob(const std::string& worker_id,
+                                           const std::string& lease_id);
+
   // Records `result` if lease_id is the job's live lease: SUCCEEDED, recorded=true, durable.
   // A job with cancel_requested ends CANCELLED instead (result dropped, recorded=false).
   // Late/duplicate/unknown lease: OK, recorded=false. NOT_FOUND if the lease id names no job.

@@ -151,4 +151,35 @@ grpc::Status CalibrationServiceImpl::PutArtifact(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+grpc::Status CalibrationServiceImpl::ListJobArtifacts(grpc::ServerContext* ctx,
+                                                      const v1::ListJobArtifactsRequest* req,
+                                                      v1::ListJobArtifactsResponse* resp) {
+  Admission admit(inflight_, *auth_, *ctx, Role::kClient);
+  if (!admit.ok()) return admit.status();
+  absl::StatusOr<JobRecord> job = LoadJob(req->job_id());
+  BPMCAL_RETURN_IF_ERROR(job.status());
+  if (artifacts_ == nullptr) {
+    return grpc::Status(grpc::StatusCode::UNIMPLEMENTED, "job artifacts are not stored here");
+  }
+  if (job->state != v1::JOB_STATE_SUCCEEDED) return grpc::Status::OK;
+  absl::StatusOr<std::vector<JobArtifactRecord>> files = artifacts_->ListRecorded(job->id);
+  BPMCAL_RETURN_IF_ERROR(files.status());
+  for (const JobArtifactRecord& f : *files) {
+    v1::JobArtifact* a = resp->add_artifacts();
+    a->set_name(f.name);
+    a->set_kind(f.kind);
+    a->set_sha256(f.sha256);
+    a->set_size_bytes(static_cast<uint64_t>(f.size_bytes));
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status CalibrationServiceImpl::FetchArtifact(grpc::ServerContext* ctx,
+                                                   const v1::FetchArtifactRequest* req,
+                                                   grpc::ServerWriter<v1::ArtifactChunk>* writer) {
+  Admission admit(inflight_, *auth_, *ctx, Role::kClient);
+  if (!admit.ok()) return admit.status();
+  return StreamArtifact(reads_, req->sha256(), writer);
+}
+
 }  // namespace bpmcal::server

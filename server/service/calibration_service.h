@@ -8,9 +8,11 @@
 #include "bpmcal/v1/service.grpc.pb.h"
 #include "server/campaign/engine.h"
 #include "server/queue/job_queue.h"
+#include "server/service/artifact_stream.h"
 #include "server/service/artifact_upload.h"
 #include "server/service/auth.h"
 #include "server/service/inflight.h"
+#include "server/store/job_artifact_store.h"
 #include "server/store/job_store.h"
 #include "server/store/read_store.h"
 
@@ -18,17 +20,20 @@ namespace bpmcal::server {
 
 class CalibrationServiceImpl final : public v1::CalibrationService::Service {
  public:
-  // `campaigns` may be null (then the campaign RPCs answer UNIMPLEMENTED).
+  // `campaigns` may be null (then the campaign RPCs answer UNIMPLEMENTED), so may `artifacts`
+  // (then ListJobArtifacts does).
   CalibrationServiceImpl(JobQueue* queue, JobStore* writes, ReadStore* reads, const TokenAuth* auth,
                          const Clock* clock, InflightRpcs* inflight,
-                         campaign::CampaignEngine* campaigns = nullptr)
+                         campaign::CampaignEngine* campaigns = nullptr,
+                         JobArtifactStore* artifacts = nullptr)
       : queue_(queue),
         writes_(writes),
         reads_(reads),
         auth_(auth),
         clock_(clock),
         inflight_(inflight),
-        campaigns_(campaigns) {}
+        campaigns_(campaigns),
+        artifacts_(artifacts) {}
 
   grpc::Status SubmitSimulation(grpc::ServerContext* ctx, const v1::SubmitSimulationRequest* req,
                                 v1::SubmitSimulationResponse* resp) override;
@@ -45,6 +50,13 @@ class CalibrationServiceImpl final : public v1::CalibrationService::Service {
   grpc::Status PutArtifact(grpc::ServerContext* ctx,
                            grpc::ServerReader<v1::PutArtifactChunk>* reader,
                            v1::PutArtifactResponse* resp) override;
+  // The files of a SUCCEEDED job's recorded attempt (empty for any other state); NOT_FOUND for
+  // an unknown job.
+  grpc::Status ListJobArtifacts(grpc::ServerContext* ctx, const v1::ListJobArtifactsRequest* req,
+                                v1::ListJobArtifactsResponse* resp) override;
+  // StreamArtifact (artifact_stream.h), client role.
+  grpc::Status FetchArtifact(grpc::ServerContext* ctx, const v1::FetchArtifactRequest* req,
+                             grpc::ServerWriter<v1::ArtifactChunk>* writer) override;
 
   // Campaigns: server/service/campaign_service.cc (UNAVAILABLE without an engine).
   grpc::Status CreateCampaign(grpc::ServerContext* ctx, const v1::CreateCampaignRequest* req,
@@ -76,6 +88,7 @@ class CalibrationServiceImpl final : public v1::CalibrationService::Service {
   const Clock* const clock_;
   InflightRpcs* const inflight_;
   campaign::CampaignEngine* const campaigns_;
+  JobArtifactStore* const artifacts_;
 };
 
 }  // namespace bpmcal::server

@@ -29,11 +29,13 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   s->auth_ = std::make_unique<TokenAuth>(options.client_token, options.worker_token);
   s->campaigns_ =
       std::make_unique<campaign::CampaignEngine>(s->queue_.get(), s->store_.get(), s->clock_);
+  s->job_artifacts_ = std::make_unique<JobArtifactStore>(s->store_.get());
   s->calibration_ = std::make_unique<CalibrationServiceImpl>(
       s->queue_.get(), s->store_.get(), s->store_.get(), s->auth_.get(), s->clock_, &s->inflight_,
-      s->campaigns_.get());
-  s->worker_ = std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get(),
-                                                   &s->inflight_);
+      s->campaigns_.get(), s->job_artifacts_.get());
+  s->worker_ =
+      std::make_unique<WorkerServiceImpl>(s->queue_.get(), s->store_.get(), s->auth_.get(),
+                                          &s->inflight_, s->job_artifacts_.get(), s->clock_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

@@ -16,6 +16,7 @@
 #include "server/queue/job_queue.h"
 #include "server/service/auth.h"
 #include "server/service/inflight.h"
+#include "server/store/job_artifact_store.h"
 #include "server/store/sqlite_store.h"
 
 namespace bpmcal::server {
@@ -59,6 +60,7 @@ class CoordinatorServer {
   std::unique_ptr<SqliteStore> store_;
   std::unique_ptr<JobQueue> queue_;
   std::unique_ptr<campaign::CampaignEngine> campaigns_;
+  std::unique_ptr<JobArtifactStore> job_artifacts_;  // over store_ (destroyed before it)
   std::unique_ptr<TokenAuth> auth_;
   InflightRpcs inflight_;
   std::unique_ptr<grpc::Service> calibration_;

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/service/admission.h"
+#include "server/service/artifact_upload.h"
 #include "server/service/status_map.h"
 #include "server/service/validate.h"
 #include "spdlog/spdlog.h"
@@ -157,25 +158,39 @@ grpc::Status WorkerServiceImpl::FetchArtifact(grpc::ServerContext* ctx,
                                               grpc::ServerWriter<v1::ArtifactChunk>* writer) {
   Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
   if (!admit.ok()) return admit.status();
-  BPMCAL_RETURN_IF_ERROR(CheckSha256(req->sha256(), "sha256"));
-  absl::StatusOr<std::optional<Artifact>> artifact = reads_->GetArtifact(req->sha256());
-  BPMCAL_RETURN_IF_ERROR(artifact.status());
-  if (!artifact->has_value()) {
-    return ToGrpcStatus(absl::NotFoundError(absl::StrCat("sha256: no artifact ", req->sha256())));
+  return StreamArtifact(reads_, req->sha256(), writer);
+}
+
+grpc::Status WorkerServiceImpl::PutJobArtifact(grpc::ServerContext* ctx,
+                                               grpc::ServerReader<v1::PutJobArtifactChunk>* reader,
+                                               v1::PutArtifactResponse* resp) {
+  Admission admit(inflight_, *auth_, *ctx, Role::kWorker);
+  if (!admit.ok()) return admit.status();
+  if (artifacts_ == nullptr || clock_ == nullptr) {
+    return grpc::Status(grpc::StatusCode::UNIMPLEMENTED, "job artifacts are not stored here");
   }
-  const std::string& bytes = (*artifact)->bytes;
-  size_t offset = 0;
-  do {  // at least one chunk, so an empty artifact still tells its kind and size
-    v1::ArtifactChunk chunk;
-    if (offset == 0) {
-      chunk.set_kind((*artifact)->kind);
-      chunk.set_total_size_bytes(bytes.size());
-    }
-    const size_t n = std::min(kArtifactChunkBytes, bytes.size() - offset);
-    chunk.set_data(bytes.substr(offset, n));
-    offset += n;
-    if (!writer->Write(chunk)) return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
-  } while (offset < bytes.size());
+  v1::PutJobArtifactChunk chunk;
+  if (!reader->Read(&chunk)) return ToGrpcStatus(Invalid("stream: no chunks"));
+  const std::string worker_id = chunk.worker_id(), lease_id = chunk.lease_id(), name = chunk.name();
+  BPMCAL_RETURN_IF_ERROR(CheckIdentifier(worker_id, "worker_id", true));
+  BPMCAL_RETURN_IF_ERROR(CheckLeaseId(lease_id));
+  BPMCAL_RETURN_IF_ERROR(CheckJobArtifactName(name));
+  // Before the bytes: a worker that lost its lease should not send megabytes for nothing.
+  absl::StatusOr<std::string> job_id = queue_->LiveLeaseJob(worker_id, lease_id);
+  BPMCAL_RETURN_IF_ERROR(job_id.status());
+  ArtifactUpload upload;
+  do {
+    BPMCAL_RETURN_IF_ERROR(upload.Add(chunk.artifact()));
+  } while (reader->Read(&chunk));
+  absl::StatusOr<ArtifactUpload::Finished> done = upload.Finish();
+  BPMCAL_RETURN_IF_ERROR(done.status());
+  const size_t size = done->bytes->size();
+  BPMCAL_RETURN_IF_ERROR(artifacts_->Put(*job_id, lease_id, name, done->sha256, done->kind,
+                                         std::move(done->bytes), clock_->NowMs()));
+  spdlog::debug("event=job_artifact_stored job={} lease={} name={} artifact={} bytes={}", *job_id,
+                lease_id, name, done->sha256, size);
+  resp->set_sha256(done->sha256);
+  resp->set_size_bytes(size);
   return grpc::Status::OK;
 }
 

@@ -3,21 +3,28 @@
 #pragma once
 
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "server/queue/clock.h"
 #include "server/queue/job_queue.h"
+#include "server/service/artifact_stream.h"
 #include "server/service/auth.h"
 #include "server/service/inflight.h"
+#include "server/store/job_artifact_store.h"
 #include "server/store/read_store.h"
 
 namespace bpmcal::server {
 
-// FetchArtifact chunk size: well under the default 4 MiB gRPC message limit of clients.
-inline constexpr size_t kArtifactChunkBytes = 1u << 20;
-
 class WorkerServiceImpl final : public v1::WorkerService::Service {
  public:
+  // `artifacts` and `clock` may be null together (then PutJobArtifact answers UNIMPLEMENTED).
   WorkerServiceImpl(JobQueue* queue, ReadStore* reads, const TokenAuth* auth,
-                    InflightRpcs* inflight)
-      : queue_(queue), reads_(reads), auth_(auth), inflight_(inflight) {}
+                    InflightRpcs* inflight, JobArtifactStore* artifacts = nullptr,
+                    const Clock* clock = nullptr)
+      : queue_(queue),
+        reads_(reads),
+        auth_(auth),
+        inflight_(inflight),
+        artifacts_(artifacts),
+        clock_(clock) {}
 
   grpc::Status RegisterWorker(grpc::ServerContext* ctx, const v1::RegisterWorkerRequest* req,
                               v1::RegisterWorkerResponse* resp) override;
@@ -32,6 +39,12 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
                        v1::FailJobResponse* resp) override;
   grpc::Status FetchArtifact(grpc::ServerContext* ctx, const v1::FetchArtifactRequest* req,
                              grpc::ServerWriter<v1::ArtifactChunk>* writer) override;
+  // One file of a job, from the worker holding its live lease (checked at the first chunk:
+  // FAILED_PRECONDITION otherwise), before CompleteJob. Name rule: CheckJobArtifactName; size
+  // and hash rules: ArtifactUpload; all of a lease's files together: kMaxJobArtifactBytes.
+  grpc::Status PutJobArtifact(grpc::ServerContext* ctx,
+                              grpc::ServerReader<v1::PutJobArtifactChunk>* reader,
+                              v1::PutArtifactResponse* resp) override;
   // A clean exit (JobQueue::UnregisterWorker). NOT_FOUND for an unknown worker.
   grpc::Status UnregisterWorker(grpc::ServerContext* ctx, const v1::UnregisterWorkerRequest* req,
                                 v1::UnregisterWorkerResponse* resp) override;
@@ -41,6 +54,8 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
   ReadStore* const reads_;
   const TokenAuth* const auth_;
   InflightRpcs* const inflight_;
+  JobArtifactStore* const artifacts_;
+  const Clock* const clock_;
 };
 
 }  // namespace bpmcal::server

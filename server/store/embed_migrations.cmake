@@ -3,15 +3,22 @@
 file(GLOB sql_files "${MIGRATIONS_DIR}/[0-9][0-9][0-9][0-9]_*.sql")
 list(SORT sql_files)
 set(body "")
-set(expected 1)
+# Numbers strictly increase from 0001. A hole is allowed: numbers are handed to parallel
+# branches in advance, and one that is never used stays free. A hole must never be filled
+# later (a database past it would skip that file): a new migration takes the next number
+# above the newest (docs/architecture.md "Tables").
+set(previous 0)
 foreach(f ${sql_files})
   get_filename_component(name ${f} NAME)
   string(SUBSTRING ${name} 0 4 number)
   math(EXPR version "${number}")
-  if(NOT version EQUAL expected)
-    message(FATAL_ERROR "migrations must be numbered 0001, 0002, ... without gaps: ${name}")
+  if(previous EQUAL 0 AND NOT version EQUAL 1)
+    message(FATAL_ERROR "migrations must start at 0001: ${name}")
   endif()
-  math(EXPR expected "${expected} + 1")
+  if(NOT version GREATER previous)
+    message(FATAL_ERROR "migrations must have distinct, increasing numbers: ${name}")
+  endif()
+  set(previous ${version})
   file(READ ${f} sql)
   string(APPEND body "    {${version}, \"${name}\", R\"bpmcal_sql(${sql})bpmcal_sql\"},\n")
 endforeach()

@@ -1,7 +1,7 @@
 // Schema migrations: numbered SQL scripts (migrations/NNNN_name.sql), embedded in the binary.
 //
 // Migration N runs in ONE transaction that also sets PRAGMA user_version = N, so a crash
-// mid-migration leaves the database at version N-1, never half-upgraded.
+// mid-migration leaves the database at its previous version, never half-upgraded.
 #pragma once
 
 #include <span>
@@ -12,7 +12,7 @@
 namespace bpmcal::server {
 
 struct Migration {
-  int version;       // 1-based, contiguous
+  int version;       // from 1, strictly increasing (holes allowed, never filled later)
   const char* name;  // file name, e.g. "0001_init.sql"
   const char* sql;
 };

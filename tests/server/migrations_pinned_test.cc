@@ -30,6 +30,7 @@ const std::map<std::string, std::string> kReleased = {
     {"0003_jobs_view_lease_expiry.sql",
      "a5473a5a6002e377bf165f2c4b5db7b902d848f7ae052ae51ad0912d3f5d1975"},
     {"0004_campaigns.sql", "f5363bcfbbbd13ecf4820c41a8c509bcee40e00c542fb60c64d676ca8ecee66d"},
+    {"0008_job_artifacts.sql", "bc2e0b3921bbd91126e6d9a6f819ebcfd5ef16f03408698ba25ddb58171765cf"},
 };
 
 std::string Sha256Hex(const std::string& bytes) {
@@ -110,7 +111,7 @@ TEST(MigrationsPinned, AVersion2DatabaseGetsTheFixedJobsView) {
 
   auto newest = ApplyMigrations(db->get(), all);
   ASSERT_TRUE(newest.ok()) << newest.status();
-  EXPECT_EQ(*newest, static_cast<int>(all.size()));
+  EXPECT_EQ(*newest, all.back().version);
   EXPECT_EQ(LeaseExpiry(db->get(), "done"), "");  // NULL: no live lease
   EXPECT_EQ(LeaseExpiry(db->get(), "live"), "1970-01-03 00:00:00");
 }

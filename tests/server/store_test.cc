@@ -42,11 +42,14 @@ class StoreTest : public ::testing::Test {
   fs::path dir_;
 };
 
-const int kNewest = static_cast<int>(EmbeddedMigrations().size());
+const int kNewest = EmbeddedMigrations().back().version;
 
-TEST_F(StoreTest, EmbeddedMigrationsAreContiguousFromOne) {
+TEST_F(StoreTest, EmbeddedMigrationsIncreaseFromOne) {
   ASSERT_GE(kNewest, 2);  // 0001_init.sql, 0002_views.sql at least
-  for (int i = 0; i < kNewest; ++i) EXPECT_EQ(EmbeddedMigrations()[i].version, i + 1);
+  // From 1, strictly increasing (a number handed to a branch that never used it stays a hole).
+  EXPECT_EQ(EmbeddedMigrations().front().version, 1);
+  for (size_t i = 1; i < EmbeddedMigrations().size(); ++i)
+    EXPECT_GT(EmbeddedMigrations()[i].version, EmbeddedMigrations()[i - 1].version);
   EXPECT_STREQ(EmbeddedMigrations()[0].name, "0001_init.sql");
 }
 
