@@ -3,7 +3,7 @@
 # common/formats (spec loading, validation, result writers) so that `bpmcal simulate` and
 # `bpmcal-sim run` write the same files.
 add_library(bpmcal_cli_lib STATIC cli_args.cc format.cc json_out.cc cli_context.cc
-                                  job_commands.cc commands.cc spec_io.cc
+                                  job_commands.cc job_files.cc commands.cc spec_io.cc
                                   experiment_commands.cc campaign_commands.cc)
 target_include_directories(bpmcal_cli_lib PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(bpmcal_cli_lib PUBLIC bpmcal_grpc bpmcal_net bpmcal_formats

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 #include <thread>
 #include <vector>
@@ -10,7 +11,9 @@
 #include "absl/strings/str_cat.h"
 #include "client/exit_codes.h"
 #include "client/format.h"
+#include "client/job_files.h"
 #include "client/spec_io.h"
+#include "common/formats/result_writers.h"
 #include "common/net/connection.h"
 
 namespace bpmcal::client {
@@ -160,14 +163,6 @@ int FetchCommand(const CliContext& cli) {
   const std::string& id = cli.args.positional[0];
   const std::string out_dir = cli.args.Value("--out");
   if (out_dir.empty()) return cli.Usage("fetch: --out DIR is required");
-  if (cli.args.vtk) {
-    // Job results hold the curve, bond statistics and (dynamic runs) sampled particle states,
-    // but not the radii, bonds and walls of each snapshot that VTK files need.
-    return cli.Usage(absl::StrCat(
-        "fetch --vtk: job results carry no particle snapshots, which VTK needs. Fetch without "
-        "--vtk (it writes spec.json), then: bpmcal-sim run ",
-        out_dir, "/spec.json --out DIR --vtk (same spec and backend, same bits)"));
-  }
   if (absl::Status o = CheckOutputFolder(out_dir, cli.args.overwrite); !o.ok()) {
     cli.err << "bpmcal: --out " << out_dir << ": " << o.message()
             << (absl::IsFailedPrecondition(o) ? " (use --overwrite to replace it)" : "") << "\n";
@@ -187,7 +182,22 @@ int FetchCommand(const CliContext& cli) {
     return code;
   }
   const v1::SimulationSpec* spec = response->has_spec() ? &response->spec() : nullptr;
-  if (absl::Status w = WriteResultFolder(response->result(), spec, out_dir, cli.args.overwrite);
+  std::optional<VtkSeriesFiles> vtk;
+  if (cli.args.vtk) {
+    if (spec != nullptr && !(spec->scenario().outputs().vtk_interval_s() > 0.0)) {
+      cli.err << "bpmcal: fetch --vtk: job " << id
+              << " has no VTK snapshots: its spec has scenario.outputs.vtk_interval_s = 0. "
+                 "Submit it again with an interval, or fetch without --vtk and run: bpmcal-sim "
+                 "run "
+              << out_dir << "/spec.json --out VTKDIR --vtk-interval SECONDS (same bits)\n";
+      return kExitNotFound;
+    }
+    absl::StatusOr<VtkSeriesFiles> files = FetchJobVtk(cli, id);
+    if (!files.ok()) return cli.Report(files.status(), "fetch --vtk " + id);
+    vtk = std::move(*files);
+  }
+  if (absl::Status w = WriteResultFolder(response->result(), spec, out_dir, cli.args.overwrite,
+                                         vtk ? &vtk->files : nullptr);
       !w.ok()) {
     cli.err << "bpmcal: writing " << out_dir << ": " << w.message() << "\n";
     return kExitOutput;
@@ -197,6 +207,12 @@ int FetchCommand(const CliContext& cli) {
   } else {
     cli.out << id << ": " << ResultSummaryLine(response->result()) << "; wrote " << out_dir
             << "/{curve.csv,bond_stats.csv,summary.json" << (spec ? ",spec.json" : "") << "}\n";
+    if (vtk) {
+      cli.out << id << ": wrote " << out_dir
+              << "/vtk/{particles,bonds,walls}.pvd: " << vtk->snapshots << " snapshots, model time "
+              << FormatDouble(vtk->first_time_s) << " to " << FormatDouble(vtk->last_time_s)
+              << " s\n";
+    }
   }
   return kExitOk;
 }

@@ -25,8 +25,9 @@ int WatchCommand(const CliContext& cli);
 // `bpmcal fetch ID --out DIR [--overwrite] [--vtk]`: writes the finished job's result folder
 // (curve.csv, bond_stats.csv, summary.json, spec.json; states.csv + walls.csv for dynamic
 // runs) like `bpmcal simulate`. Exit 10 when the job has not finished, 4 / 5 when it FAILED /
-// was CANCELLED (nothing to fetch), 9 when DIR cannot be written; --vtk is refused (exit 2,
-// with the bpmcal-sim command that writes VTK) while job results carry no snapshots.
+// was CANCELLED (nothing to fetch), 9 when DIR cannot be written. --vtk adds DIR/vtk/: the
+// job's snapshots as its worker uploaded them (client/job_files.h), in the same staged folder;
+// exit 8 (and nothing written) when the job has none or only part of them.
 int FetchCommand(const CliContext& cli);
 
 }  // namespace bpmcal::client

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
 #include "common/formats/result_writers.h"
 #include "common/formats/spec_file.h"
 #include "common/formats/staged_dir.h"
@@ -33,7 +34,8 @@ absl::Status CheckOutputFolder(const std::string& dir, bool overwrite) {
 }
 
 absl::Status WriteResultFolder(const v1::SimulationResult& result, const v1::SimulationSpec* spec,
-                               const std::string& dir, bool overwrite) {
+                               const std::string& dir, bool overwrite,
+                               const std::vector<std::pair<std::string, std::string>>* extra) {
   absl::StatusOr<StagedDir> staged = StagedDir::Create(dir, overwrite);
   if (!staged.ok()) return staged.status();
   const std::string base = staged->path() + "/";
@@ -44,6 +46,15 @@ absl::Status WriteResultFolder(const v1::SimulationResult& result, const v1::Sim
   }
   if (s.ok()) s = WriteSummaryJson(result, {}, base + "summary.json");
   if (s.ok() && spec != nullptr) s = WriteFileAtomically(base + "spec.json", bpmcal::ToJson(*spec));
+  for (size_t k = 0; s.ok() && extra != nullptr && k < extra->size(); ++k) {
+    const std::string& name = (*extra)[k].first;
+    if (const size_t slash = name.find('/'); slash != std::string::npos) {
+      std::error_code ec;
+      std::filesystem::create_directories(base + name.substr(0, slash), ec);
+      if (ec) s = absl::InternalError(absl::StrCat(name, ": cannot create folder: ", ec.message()));
+    }
+    if (s.ok()) s = WriteFileAtomically(base + name, (*extra)[k].second);
+  }
   if (s.ok()) s = staged->Commit();
   return s;  // on error the staged folder is removed by ~StagedDir; `dir` is untouched
 }

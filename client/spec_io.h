@@ -4,6 +4,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -25,9 +27,12 @@ absl::Status CheckOutputFolder(const std::string& dir, bool overwrite);
 // input, as `bpmcal-sim run` records it), and states.csv + walls.csv for a dynamic run with
 // recorded states, into `dir`, built in a hidden sibling and renamed into place
 // (common/formats/staged_dir.h): on error nothing half-written is left and `dir` is unchanged.
-// An existing non-empty `dir` is replaced only with `overwrite`.
-absl::Status WriteResultFolder(const v1::SimulationResult& result, const v1::SimulationSpec* spec,
-                               const std::string& dir, bool overwrite);
+// An existing non-empty `dir` is replaced only with `overwrite`. `extra` (may be null): more
+// files (relative path with at most one folder, e.g. "vtk/particles.pvd"; bytes) written into
+// the same staged folder, so the whole result appears at once.
+absl::Status WriteResultFolder(
+    const v1::SimulationResult& result, const v1::SimulationSpec* spec, const std::string& dir,
+    bool overwrite, const std::vector<std::pair<std::string, std::string>>* extra = nullptr);
 
 // The job name `simulate` submits without --name: the file's stem, or its folder's name when
 // the stem is "spec" (examples/coarse-aerogel/spec.json -> "coarse-aerogel"), so that jobs

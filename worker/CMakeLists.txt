@@ -5,7 +5,7 @@ target_link_libraries(bpmcal_worker_lib PUBLIC bpmcal_grpc bpmcal_net bpmcal_met
                       absl::status absl::statusor absl::strings)
 
 # The CPU JobRunner is separate so that the worker's unit tests do not need the solver.
-add_library(bpmcal_worker_cpu STATIC cpu_job_runner.cc)
+add_library(bpmcal_worker_cpu STATIC cpu_job_runner.cc vtk_series.cc)
 target_link_libraries(bpmcal_worker_cpu PUBLIC bpmcal_worker_lib bpmcal_solver)
 
 add_executable(bpmcal-worker main.cc)
@@ -16,4 +16,8 @@ if(BPMCAL_TESTS)
   add_executable(bpmcal_worker_test worker_test.cc backoff_test.cc flags_test.cc)
   target_link_libraries(bpmcal_worker_test PRIVATE bpmcal_worker_lib GTest::gtest_main)
   gtest_discover_tests(bpmcal_worker_test PROPERTIES LABELS unit TIMEOUT 60)
+  # The VTK budget of job files needs the solver's VTK writer.
+  add_executable(bpmcal_worker_cpu_test vtk_series_test.cc)
+  target_link_libraries(bpmcal_worker_cpu_test PRIVATE bpmcal_worker_cpu GTest::gtest_main)
+  gtest_discover_tests(bpmcal_worker_cpu_test PROPERTIES LABELS unit TIMEOUT 60)
 endif()

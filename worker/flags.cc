@@ -28,6 +28,9 @@ Usage: bpmcal-worker [flags]
   --drain-seconds S      on SIGTERM/SIGINT: let the running job finish for S s, then hand it
                          back (default 30)
   --report-retry-seconds S  total time to retry CompleteJob/FailJob (default 120)
+  --vtk-mib N            most MiB of VTK snapshots one job uploads (jobs whose spec sets
+                         scenario.outputs.vtk_interval_s; default 64, 0 = none); over it the
+                         first snapshots and the last state are kept
   --metrics-listen ADDR  serve Prometheus metrics at http://ADDR/metrics (default off;
                          e.g. 127.0.0.1:9741; plain HTTP)
   --log-level L          debug|info|warn|error (default info)
@@ -143,6 +146,9 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(
       st = ParseSeconds(flag, value, &f.config.drain);
     } else if (flag == "--report-retry-seconds") {
       st = ParseSeconds(flag, value, &f.config.report_retry_budget);
+    } else if (flag == "--vtk-mib") {
+      st = ParseInt(flag, value, 0, 1024, &n);
+      f.config.file_budget_bytes = static_cast<size_t>(n) << 20;
     } else if (flag == "--metrics-listen") {
       f.metrics_listen = value;
     } else if (flag == "--log-level") {

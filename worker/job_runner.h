@@ -3,6 +3,7 @@
 // plugs in behind the same interface; unit tests use a fake.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <memory>
 #include <string>
@@ -14,14 +15,30 @@
 
 namespace bpmcal::worker {
 
-// Callbacks a runner invokes while a job runs. Both are called on the thread that called
-// JobRunner::Run, never concurrently with each other; either may be empty.
+// A file a run produced beside its result, for the coordinator's job artifacts
+// (PutJobArtifact): VTK snapshots when the spec sets outputs.vtk_interval_s.
+struct JobFile {
+  std::string name;  // "vtk/<file>" (server/service/artifact_stream.h: CheckJobArtifactName)
+  std::string kind;  // "vtk"
+  std::string bytes;
+};
+
+// Callbacks a runner invokes while a job runs. They are called on the thread that called
+// JobRunner::Run, never concurrently with each other; any may be empty.
 struct RunControl {
   // Progress of the run: fraction of the stop rule in [0, 1], model time in s, steps/s.
   std::function<void(const v1::JobProgress&)> on_progress;
   // Polled by the runner (at its progress interval); true = stop as soon as possible and
   // return CANCELLED.
   std::function<bool()> cancelled;
+  // Files of the run, each handed over once complete (a series' index files last). A runner
+  // hands over at most file_budget_bytes in all (0 = no files), keeping the run's last state
+  // when it must drop some (worker/vtk_series.h). Files of a run that did not succeed are
+  // meaningless.
+  std::function<void(JobFile)> on_file;
+  size_t file_budget_bytes = 0;
+  // "worker=... job=... lease=...": the runner's own log lines about this job carry it.
+  std::string log_context;
 };
 
 class JobRunner {

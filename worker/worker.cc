@@ -230,6 +230,11 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
   control.cancelled = [this, &state] {
     return state.cancel.load() || state.invalid.load() || PastDrainDeadline();
   };
+  std::vector<JobFile> files;
+  control.on_file = [&files](JobFile f) { files.push_back(std::move(f)); };
+  control.file_budget_bytes = config_.file_budget_bytes;
+  control.log_context =
+      absl::StrCat("worker=", worker_id_, " job=", lease.job_id(), " lease=", lease.lease_id());
   if (!config_.fault_stall_on_job_name.empty() && name == config_.fault_stall_on_job_name) {
     spdlog::warn("event=fault_injection_stall worker={} job={} name={}", worker_id_, lease.job_id(),
                  name);
@@ -253,6 +258,7 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
   if (result.ok()) {
     spdlog::info("event=job_finished worker={} job={} lease={} wall_s={:.3f} steps={}", worker_id_,
                  lease.job_id(), lease.lease_id(), wall_s, result->facts().steps());
+    if (!files.empty()) UploadFiles(lease, files);
     Complete(lease, *result);
     return;
   }
@@ -290,6 +296,49 @@ grpc::Status Worker::ReportWithRetry(const std::string& what, const std::string&
     // Not interrupted by shutdown: a finished result is worth the wait.
     std::this_thread::sleep_for(delay);
   }
+}
+
+grpc::Status Worker::UploadFile(const v1::Lease& lease, const JobFile& file) {
+  // Chunks as the coordinator's FetchArtifact sends them, well under gRPC's 4 MiB default.
+  constexpr size_t kChunk = size_t{1} << 20;
+  grpc::ClientContext context;
+  net::PrepareContext(&context, config_.token, milliseconds(60000));
+  v1::PutArtifactResponse response;
+  std::unique_ptr<grpc::ClientWriterInterface<v1::PutJobArtifactChunk>> writer =
+      stub_->PutJobArtifact(&context, &response);
+  size_t offset = 0;
+  do {
+    v1::PutJobArtifactChunk chunk;
+    if (offset == 0) {
+      chunk.set_worker_id(worker_id_);
+      chunk.set_lease_id(lease.lease_id());
+      chunk.set_name(file.name);
+      chunk.mutable_artifact()->set_kind(file.kind);
+    }
+    const size_t n = std::min(kChunk, file.bytes.size() - offset);
+    chunk.mutable_artifact()->set_data(file.bytes.substr(offset, n));
+    offset += n;
+    if (!writer->Write(chunk)) break;  // the call failed; Finish says why
+  } while (offset < file.bytes.size());
+  writer->WritesDone();
+  return writer->Finish();
+}
+
+bool Worker::UploadFiles(const v1::Lease& lease, const std::vector<JobFile>& files) {
+  size_t bytes = 0;
+  for (const JobFile& f : files) {
+    const grpc::Status status =
+        ReportWithRetry("upload", lease.lease_id(), [&] { return UploadFile(lease, f); });
+    if (!status.ok()) {
+      spdlog::error("event=job_files_incomplete worker={} job={} lease={} file={} error=\"{}\"",
+                    worker_id_, lease.job_id(), lease.lease_id(), f.name, status.error_message());
+      return false;
+    }
+    bytes += f.bytes.size();
+  }
+  spdlog::info("event=job_files_uploaded worker={} job={} lease={} files={} bytes={}", worker_id_,
+               lease.job_id(), lease.lease_id(), files.size(), bytes);
+  return true;
 }
 
 void Worker::Complete(const v1::Lease& lease, const v1::SimulationResult& result) {

@@ -12,6 +12,9 @@
 // - RequestShutdown: no new jobs; the running job may finish within the drain period, else it
 //   is stopped and handed back with FailJob(retryable=true, "worker shutting down"); leases of
 //   the batch not yet started are handed back the same way.
+// - files of the run (VTK snapshots, within file_budget_bytes) are uploaded before CompleteJob
+//   (PutJobArtifact, retried like reports); a file that cannot be stored is logged and the
+//   result completed anyway.
 // - UNAUTHENTICATED / PERMISSION_DENIED, or INVALID_ARGUMENT from RegisterWorker (a bad
 //   --id): Run returns that status (retrying cannot fix a configuration error).
 #pragma once
@@ -24,6 +27,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -42,6 +46,8 @@ struct WorkerConfig {
   uint32_t poll_wait_ms = 10000;                          // AcquireJob.wait_ms (long-poll bound)
   std::chrono::milliseconds drain{30000};                 // grace period after RequestShutdown
   std::chrono::milliseconds report_retry_budget{120000};  // Complete/FailJob retries, total
+  // Most bytes of files (VTK snapshots) one job uploads as job artifacts (--vtk-mib); 0 = none.
+  size_t file_budget_bytes = size_t{64} << 20;
   // TEST-ONLY fault injection: abort() when starting a job whose name (Lease.job_name, or
   // the spec's scenario.name) equals this. Empty = off.
   std::string fault_crash_on_job_name;
@@ -88,6 +94,11 @@ class Worker {
   // until OK, a permanent error or the report budget is spent.
   grpc::Status ReportWithRetry(const std::string& what, const std::string& lease_id,
                                const std::function<grpc::Status()>& call);
+  // Uploads the run's files (PutJobArtifact, each retried like a report). False when one could
+  // not be stored: the result is still completed, its files are then incomplete and
+  // `bpmcal fetch --vtk` says so.
+  bool UploadFiles(const v1::Lease& lease, const std::vector<JobFile>& files);
+  grpc::Status UploadFile(const v1::Lease& lease, const JobFile& file);
   void Complete(const v1::Lease& lease, const v1::SimulationResult& result);
   void Fail(const v1::Lease& lease, const std::string& error, bool retryable);
   bool ShutdownRequested() const { return shutdown_.load(); }

@@ -141,7 +141,7 @@ std::string Walls(const Snapshot& s) {
 
 }  // namespace
 
-absl::Status WriteVtkSnapshot(const Snapshot& s, const std::string& dir, int index) {
+std::vector<VtkFile> RenderVtkSnapshot(const Snapshot& s, int index) {
   const std::size_t n = s.particle_count, m = s.bond_count;
   const std::string points = Doubles(s.position_xyz, 3 * n);
   Piece p;
@@ -160,9 +160,8 @@ absl::Status WriteVtkSnapshot(const Snapshot& s, const std::string& dir, int ind
   p.lines_xml = Cells("", 0, 2);
   p.polys_xml = Cells("", 0, 4);
   const std::string number = Number(index);
-  if (absl::Status st = WriteTextFile(absl::StrCat(dir, "/particles_", number, ".vtp"), File(s, p));
-      !st.ok())
-    return st;
+  std::vector<VtkFile> out;
+  out.push_back({absl::StrCat("particles_", number, ".vtp"), File(s, p)});
 
   Piece b;
   b.points = n;
@@ -178,13 +177,13 @@ absl::Status WriteVtkSnapshot(const Snapshot& s, const std::string& dir, int ind
   b.verts_xml = Cells("", 0, 1);
   b.lines_xml = Cells(ij, m, 2);
   b.polys_xml = Cells("", 0, 4);
-  if (absl::Status st = WriteTextFile(absl::StrCat(dir, "/bonds_", number, ".vtp"), File(s, b));
-      !st.ok())
-    return st;
-  return WriteTextFile(absl::StrCat(dir, "/walls_", number, ".vtp"), Walls(s));
+  out.push_back({absl::StrCat("bonds_", number, ".vtp"), File(s, b)});
+  out.push_back({absl::StrCat("walls_", number, ".vtp"), Walls(s)});
+  return out;
 }
 
-absl::Status WriteVtkCollections(const std::vector<double>& times_s, const std::string& dir) {
+std::vector<VtkFile> RenderVtkCollections(const std::vector<double>& times_s) {
+  std::vector<VtkFile> out;
   for (const char* series : {"particles", "bonds", "walls"}) {
     std::string text =
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" "
@@ -195,10 +194,29 @@ absl::Status WriteVtkCollections(const std::vector<double>& times_s, const std::
                       ".vtp\"/>\n");
     }
     text += "</Collection>\n</VTKFile>\n";
-    if (absl::Status st = WriteTextFile(absl::StrCat(dir, "/", series, ".pvd"), text); !st.ok())
+    out.push_back({absl::StrCat(series, ".pvd"), std::move(text)});
+  }
+  return out;
+}
+
+namespace {
+
+absl::Status WriteAll(const std::vector<VtkFile>& files, const std::string& dir) {
+  for (const VtkFile& f : files) {
+    if (absl::Status st = WriteTextFile(absl::StrCat(dir, "/", f.name), f.text); !st.ok())
       return st;
   }
   return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status WriteVtkSnapshot(const Snapshot& s, const std::string& dir, int index) {
+  return WriteAll(RenderVtkSnapshot(s, index), dir);
+}
+
+absl::Status WriteVtkCollections(const std::vector<double>& times_s, const std::string& dir) {
+  return WriteAll(RenderVtkCollections(times_s), dir);
 }
 
 }  // namespace bpmcal

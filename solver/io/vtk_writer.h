@@ -24,6 +24,20 @@
 
 namespace bpmcal {
 
+// One file of a series: its name in the series' folder and its whole text.
+struct VtkFile {
+  std::string name;  // e.g. "particles_000003.vtp", "particles.pvd"
+  std::string text;
+};
+
+// The three .vtp files for `snapshot` with number `index`, in memory (for a worker that sends
+// them on instead of writing them). Reads the borrowed arrays only during the call.
+// Thread-safe.
+std::vector<VtkFile> RenderVtkSnapshot(const Snapshot& snapshot, int index);
+
+// particles.pvd, bonds.pvd and walls.pvd: snapshot k at model time times_s[k] [s].
+std::vector<VtkFile> RenderVtkCollections(const std::vector<double>& times_s);
+
 // Writes the three .vtp files for `snapshot` into `dir` (which must exist) with number
 // `index`. Reads the borrowed arrays only during the call. Errors name the file. Thread-safe for
 // different dirs/indices.

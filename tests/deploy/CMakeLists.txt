@@ -38,6 +38,16 @@ if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal)
   endforeach()
 endif()
 
+# A job's VTK snapshots as job artifacts, compared with bpmcal-sim run --vtk.
+if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal AND TARGET bpmcal-sim)
+  add_test(NAME ops_vtk_fetch
+           COMMAND ${BPMCAL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/vtk_fetch_test.py
+                   $<TARGET_FILE:bpmcal-coordinator> $<TARGET_FILE:bpmcal-worker>
+                   $<TARGET_FILE:bpmcal> $<TARGET_FILE:bpmcal-sim>
+                   ${CMAKE_SOURCE_DIR}/examples/coarse-aerogel/spec.json)
+  set_tests_properties(ops_vtk_fetch PROPERTIES LABELS integration TIMEOUT 300)
+endif()
+
 # docs/physics.md has every section the code cites as "physics.md §N".
 add_test(NAME docs_physics_refs
          COMMAND ${BPMCAL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs_refs_test.py

@@ -76,10 +76,13 @@ TEST_F(ServiceTest, CliFetchWatchAndJobDetails) {
       RunCli({"--server", addr, "fetch", id, "--out", got, "--overwrite"}, dir_.path(), &out, &err),
       0)
       << err;
-  // --vtk: refused with the command that writes VTK, nothing written.
+  // --vtk of a job whose spec asked for no snapshots: exit 8 with the reason and the
+  // bpmcal-sim command that writes them, nothing written. (With snapshots:
+  // tests/deploy/vtk_fetch_test.py.)
   EXPECT_EQ(RunCli({"--server", addr, "fetch", id, "--out", dir_.File("v"), "--vtk"}, dir_.path(),
                    &out, &err),
-            2);
+            8);
+  EXPECT_NE(err.find("vtk_interval_s = 0"), std::string::npos) << err;
   EXPECT_NE(err.find("bpmcal-sim run"), std::string::npos) << err;
   EXPECT_FALSE(std::filesystem::exists(dir_.File("v")));
 
