@@ -1,2 +1,5 @@
 add_executable(bpmcal_bench_solver bench_solver.cc)
 target_link_libraries(bpmcal_bench_solver PRIVATE bpmcal_solver)
+add_executable(bpmcal_bench_compaction bench_compaction.cc)
+target_link_libraries(bpmcal_bench_compaction PRIVATE bpmcal_solver)
+target_compile_definitions(bpmcal_bench_compaction PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
