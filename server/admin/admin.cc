@@ -137,8 +137,10 @@ absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain
       absl::StrCat("SELECT sha256 FROM artifacts a WHERE created_ms < ", report.cutoff_ms,
                    " AND NOT EXISTS (SELECT 1 FROM jobs j WHERE j.state IN ", kLiveStates,
                    " AND instr(j.spec, CAST(a.sha256 AS BLOB)) > 0)"
-                   // A job file kept with its job (links of pruned jobs go first, below).
-                   " AND NOT EXISTS (SELECT 1 FROM job_artifacts l WHERE l.sha256 = a.sha256)");
+                   // A file of a job that stays (links of pruned jobs go with them).
+                   " AND NOT EXISTS (SELECT 1 FROM job_artifacts l WHERE l.sha256 = a.sha256"
+                   " AND l.job_id NOT IN (",
+                   old_jobs, "))");
   auto count = [db](const std::string& sql, int64_t* out) {
     absl::StatusOr<int64_t> n = QueryInt(db, sql.c_str());
     if (n.ok()) *out += *n;

@@ -10,7 +10,9 @@
     - --dry-run reports what would go and deletes nothing;
     - finished jobs older than 30 days go with their results, curve points and events;
       recent finished jobs and an old QUEUED job stay; an old artifact no live job names
-      goes, an old one a QUEUED job names and a recent one stay; no orphan rows remain.
+      goes, an old one a QUEUED job names, an old one a kept job links as a file
+      (job_artifacts) and a recent one stay; an old job's file links go with it; no orphan
+      rows remain.
 Usage: backup_prune_test.py COORDINATOR WORKER CLI SPEC
 """
 import os
@@ -100,15 +102,20 @@ def main():
     con.execute("UPDATE jobs SET updated_ms = ? WHERE state = 1", (now - 40 * DAY_MS,))
     live = [r[0] for r in con.execute("SELECT id FROM jobs WHERE state IN (1, 2)")]
     assert len(live) == 1, live
-    sha_keep, sha_drop, sha_new = "a" * 64, "b" * 64, "c" * 64
+    sha_keep, sha_drop, sha_new, sha_linked = "a" * 64, "b" * 64, "c" * 64, "d" * 64
     seq = con.execute("SELECT MAX(seq) + 1 FROM jobs").fetchone()[0]
     con.execute("INSERT INTO jobs (id, seq, spec, state, max_attempts, created_ms, updated_ms) "
                 "VALUES (?, ?, ?, 1, 3, ?, ?)",
                 (f"job-{seq:06d}", seq, b"\x0a\x40" + sha_keep.encode(), now, now))
     for sha, created in ((sha_keep, now - 40 * DAY_MS), (sha_drop, now - 40 * DAY_MS),
-                         (sha_new, now)):
+                         (sha_new, now), (sha_linked, now - 40 * DAY_MS)):
         con.execute("INSERT INTO artifacts (sha256, kind, size_bytes, bytes, created_ms) "
                     "VALUES (?, 'test', 1, x'00', ?)", (sha, created))
+    # Job files (migrations/0008): an old job's link goes with the job; a recent job's link
+    # keeps its artifact even though the artifact itself is old.
+    for job, sha in ((old[0], sha_drop), (recent[0], sha_linked)):
+        con.execute("INSERT INTO job_artifacts (job_id, lease_id, name, sha256, created_ms) "
+                    "VALUES (?, ?, 'vtk/particles.pvd', ?, ?)", (job, job + "/l", sha, now))
     con.commit()
     q = ",".join("?" * len(old))
     expect_points = con.execute(f"SELECT COUNT(*) FROM curve_points WHERE job_id IN ({q})", old).fetchone()[0]
@@ -117,7 +124,7 @@ def main():
     con.close()
     assert expect_points > 0 and expect_events > 0
     want = (f"jobs=3 results=3 curve_points={expect_points} events={expect_events} "
-            "artifacts=1")
+            "artifacts=1 job_artifacts=1")
 
     c4 = ClusterOn(coordinator, worker, cli, db)  # prune while the coordinator serves
     try:
@@ -131,14 +138,15 @@ def main():
         assert not kept & set(old), kept
         assert set(recent) <= kept and set(live) <= kept
         assert len(kept) == total_jobs - 3
-        for table in ("results", "curve_points", "events"):
+        for table in ("results", "curve_points", "events", "job_artifacts"):
             orphans = rows(db, f"SELECT COUNT(*) FROM {table} WHERE job_id IS NOT NULL AND "
                                "job_id NOT IN (SELECT id FROM jobs)")[0][0]
             assert orphans == 0, f"{table}: {orphans} orphan rows"
         for j in recent:
             assert rows(db, "SELECT COUNT(*) FROM curve_points WHERE job_id = ?", j)[0][0] > 0
         shas = {r[0] for r in rows(db, "SELECT sha256 FROM artifacts")}
-        assert shas == {sha_keep, sha_new}, shas
+        assert shas == {sha_keep, sha_new, sha_linked}, shas
+        assert rows(db, "SELECT job_id, sha256 FROM job_artifacts") == [(recent[0], sha_linked)]
         # The running coordinator still answers, and no longer knows a pruned job.
         assert c4.state(recent[0]) == "SUCCEEDED"
         r = subprocess.run([cli, "--server", c4.server, "job", old[0]], capture_output=True)
