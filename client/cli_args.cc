@@ -22,8 +22,9 @@ Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   watch [ID] [--poll-ms N]
       Follow a job until it ends (exit code as simulate's), or with no ID every queued and
       running job until none is left. Ctrl-C stops watching only; re-attach any time.
-  fetch ID --out DIR [--overwrite]
-      Write a finished job's result folder (the files simulate writes).
+  fetch ID --out DIR [--overwrite] [--vtk]
+      Write a finished job's result folder (the files simulate writes); --vtk adds DIR/vtk/,
+      the job's snapshots (specs with scenario.outputs.vtk_interval_s; exit 8 if none).
   jobs [--state queued|running|succeeded|failed|cancelled] [--limit N] [--json]
   job ID [--json]          state, progress; for a finished job its stop reason, steps, wall
                            time and peak piston force

@@ -3,9 +3,16 @@
 # Idempotent; run as root (or with sudo available). Used by the README's
 # Quick start and by .ci/run, so nothing installed by hand is ever relied on.
 #   --build-only   only what building needs (deploy/container/Containerfile uses it)
+#   --container    also the container tools of scripts/build-container.sh (docs/deploy.md)
 set -euo pipefail
-build_only=0
-[[ "${1:-}" == --build-only ]] && build_only=1
+build_only=0 container=0
+for arg in "$@"; do
+  case "$arg" in
+    --build-only) build_only=1 ;;
+    --container) container=1 ;;
+    *) echo "install-deps: unknown argument $arg" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
@@ -23,6 +30,10 @@ test_packages=(
   clang-format
 )
 ((build_only)) || packages+=("${test_packages[@]}")
+# Opt-in (ctest -L container): an image build from the Debian archive without a registry.
+# runc beside podman's crun: crun 1.8 refuses hosts with a cgroup v1/v2 hybrid.
+container_packages=(podman mmdebstrap runc uidmap)
+((container)) && packages+=("${container_packages[@]}")
 
 missing=()
 for p in "${packages[@]}"; do

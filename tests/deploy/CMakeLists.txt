@@ -48,6 +48,15 @@ if(TARGET bpmcal-coordinator AND TARGET bpmcal-worker AND TARGET bpmcal AND TARG
   set_tests_properties(ops_vtk_fetch PROPERTIES LABELS integration TIMEOUT 300)
 endif()
 
+# The container image built from Debian packages only and its binaries run (docs/deploy.md).
+# Long (a whole build inside the image) and opt-in: ctest -L container. Skips (77) with the
+# reason when podman or mmdebstrap is missing (scripts/install-deps.sh --container) or no
+# container can run on the host.
+add_test(NAME deploy_container_image
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/build-container.sh --tag bpmcal:ctest --jobs 2)
+set_tests_properties(deploy_container_image PROPERTIES LABELS "container;validate"
+                     SKIP_RETURN_CODE 77 TIMEOUT 5400 RUN_SERIAL TRUE)
+
 # docs/physics.md has every section the code cites as "physics.md §N".
 add_test(NAME docs_physics_refs
          COMMAND ${BPMCAL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs_refs_test.py
