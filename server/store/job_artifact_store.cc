@@ -35,6 +35,10 @@ absl::Status JobArtifactStore::Put(const std::string& job_id, const std::string&
                      " bytes together (", held, " held, ", size, " more)"));
   }
   WriteBatch batch;
+  // Relaxed (no fsync of its own): the worker reports the result only after its files, and the
+  // result's durable commit persists every earlier WAL frame; a power loss before it loses
+  // the files and the result together, and the job runs again.
+  batch.durability = Durability::kRelaxed;
   batch.mutations.push_back(InsertArtifact{sha256, kind, std::move(bytes), now_ms});
   batch.mutations.push_back(SqlMutation{[=](sqlite3* db) -> absl::Status {
     absl::StatusOr<Statement> st = Statement::Prepare(

@@ -1,8 +1,9 @@
 // JobArtifactStore: files a job's run produced beside its result (VTK snapshots), in the
 // job_artifacts table of migrations/0008_job_artifacts.sql over SqliteStore. The bytes live in
 // the content-addressed artifacts table (one copy per distinct content); a link row names them
-// for one (job, lease, file name). Writes go through SqliteStore's single writer (one durable
-// batch per file), reads through its read-only connections. Thread-safe; `store` must outlive
+// for one (job, lease, file name). Writes go through SqliteStore's single writer (one relaxed
+// batch per file, made durable by the result's commit after it), reads through its read-only
+// connections. Thread-safe; `store` must outlive
 // this.
 #pragma once
 
@@ -32,7 +33,7 @@ class JobArtifactStore {
   explicit JobArtifactStore(SqliteStore* store) : store_(store) {}
 
   // Stores `bytes` under `sha256` (kept if already there) and links it as `name` of the job's
-  // lease, replacing that lease's earlier file of the same name; one durable transaction.
+  // lease, replacing that lease's earlier file of the same name; one transaction.
   // RESOURCE_EXHAUSTED when the lease's files would pass kMaxJobArtifactBytes together. The
   // caller has checked the lease, the name and the hash (the service layer does).
   absl::Status Put(const std::string& job_id, const std::string& lease_id, const std::string& name,
