@@ -27,6 +27,22 @@ TEST(WorkerFlagsTest, DefaultsAndEnvironment) {
   EXPECT_EQ(g->server, "127.0.0.1:7400");
 }
 
+TEST(WorkerFlagsTest, VtkBudgetInMiB) {
+  // Default 64 MiB (docs/service.md); 0 = no snapshots uploaded; at most 1024.
+  auto d = Parse({});
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->config.file_budget_bytes, size_t{64} << 20);
+  auto z = Parse({"--vtk-mib", "0"});
+  ASSERT_TRUE(z.ok());
+  EXPECT_EQ(z->config.file_budget_bytes, 0u);
+  auto one = Parse({"--vtk-mib=1"});
+  ASSERT_TRUE(one.ok());
+  EXPECT_EQ(one->config.file_budget_bytes, 1048576u);
+  auto big = Parse({"--vtk-mib", "1025"});
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.status().message().find("--vtk-mib"), std::string::npos);
+}
+
 TEST(WorkerFlagsTest, FlagsOverrideEnvironment) {
   auto f = Parse({"--server", "h:1", "--token=t2", "--id", "w7", "--max-batch", "4",
                   "--drain-seconds", "1.5", "--threads", "2"},
