@@ -20,7 +20,7 @@ function(bpmcal_protoc out_srcs)
   set(${out_srcs} ${srcs} PARENT_SCOPE)
 endfunction()
 
-bpmcal_protoc(FORMAT_SRCS scene scenario result experiment campaign)
+bpmcal_protoc(FORMAT_SRCS scene scenario result experiment campaign bed)
 add_library(bpmcal_proto STATIC ${FORMAT_SRCS})
 target_include_directories(bpmcal_proto PUBLIC ${GEN_DIR})
 target_link_libraries(bpmcal_proto PUBLIC protobuf::libprotobuf)

@@ -3,8 +3,10 @@
 #include <cmath>
 #include <string>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "common/formats/agglomerate_params.h"
+#include "common/formats/bed_params.h"
 #include "common/formats/validate.h"
 
 namespace bpmcal {
@@ -121,6 +123,15 @@ absl::Status CheckScenario(const v1::Scenario& sc, int particles_or_minus1) {
           return Bad(absl::StrCat("scenario.dynamic.output_times_s[", k, "]"), "must be ascending");
         }
       }
+      const v1::Settle& settle = d.settle();
+      if (!(settle.kinetic_energy_per_particle_j() >= 0.0) ||
+          !std::isfinite(settle.kinetic_energy_per_particle_j())) {
+        return Bad("scenario.dynamic.settle.kinetic_energy_per_particle_j", "must be >= 0");
+      }
+      if (!(settle.min_time_s() >= 0.0) || !std::isfinite(settle.min_time_s()))
+        return Bad("scenario.dynamic.settle.min_time_s", "must be >= 0");
+      if (!(settle.check_interval_s() >= 0.0) || !std::isfinite(settle.check_interval_s()))
+        return Bad("scenario.dynamic.settle.check_interval_s", "must be >= 0");
       if (particles_or_minus1 >= 0) {
         for (int k = 0; k < d.particles_size(); ++k) {
           if (d.particles(k) >= static_cast<std::uint32_t>(particles_or_minus1)) {
@@ -284,6 +295,24 @@ absl::Status ValidateSpec(const v1::SimulationSpec& spec) {
   if (auto st = CheckScenario(spec.scenario(), particles); !st.ok()) return st;
   return internal::CheckTimeStep(spec.scenario().time_step_s(), internal::SpecStabilityLimit(spec),
                                  spec.scenario().force_time_step());
+}
+
+absl::Status ValidateBedSpec(const v1::BedSpec& spec) {
+  if (auto st = CheckKnownEnums(spec); !st.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("bed.", st.message()));
+  }
+  absl::StatusOr<BedParams> params = ResolveBed(spec);
+  if (!params.ok()) return params.status();
+  // The laws as ValidateScene checks them, with the bed's field paths.
+  if (auto st = internal::ValidateScene(spec.base(), /*needs_wall_law=*/true); !st.ok()) {
+    std::string msg(st.message());
+    if (absl::StartsWith(msg, "scene.")) msg = "bed.base." + msg.substr(6);
+    return absl::InvalidArgumentError(msg);
+  }
+  if (!spec.base().has_bond_law()) {
+    return Bad("bed.base.bond_law", "is needed (the beads are bonded)");
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace bpmcal

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "absl/status/status.h"
+#include "bpmcal/v1/bed.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
 #include "google/protobuf/message.h"
 
@@ -20,6 +21,13 @@ namespace bpmcal {
 // scenario.force_time_step. Cost O(particles + bonds + walls), no allocation beyond a copy of a
 // particle-free scene. Thread-safe (no shared state).
 absl::Status ValidateSpec(const v1::SimulationSpec& spec);
+
+// THE decision whether a bed recipe (bed.proto) may be prepared: its numbers (ResolveBed,
+// bed_params.h) and its base scene's materials and laws as ValidateScene checks them. OK or
+// INVALID_ARGUMENT "bed.<field path>: <reason>", e.g. "bed.base.bond_law.youngs_modulus_pa:
+// must be > 0". The settling time step is checked by the preparation (it needs the packed
+// bead). Cost O(1). Thread-safe.
+absl::Status ValidateBedSpec(const v1::BedSpec& spec);
 
 // INVALID_ARGUMENT naming the first enum field of `message` (recursively, in field-number
 // order, path relative to `message`) whose value the schema does not define: proto3 enums are

@@ -13,6 +13,7 @@
 #include "common/base/version.h"
 #include "common/formats/validate.h"
 #include "solver/backend/cpu/system.h"
+#include "solver/scenario/bed_outputs.h"
 #include "solver/scenario/outputs.h"
 #include "solver/scenario/quasistatic.h"
 #include "solver/scenario/threads.h"
@@ -214,11 +215,18 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     p.set_bottom_force_n(bottom >= 0 ? -sys.wall_force(bottom).z : 0.0);
     if (height > 0.0) p.set_strain(p.displacement_m() / height);
     if (die_area > 0.0) p.set_stress_pa(p.piston_force_n() / die_area);
+    p.set_die_wall_force_n(internal::DieWallForce(sys));
     return p;
   };
   std::optional<internal::QuasiStaticMonitor> quasi;
   if (sc.has_compaction() && height > 0.0)
     quasi.emplace(scene, sc.compaction(), height, sc.speed_up());
+  internal::BeadTracker beads(sys, &result);  // beds: per-bead compression (bed_outputs.h)
+  const v1::Settle settle = sc.has_dynamic() ? sc.dynamic().settle() : v1::Settle();
+  const std::uint64_t settle_every =
+      settle.check_interval_s() > 0.0
+          ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(settle.check_interval_s() / dt))
+          : 100;
   int quasi_seen = 0;  // curve points already sampled by `quasi`
   auto offer = [&](bool force) {
     curve.Offer(curve_point(), force, &result);
@@ -283,6 +291,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
     }
     if (t >= next_bond) {
       internal::AddBondSample(sys, edges, displacement(), &result);
+      beads.Sample(sys, displacement(), &result);
       next_bond = sys.time() + bond_interval;
     }
     if (options.on_snapshot && vtk_interval > 0.0 && t >= next_vtk) {
@@ -296,6 +305,11 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
         ++next_state;
       }
       if (t >= end_time) return v1::STOP_REASON_TIME;
+      if (settle.kinetic_energy_per_particle_j() > 0.0 && t >= settle.min_time_s() &&
+          sys.steps() % settle_every == 0 &&
+          internal::KineticEnergyPerParticle(sys) < settle.kinetic_energy_per_particle_j()) {
+        return v1::STOP_REASON_SETTLED;
+      }
     }
     if (sc.has_compaction()) {
       if (stop.max_force_n() > 0.0 && piston_force() >= stop.max_force_n()) {
@@ -370,6 +384,12 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   const auto& bs = result.bond_stats();
   if (bs.empty() || bs[bs.size() - 1].time_s() != sys.time()) {
     internal::AddBondSample(sys, edges, displacement(), &result);
+    beads.Sample(sys, displacement(), &result);
+  }
+  if (sc.has_dynamic() && sc.dynamic().record_final_state()) {
+    const auto& st = result.states();
+    if (st.empty() || st[st.size() - 1].time_s() != sys.time())
+      internal::AddStateSample(sys, sc.dynamic(), &result);
   }
 
   const double loop_secs =
