@@ -24,7 +24,8 @@ target_link_libraries(bpmcal_solver PUBLIC bpmcal_model bpmcal_proto bpmcal_form
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc)
   add_executable(bpmcal-sim ${CMAKE_CURRENT_SOURCE_DIR}/cli/bpmcal_sim.cc
-                            ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_command.cc)
+                            ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_command.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/cli/bed_command.cc)
   target_link_libraries(bpmcal-sim PRIVATE bpmcal_solver)
   # `bpmcal-sim plot` falls back to the source tree's tools/bpmcal-plot (plot_command.h).
   target_compile_definitions(bpmcal-sim PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -14,7 +14,7 @@ namespace bpmcal {
 inline constexpr double kDefaultGravityMS2 = 9.81;
 // Default generation height: the cylinder that holds the bead envelopes at this solid fraction
 // (loose enough for random sequential placement to succeed quickly, dense enough to keep the
-// fall short).
+// fall short). Where placement still fails (narrow dies), PrepareBed raises it by 25 % steps.
 inline constexpr double kGenerationSolidFraction = 0.25;
 // Default settling threshold: this fraction of m g r of a mean particle (a particle moving at
 // sqrt(2e-4 g r): ~0.8 mm/s for the paper's 152.5 µm particle).

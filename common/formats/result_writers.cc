@@ -86,11 +86,32 @@ std::string FormatDouble(double v) {
 }
 
 absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string& path) {
-  std::string text = "time_s,displacement_m,piston_force_n,bottom_force_n,strain,stress_pa\n";
+  std::string text =
+      "time_s,displacement_m,piston_force_n,bottom_force_n,strain,stress_pa,die_wall_force_n\n";
   for (const v1::CurvePoint& p : result.curve()) {
     absl::StrAppend(&text, FormatDouble(p.time_s()), ",", FormatDouble(p.displacement_m()), ",",
                     FormatDouble(p.piston_force_n()), ",", FormatDouble(p.bottom_force_n()), ",",
-                    FormatDouble(p.strain()), ",", FormatDouble(p.stress_pa()), "\n");
+                    FormatDouble(p.strain()), ",", FormatDouble(p.stress_pa()), ",",
+                    FormatDouble(p.die_wall_force_n()), "\n");
+  }
+  return WriteTextFile(path, text);
+}
+
+absl::Status WriteBeadDeformationCsv(const v1::SimulationResult& result, const std::string& path) {
+  const int beads = result.bead_initial_extent_m_size();
+  std::string text = "time_s,displacement_m,mean_compression_m,max_compression_m,mean_strain,max_strain";
+  for (int k = 0; k < beads; ++k) absl::StrAppend(&text, ",bead_", k, "_compression_m");
+  text += "\n";
+  for (const v1::BeadDeformationSample& b : result.beads()) {
+    if (b.compression_m_size() != beads) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          path, ": a bead sample has ", b.compression_m_size(), " beads, expected ", beads));
+    }
+    absl::StrAppend(&text, FormatDouble(b.time_s()), ",", FormatDouble(b.displacement_m()), ",",
+                    FormatDouble(b.mean_compression_m()), ",", FormatDouble(b.max_compression_m()),
+                    ",", FormatDouble(b.mean_strain()), ",", FormatDouble(b.max_strain()));
+    for (double c : b.compression_m()) absl::StrAppend(&text, ",", FormatDouble(c));
+    text += "\n";
   }
   return WriteTextFile(path, text);
 }

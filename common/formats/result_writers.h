@@ -16,9 +16,14 @@
 
 namespace bpmcal {
 
-// Columns: time_s,displacement_m,piston_force_n,bottom_force_n,strain,stress_pa
-// (one row per CurvePoint).
+// Columns: time_s,displacement_m,piston_force_n,bottom_force_n,strain,stress_pa,
+// die_wall_force_n (one row per CurvePoint).
 absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string& path);
+
+// Beds: columns time_s,displacement_m,mean_compression_m,max_compression_m,mean_strain,
+// max_strain, then bead_<k>_compression_m per bead (initial - current extent along z, m), one
+// row per BeadDeformationSample. INVALID_ARGUMENT for a sample with another bead count.
+absl::Status WriteBeadDeformationCsv(const v1::SimulationResult& result, const std::string& path);
 
 // Columns: time_s,displacement_m,intact,quasi_broken_compression,quasi_broken_tension,removed,
 // then one column per stress-histogram bin named by HistogramColumnNames (counts of bonds whose

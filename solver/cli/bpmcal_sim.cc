@@ -17,6 +17,7 @@
 #include "common/formats/result_writers.h"
 #include "common/formats/spec_file.h"
 #include "common/formats/staged_dir.h"
+#include "solver/cli/bed_command.h"
 #include "solver/cli/plot_command.h"
 #include "solver/io/musen_import.h"
 #include "solver/io/progress.h"
@@ -75,6 +76,15 @@ usage:
       Draw DIR's curves as PNG and SVG into PLOTDIR (default DIR/plots): force-displacement,
       stress-strain (beds), bond states and the bond-stress heat map. Runs bpmcal-plot
       (python3 + matplotlib: scripts/install-deps.sh); its exit code, or 1 if it is missing.
+  bpmcal-sim bed prepare BED.json --out DIR [--threads N] [--overwrite] [--quiet]
+      Prepare a packed bed (a BedSpec): place the beads in the die, settle them under gravity
+      with elastic bonds until the kinetic energy per particle is below the threshold. Writes
+      DIR/bed.bpmbed (the bed file), DIR/bed.json (height H0 and its 95th percentile, settling
+      facts, SHA-256, wall time) and DIR/bed-spec.json.
+  bpmcal-sim bed compact SPEC.json --bed DIR/bed.bpmbed --out DIR [run's options]
+      Compact a prepared bed: SPEC.json's scene holds only materials and laws, the bed gives
+      particles, bonds and the die; die diameter and H0 come from the bed unless set. Writes
+      what run writes, plus bead_deformation.csv.
   bpmcal-sim --help | --version
 
 Progress goes to stderr: a bar on a terminal, a plain line every 5 s otherwise.
@@ -107,7 +117,7 @@ int Fail(const absl::Status& status, int code) {
 struct Args {
   std::string command;
   std::vector<std::string> positional;
-  std::string out, scenario;
+  std::string out, scenario, bed;
   std::string script, factors;  // import musen --script; rate-check --factors
   bool allow_unmapped = false;
   double prefix_fraction = 1.0, max_r2_loss = 1e-3;
@@ -128,6 +138,8 @@ std::string Parse(int argc, char** argv, Args& a) {
     std::string v;
     if (arg == "--out") {
       if (!value(a.out)) return "--out needs a value";
+    } else if (arg == "--bed") {
+      if (!value(a.bed)) return "--bed needs a value";
     } else if (arg == "--scenario") {
       if (!value(a.scenario)) return "--scenario needs a value";
     } else if (arg == "--threads") {
@@ -176,6 +188,7 @@ void PrintStats(const v1::StructureStats& s) {
 }
 
 absl::StatusOr<v1::SimulationSpec> LoadInputs(const Args& a) {
+  if (!a.bed.empty()) return LoadBedCompaction(a.positional[0], a.bed);
   return a.scenario.empty() ? LoadSpecFile(a.positional[0])
                             : LoadSceneAndScenario(a.positional[0], a.scenario);
 }
@@ -282,6 +295,8 @@ int Run(const Args& a) {
   if (st.ok()) st = WriteBondStatsCsv(*result, d + "/bond_stats.csv");
   if (st.ok()) st = WriteSummaryJson(*result, inputs, d + "/summary.json");
   if (st.ok()) st = WriteFileAtomically(d + "/spec.json", input_json);
+  if (st.ok() && result->beads_size() > 0)
+    st = WriteBeadDeformationCsv(*result, d + "/bead_deformation.csv");
   if (st.ok() && result->states_size() > 0)
     st = WriteStatesCsv(*result, d + "/states.csv", d + "/walls.csv");
   if (st.ok()) st = dir->Commit();
@@ -371,6 +386,32 @@ int Plot(const Args& a) {
   return code;
 }
 
+int Bed(const Args& a) {
+  if (a.positional.empty()) return Usage("bed needs prepare or compact");
+  const std::string sub = a.positional[0];
+  Args rest = a;
+  rest.positional.erase(rest.positional.begin());
+  if (sub == "compact") {
+    if (a.bed.empty()) return Usage("bed compact needs --bed FILE");
+    return Run(rest);
+  }
+  if (sub != "prepare") return Usage("bed: unknown subcommand " + sub + " (prepare, compact)");
+  if (rest.positional.size() != 1) return Usage("bed prepare needs exactly one BED.json");
+  if (a.out.empty()) return Usage("bed prepare needs --out DIR");
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  ProgressPrinter progress(stderr, ProgressPrinter::ModeFor(stderr, a.quiet));
+  RunOptions options;
+  options.threads = a.threads;
+  options.on_progress = [&](const RunProgress& p) { progress.Report(p); };
+  options.cancelled = [] { return g_interrupted != 0; };
+  std::string error;
+  const int code = PrepareBedCommand(rest.positional[0], a.out, a.overwrite, options, &error);
+  progress.Finish();
+  if (code != 0) return Fail(absl::UnknownError(error), code);
+  return kOk;
+}
+
 int Main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--help") || !std::strcmp(argv[k], "-h") ||
@@ -391,6 +432,7 @@ int Main(int argc, char** argv) {
   if (args.command == "import") return Import(args);
   if (args.command == "rate-check") return RateCheck(args);
   if (args.command == "plot") return Plot(args);
+  if (args.command == "bed") return Bed(args);
   if (args.command.empty())
     return Usage("missing command (generate, run, validate, import, rate-check, plot)");
   return Usage("unknown command " + args.command);

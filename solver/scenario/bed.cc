@@ -38,9 +38,23 @@ absl::StatusOr<PreparedBed> PrepareBed(const v1::BedSpec& spec, const RunOptions
   if (auto st = ValidateBedSpec(spec); !st.ok()) return st;
   absl::StatusOr<BedParams> params = ResolveBed(spec);
   if (!params.ok()) return params.status();
-  const BedParams& p = *params;
+  BedParams& p = *params;
   absl::StatusOr<v1::Scene> placed = PlaceBed(spec, p, nullptr);
+  // An automatic generation height that random sequential addition cannot fill (narrow dies:
+  // the wall excludes much of the volume) grows by 25 % until it can (bed_params.h).
+  for (int grow = 0; spec.generation_height_m() == 0.0 && !placed.ok() &&
+                     placed.status().code() == absl::StatusCode::kFailedPrecondition && grow < 20;
+       ++grow) {
+    p.generation_height_m *= 1.25;
+    if (spec.settling().min_time_s() == 0.0)
+      p.min_time_s = std::sqrt(2.0 * p.generation_height_m / p.gravity_m_s2);
+    placed = PlaceBed(spec, p, nullptr);
+  }
   if (!placed.ok()) return placed.status();
+  if (!(p.min_time_s < p.max_time_s)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "bed.settling.max_time_s: must exceed min_time_s (", p.min_time_s, " s as resolved)"));
+  }
   PreparedBed out;
   out.placement_wall_time_s = Seconds(start);
 

@@ -10,7 +10,7 @@
 namespace bpmcal {
 namespace {
 
-constexpr int kMaxTries = 100000;
+constexpr int kMaxTries = 20000;
 
 // One bead packed at the origin (ExpandAgglomerate: particles in Z-order, bonds by gap).
 absl::StatusOr<v1::Scene> PackBead(const v1::BedSpec& spec, std::uint64_t seed,
@@ -20,7 +20,18 @@ absl::StatusOr<v1::Scene> PackBead(const v1::BedSpec& spec, std::uint64_t seed,
   *s.mutable_agglomerate() = spec.bead();
   s.mutable_agglomerate()->clear_center_m();
   s.mutable_agglomerate()->set_seed(seed);
-  return ExpandAgglomerate(s, stats);
+  v1::StructureStats own;
+  absl::StatusOr<v1::Scene> bead = ExpandAgglomerate(s, &own);
+  if (!bead.ok()) return bead.status();
+  // An unconverged packing leaves overlaps that explode once the bead is simulated.
+  if (!own.packing_converged()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "bed.bead: the packing of seed ", seed, " did not converge (largest overlap ",
+        own.max_overlap_m(), " m after ", own.packing_iterations(),
+        " sweeps); lower solid_fraction or particle_count"));
+  }
+  if (stats != nullptr) *stats = own;
+  return bead;
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ std::uint64_t BedStreamSeed(std::uint64_t seed, std::uint64_t stream);
 // root of a uniform, so uniform in area) until one is at least D_a from every earlier centre.
 // No envelope overlaps another, the die wall or the floor (z = 0), and as every particle lies in
 // its envelope, no particle does. FAILED_PRECONDITION "bed: could not place bead k of N ..." after
-// 100000 rejected candidates for one bead (the generation height is too low). O(N^2).
+// 20000 rejected candidates for one bead (the generation height is too low). O(N^2).
 // Deterministic by the seed. Thread-safe.
 absl::StatusOr<std::vector<Vec3>> PlaceBeadCentres(const BedParams& params);
 
@@ -41,7 +41,8 @@ Vec3 RotateUniform(const double u[3], Vec3 v);
 // ROTATED_TEMPLATE packs bead.seed once; either way each copy is turned by RotateUniform with
 // the rotation stream and moved to its centre. `spec` must have passed ValidateBedSpec.
 // `bead_stats` (may be null) gets the first bead's structure statistics. Errors: as
-// PlaceBeadCentres, or the packing's INVALID_ARGUMENT. Deterministic. Thread-safe.
+// PlaceBeadCentres, the packing's INVALID_ARGUMENT, or FAILED_PRECONDITION "bed.bead: the packing
+// of seed S did not converge ..." (its overlaps would explode in the simulation). Deterministic. Thread-safe.
 absl::StatusOr<v1::Scene> PlaceBed(const v1::BedSpec& spec, const BedParams& params,
                                    v1::StructureStats* bead_stats);
 

@@ -56,10 +56,11 @@ TEST(WriteCurveCsv, ParsesBackToTheSameDoubles) {
   const auto rows = ParseCsv(ReadAll(dir.File("curve.csv")));
   ASSERT_EQ(rows.size(), 4u);  // header + 3 points
   EXPECT_EQ(rows[0], (std::vector<std::string>{"time_s", "displacement_m", "piston_force_n",
-                                               "bottom_force_n", "strain", "stress_pa"}));
+                                               "bottom_force_n", "strain", "stress_pa",
+                                               "die_wall_force_n"}));
   for (int k = 0; k < 3; ++k) {
     const v1::CurvePoint& p = r.curve(k);
-    ASSERT_EQ(rows[k + 1].size(), 6u);
+    ASSERT_EQ(rows[k + 1].size(), 7u);
     // Exact equality: to_chars writes the shortest text that strtod maps back to the same bits.
     EXPECT_EQ(std::strtod(rows[k + 1][0].c_str(), nullptr), p.time_s());
     EXPECT_EQ(std::strtod(rows[k + 1][1].c_str(), nullptr), p.displacement_m());

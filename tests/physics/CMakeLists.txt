@@ -6,7 +6,7 @@ add_library(bpmcal_physics_testing STATIC physics_testing.cc)
 target_link_libraries(bpmcal_physics_testing PUBLIC bpmcal_solver GTest::gtest)
 
 set(BPMCAL_PHYSICS_TESTS impact friction momentum bond_oscillation determinism compaction
-    oblique_impact history_start walls law_rules rigid_rotation)
+    oblique_impact history_start walls law_rules rigid_rotation bed)
 foreach(name ${BPMCAL_PHYSICS_TESTS})
   add_executable(physics_${name}_test ${name}_test.cc)
   target_link_libraries(physics_${name}_test PRIVATE bpmcal_physics_testing GTest::gtest_main)
@@ -18,3 +18,5 @@ foreach(name ${BPMCAL_PHYSICS_TESTS})
                                   ENVIRONMENT "OMP_WAIT_POLICY=passive"
                        DISCOVERY_MODE PRE_TEST)
 endforeach()
+# Packed beds read their fixtures from the source tree.
+target_compile_definitions(physics_bed_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

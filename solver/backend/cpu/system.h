@@ -70,6 +70,13 @@ struct SystemEnergies {
   double elastic() const { return contact + bond; }
 };
 
+// One particle-wall contact at the current state (CpuSystem::WallContacts).
+struct WallContactLoad {
+  std::uint32_t particle = 0;
+  Vec3 normal;  // unit, from the wall towards the particle
+  Vec3 force;   // total contact force on the particle [N] (normal + tangential)
+};
+
 class CpuSystem {
  public:
   // Builds the state of a prepared scene (explicit particles and bonds; bond radius and L0
@@ -115,6 +122,9 @@ class CpuSystem {
   Vec3 WallPoint(std::size_t w) const { return walls_[w].point + time_ * walls_[w].velocity; }
   // Total force the particles exert on wall w at the current state [N].
   Vec3 wall_force(std::size_t w) const { return wall_force_[w]; }
+  // The touching contacts of wall w as evaluated at the current state, ascending particle
+  // (backend/cpu/wall_contacts.cc; O(wall candidates), serial; for tests and diagnostics).
+  std::vector<WallContactLoad> WallContacts(std::size_t w) const;
   // Index of the wall with this name, or -1.
   int FindWall(const std::string& name) const;
   const LawRules& rules() const { return rules_; }
