@@ -312,6 +312,9 @@ absl::Status ValidateBedSpec(const v1::BedSpec& spec) {
   if (!spec.base().has_bond_law()) {
     return Bad("bed.base.bond_law", "is needed (the beads are bonded)");
   }
+  if (auto st = CheckBondLaw(spec.base().bond_law()); !st.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("bed.base.", st.message().substr(6)));
+  }
   return absl::OkStatus();
 }
 

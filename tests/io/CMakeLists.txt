@@ -1,7 +1,7 @@
 # Spec files, writers, staged output folders, the doc's example and bpmcal-sim end to end.
 # All fast (< 10 s together on 2 cores).
 add_executable(io_test spec_file_test.cc writers_test.cc staged_dir_test.cc docs_example_test.cc
-                       progress_test.cc json_syntax_test.cc)
+                       progress_test.cc json_syntax_test.cc bed_file_test.cc)
 target_link_libraries(io_test PRIVATE bpmcal_solver bpmcal_formats GTest::gmock GTest::gtest_main)
 target_compile_definitions(io_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(io_test PROPERTIES LABELS unit)
