@@ -12,6 +12,10 @@ std::string CliUsage() {
 Usage: bpmcal [--server ADDR] [--token T] [--tls-ca FILE] COMMAND ...
   simulate SPEC.json [--scenario SCENARIO.json] --out DIR [--name N] [--json] [--overwrite]
   simulate SPEC.json [--scenario SCENARIO.json] --no-wait [--name N] [--json]
+  simulate SPEC.json --bed BED.bpmbed (--out DIR | --no-wait) [...]
+      A compaction of a prepared bed (bpmcal-sim bed prepare): the bed file is uploaded to the
+      coordinator's artifact store (once; by its SHA-256) and the job names it; SPEC.json's
+      scene holds only materials and laws. Workers fetch the bed by hash and cache it.
       Submit a one-off simulation. SPEC.json is a SimulationSpec (scene + scenario), or a
       scene when --scenario is given. The job's name is --name, else the file's stem (its
       folder's name for a file called spec.json). Waits (progress bar on a
@@ -59,9 +63,9 @@ Exit codes:
 
 absl::StatusOr<CliArgs> ParseCliArgs(const std::vector<std::string>& args,
                                      const std::function<const char*(const char*)>& getenv) {
-  static const std::set<std::string> kValueFlags = {"--server", "--token", "--tls-ca",
-                                                    "--state",  "--limit", "--scenario",
-                                                    "--out",    "--name",  "--poll-ms"};
+  static const std::set<std::string> kValueFlags = {
+      "--server",   "--token", "--tls-ca", "--state",   "--limit",
+      "--scenario", "--out",   "--name",   "--poll-ms", "--bed"};
   static const std::set<std::string> kBoolFlags = {"--json", "--no-wait", "--overwrite", "--vtk",
                                                    "--version"};
   CliArgs out;

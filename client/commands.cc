@@ -15,6 +15,7 @@
 #include "client/format.h"
 #include "client/job_commands.h"
 #include "client/spec_io.h"
+#include "common/formats/bed_file.h"
 #include "common/net/connection.h"
 #include "common/net/server_address.h"
 
@@ -208,6 +209,29 @@ class Cli {
     return kExitOk;
   }
 
+  // PutArtifact of a bed file in 1 MiB chunks; the coordinator checks the hash.
+  int UploadArtifact(const std::string& bytes, const std::string& sha256) {
+    grpc::ClientContext context;
+    Prepare(&context);
+    v1::PutArtifactResponse response;
+    std::unique_ptr<grpc::ClientWriter<v1::PutArtifactChunk>> writer =
+        stub_->PutArtifact(&context, &response);
+    constexpr std::size_t kChunk = 1u << 20;
+    for (std::size_t at = 0; at == 0 || at < bytes.size(); at += kChunk) {
+      v1::PutArtifactChunk chunk;
+      if (at == 0) {
+        chunk.set_kind(kBedArtifactKind);
+        chunk.set_sha256(sha256);
+      }
+      chunk.set_data(bytes.substr(at, kChunk));
+      if (!writer->Write(chunk)) break;
+    }
+    writer->WritesDone();
+    if (grpc::Status s = writer->Finish(); !s.ok()) return Report(ToAbsl(s), "uploading the bed");
+    err_ << "bed " << sha256 << " stored (" << response.size_bytes() << " bytes)\n";
+    return kExitOk;
+  }
+
   int Simulate() {
     const std::string out_dir = args_.Value("--out");
     milliseconds poll(500);
@@ -224,7 +248,18 @@ class Cli {
       }
     }
     const std::string& spec_path = args_.positional[0];
-    auto spec = LoadSpec(spec_path, args_.Value("--scenario"));
+    absl::StatusOr<v1::SimulationSpec> spec;
+    if (const std::string bed = args_.Value("--bed"); !bed.empty()) {
+      absl::StatusOr<BedCompactionFiles> files = LoadBedCompactionFiles(spec_path, bed);
+      if (!files.ok()) {
+        err_ << "bpmcal: " << files.status().message() << "\n";
+        return kExitBadInput;
+      }
+      if (int code = UploadArtifact(files->bytes, files->sha256); code != kExitOk) return code;
+      spec = std::move(files->spec);
+    } else {
+      spec = LoadSpec(spec_path, args_.Value("--scenario"));
+    }
     if (!spec.ok()) {
       err_ << "bpmcal: " << spec.status().message() << "\n";
       return kExitBadInput;

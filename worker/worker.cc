@@ -50,7 +50,16 @@ Worker::Worker(WorkerConfig config, std::unique_ptr<v1::WorkerService::StubInter
     : config_(std::move(config)),
       stub_(std::move(stub)),
       runner_(std::move(runner)),
-      worker_id_(config_.worker_id) {}
+      worker_id_(config_.worker_id) {
+  std::string dir = config_.artifact_cache_dir;
+  if (dir.empty()) {
+    const char* tmp = std::getenv("TMPDIR");
+    dir = absl::StrCat(tmp != nullptr && *tmp ? tmp : "/tmp", "/bpmcal-artifacts-",
+                       config_.worker_id);
+    for (char& c : dir) c = c == ':' ? '_' : c;
+  }
+  artifacts_ = std::make_unique<ArtifactCache>(dir, stub_.get(), config_.token);
+}
 
 void Worker::RequestShutdown() {
   std::lock_guard<std::mutex> lock(mu_);
@@ -239,8 +248,19 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
       while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     };
   }
+  absl::StatusOr<v1::SimulationSpec> spec = ResolveArtifacts(lease.spec(), *artifacts_);
+  if (!spec.ok()) {
+    const absl::StatusCode c = spec.status().code();
+    const bool retryable = c == absl::StatusCode::kUnavailable ||
+                           c == absl::StatusCode::kDeadlineExceeded ||
+                           c == absl::StatusCode::kInternal;
+    spdlog::warn("event=artifact_error worker={} job={} lease={} error=\"{}\"", worker_id_,
+                 lease.job_id(), lease.lease_id(), spec.status().ToString());
+    Fail(lease, spec.status().ToString(), retryable);
+    return;
+  }
   const auto start = std::chrono::steady_clock::now();
-  absl::StatusOr<v1::SimulationResult> result = runner_->Run(lease.spec(), control);
+  absl::StatusOr<v1::SimulationResult> result = runner_->Run(*spec, control);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

@@ -7,6 +7,9 @@
 //   or the retry budget is spent (a duplicate is answered OK by the coordinator).
 // - heartbeat says cancel: the run is stopped, FailJob(retryable=false, "cancelled by
 //   coordinator"). Lease no longer valid: the run is stopped and abandoned (no report).
+// - a spec naming a bed (bed_sha256): the bed file is fetched from the coordinator, verified by
+//   its hash, cached on disk by hash and merged (artifact_cache.h); a hash mismatch or a bed
+//   that does not load fails the job for good, an unreachable coordinator retryably.
 // - divergence or a bad spec (ABORTED, INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE):
 //   FailJob(retryable=false, reason); other solver errors: FailJob(retryable=true).
 // - RequestShutdown: no new jobs; the running job may finish within the drain period, else it
@@ -28,6 +31,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "worker/artifact_cache.h"
 #include "worker/backoff.h"
 #include "worker/heartbeat.h"
 #include "worker/job_runner.h"
@@ -49,6 +53,9 @@ struct WorkerConfig {
   // waits there (polling RunControl::cancelled every 20 ms) until it is cancelled, drained or
   // its lease is lost. Makes "kill / drain / cancel mid-job" tests independent of speed.
   std::string fault_stall_on_job_name;
+  // Where fetched artifacts (bed files) are cached by hash; empty = "<$TMPDIR or /tmp>/
+  // bpmcal-artifacts-<worker_id>" (artifact_cache.h).
+  std::string artifact_cache_dir;
 };
 
 struct WorkerCounters {
@@ -98,6 +105,7 @@ class Worker {
   const WorkerConfig config_;
   std::unique_ptr<v1::WorkerService::StubInterface> stub_;
   std::unique_ptr<JobRunner> runner_;
+  std::unique_ptr<ArtifactCache> artifacts_;  // beds named by a job's spec (bed_sha256)
   WorkerCounters counters_;
 
   bool registered_ = false;  // Run's thread only

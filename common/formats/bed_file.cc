@@ -91,8 +91,10 @@ absl::StatusOr<v1::Bed> ParseBedFile(const std::string& bytes, const std::string
     return Loss(what, "not a bed file (bad magic)");
   const std::uint64_t version = GetLe(bytes, 8, 4);
   if (version != kBedFileVersion) {
-    return Loss(what, absl::StrCat("bed file version ", version, " is not supported (this build "
-                                   "reads version ", kBedFileVersion, ")"));
+    return Loss(what, absl::StrCat("bed file version ", version,
+                                   " is not supported (this build "
+                                   "reads version ",
+                                   kBedFileVersion, ")"));
   }
   const std::uint64_t length = GetLe(bytes, 12, 8);
   const std::uint64_t expected = kHeader + kTrailer + length;
@@ -145,6 +147,34 @@ absl::StatusOr<v1::SimulationSpec> MergeBed(const v1::SimulationSpec& spec, cons
   if (c->die_diameter_m() == 0.0) c->set_die_diameter_m(bed.facts().die_diameter_m());
   if (c->bed_height_m() == 0.0) c->set_bed_height_m(bed.facts().height_max_m());
   out.set_bed_sha256(bed_sha256);
+  return out;
+}
+
+absl::StatusOr<BedCompactionFiles> LoadBedCompactionFiles(const std::string& spec_path,
+                                                          const std::string& bed_path) {
+  BedCompactionFiles out;
+  absl::StatusOr<std::string> text = ReadFileToString(spec_path);
+  if (!text.ok()) return text.status();
+  if (absl::Status st = ParseJson(*text, "", &out.spec); !st.ok())
+    return absl::InvalidArgumentError(absl::StrCat(spec_path, ": ", st.message()));
+  absl::StatusOr<std::string> bytes = ReadFileToString(bed_path);
+  if (!bytes.ok()) return bytes.status();
+  out.bytes = *std::move(bytes);
+  absl::StatusOr<v1::Bed> bed = ParseBedFile(out.bytes, bed_path);
+  if (!bed.ok()) return bed.status();
+  out.sha256 = Sha256Hex(out.bytes);
+  if (!out.spec.bed_sha256().empty() && out.spec.bed_sha256() != out.sha256) {
+    return absl::InvalidArgumentError(absl::StrCat(spec_path, ": bed_sha256: names bed ",
+                                                   out.spec.bed_sha256(), ", but ", bed_path,
+                                                   " has ", out.sha256));
+  }
+  out.spec.set_bed_sha256(out.sha256);
+  absl::StatusOr<v1::SimulationSpec> merged = MergeBed(out.spec, *bed, out.sha256);
+  if (!merged.ok())
+    return absl::InvalidArgumentError(absl::StrCat(spec_path, ": ", merged.status().message()));
+  if (absl::Status st = ValidateSpec(*merged); !st.ok())
+    return absl::Status(st.code(), absl::StrCat(spec_path, " with ", bed_path, ": ", st.message()));
+  out.merged = *std::move(merged);
   return out;
 }
 

@@ -56,4 +56,19 @@ absl::StatusOr<v1::Bed> LoadBedFile(const std::string& path);
 absl::StatusOr<v1::SimulationSpec> MergeBed(const v1::SimulationSpec& spec, const v1::Bed& bed,
                                             const std::string& bed_sha256);
 
+// The files of a bed compaction (`bpmcal-sim bed compact SPEC.json --bed FILE`, `bpmcal
+// simulate SPEC.json --bed FILE`): SPEC.json parsed (its scene holds only materials and laws), the
+// bed file read and checked (ParseBedFile), and MergeBed validated (ValidateSpec). `spec` is the
+// unmerged spec with bed_sha256 set (what a job carries), `merged` what runs, `bytes` the file,
+// `sha256` its hash. A bed_sha256 already in SPEC.json must equal the file's. Errors name the
+// file that holds the problem.
+struct BedCompactionFiles {
+  v1::SimulationSpec spec;
+  v1::SimulationSpec merged;
+  std::string bytes;
+  std::string sha256;
+};
+absl::StatusOr<BedCompactionFiles> LoadBedCompactionFiles(const std::string& spec_path,
+                                                          const std::string& bed_path);
+
 }  // namespace bpmcal

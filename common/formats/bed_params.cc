@@ -75,9 +75,8 @@ absl::StatusOr<BedParams> ResolveBed(const v1::BedSpec& spec) {
                       ? s.kinetic_energy_per_particle_j()
                       : kSettleEnergyFraction * p.particle_mass_kg * p.gravity_m_s2 * r;
   p.max_time_s = s.max_time_s() > 0.0 ? s.max_time_s() : kDefaultSettleMaxTimeS;
-  p.min_time_s = s.min_time_s() > 0.0
-                     ? s.min_time_s()
-                     : std::sqrt(2.0 * p.generation_height_m / p.gravity_m_s2);
+  p.min_time_s = s.min_time_s() > 0.0 ? s.min_time_s()
+                                      : std::sqrt(2.0 * p.generation_height_m / p.gravity_m_s2);
   if (!(p.min_time_s < p.max_time_s))
     return Bad("settling.max_time_s",
                absl::StrCat("must exceed min_time_s (", p.min_time_s, " s as resolved)"));

@@ -99,7 +99,8 @@ absl::Status WriteCurveCsv(const v1::SimulationResult& result, const std::string
 
 absl::Status WriteBeadDeformationCsv(const v1::SimulationResult& result, const std::string& path) {
   const int beads = result.bead_initial_extent_m_size();
-  std::string text = "time_s,displacement_m,mean_compression_m,max_compression_m,mean_strain,max_strain";
+  std::string text =
+      "time_s,displacement_m,mean_compression_m,max_compression_m,mean_strain,max_strain";
   for (int k = 0; k < beads; ++k) absl::StrAppend(&text, ",bead_", k, "_compression_m");
   text += "\n";
   for (const v1::BeadDeformationSample& b : result.beads()) {

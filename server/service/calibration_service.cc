@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/formats/bed_file.h"
 #include "server/service/admission.h"
 #include "server/service/convert.h"
 #include "server/service/status_map.h"
@@ -20,6 +21,24 @@ constexpr size_t kMaxNameLength = 256;
 
 }  // namespace
 
+absl::StatusOr<v1::SimulationSpec> CalibrationServiceImpl::WithBed(const v1::SimulationSpec& spec) {
+  if (spec.bed_sha256().empty()) return spec;
+  if (absl::Status s = CheckSha256(spec.bed_sha256(), "spec.bed_sha256"); !s.ok()) return s;
+  absl::StatusOr<std::optional<Artifact>> art = reads_->GetArtifact(spec.bed_sha256());
+  if (!art.ok()) return art.status();
+  if (!art->has_value()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "spec.bed_sha256: no artifact ", spec.bed_sha256(), " (upload the bed file first)"));
+  }
+  absl::StatusOr<v1::Bed> bed = ParseBedFile((*art)->bytes, "spec.bed_sha256");
+  if (!bed.ok()) return absl::InvalidArgumentError(bed.status().message());
+  absl::StatusOr<v1::SimulationSpec> merged = MergeBed(spec, *bed, spec.bed_sha256());
+  if (!merged.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("spec.", merged.status().message()));
+  }
+  return merged;
+}
+
 absl::StatusOr<JobRecord> CalibrationServiceImpl::LoadJob(const std::string& id) {
   if (absl::Status s = CheckIdentifier(id, "id", true); !s.ok()) return s;
   absl::StatusOr<std::optional<JobRecord>> job = reads_->FindJob(id);
@@ -35,7 +54,10 @@ grpc::Status CalibrationServiceImpl::SubmitSimulation(grpc::ServerContext* ctx,
   if (!admit.ok()) return admit.status();
   BPMCAL_RETURN_IF_ERROR(CheckKnownEnums(*req));
   if (!req->has_spec()) return ToGrpcStatus(absl::InvalidArgumentError("spec: required"));
-  BPMCAL_RETURN_IF_ERROR(ValidateSimulationSpec(req->spec(), "spec."));
+  // A compaction of a stored bed is validated as the worker will run it: merged with the bed.
+  absl::StatusOr<v1::SimulationSpec> runnable = WithBed(req->spec());
+  BPMCAL_RETURN_IF_ERROR(runnable.status());
+  BPMCAL_RETURN_IF_ERROR(ValidateSimulationSpec(*runnable, "spec."));
   if (req->name().size() > kMaxNameLength) {
     return ToGrpcStatus(absl::InvalidArgumentError("name: longer than 256 characters"));
   }

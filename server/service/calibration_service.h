@@ -67,6 +67,10 @@ class CalibrationServiceImpl final : public v1::CalibrationService::Service {
                         v1::GetTrialResponse* resp) override;
 
  private:
+  // `spec` merged with the bed it names (bed_sha256) from the artifact store, for validation;
+  // unchanged without one. FAILED_PRECONDITION when the artifact is missing, INVALID_ARGUMENT
+  // when it is not a loadable bed or the spec cannot take it.
+  absl::StatusOr<v1::SimulationSpec> WithBed(const v1::SimulationSpec& spec);
   absl::StatusOr<JobRecord> LoadJob(const std::string& id);
 
   JobQueue* const queue_;

@@ -40,10 +40,8 @@ int PrepareBedCommand(const std::string& bed_json, const std::string& out_dir, b
   std::string summary = absl::StrCat(
       "{\n  \"bed_sha256\": \"", sha, "\",\n  \"spec_sha256\": \"", BedSpecHash(spec),
       "\",\n  \"wall_time_s\": ", absl::StrFormat("%.6g", prepared->wall_time_s),
-      ",\n  \"placement_wall_time_s\": ",
-      absl::StrFormat("%.6g", prepared->placement_wall_time_s),
-      ",\n  \"settling_steps_per_s\": ",
-      absl::StrFormat("%.6g", prepared->settling.steps_per_s()),
+      ",\n  \"placement_wall_time_s\": ", absl::StrFormat("%.6g", prepared->placement_wall_time_s),
+      ",\n  \"settling_steps_per_s\": ", absl::StrFormat("%.6g", prepared->settling.steps_per_s()),
       ",\n  \"threads\": ", prepared->settling.threads(), ",\n  \"facts\": ", ToJson(f), "\n}\n");
   const std::string d = dir->path();
   absl::Status st = WriteFileAtomically(d + "/bed.bpmbed", bytes);
@@ -65,27 +63,9 @@ int PrepareBedCommand(const std::string& bed_json, const std::string& out_dir, b
 
 absl::StatusOr<v1::SimulationSpec> LoadBedCompaction(const std::string& spec_json,
                                                      const std::string& bed_file) {
-  absl::StatusOr<std::string> text = ReadFileToString(spec_json);
-  if (!text.ok()) return text.status();
-  v1::SimulationSpec spec;
-  if (absl::Status st = ParseJson(*text, "", &spec); !st.ok())
-    return absl::InvalidArgumentError(absl::StrCat(spec_json, ": ", st.message()));
-  absl::StatusOr<std::string> bytes = ReadFileToString(bed_file);
-  if (!bytes.ok()) return bytes.status();
-  absl::StatusOr<v1::Bed> bed = ParseBedFile(*bytes, bed_file);
-  if (!bed.ok()) return bed.status();
-  const std::string sha = Sha256Hex(*bytes);
-  if (!spec.bed_sha256().empty() && spec.bed_sha256() != sha) {
-    return absl::InvalidArgumentError(absl::StrCat(spec_json, ": bed_sha256: names bed ",
-                                                   spec.bed_sha256(), ", but ", bed_file,
-                                                   " has ", sha));
-  }
-  absl::StatusOr<v1::SimulationSpec> merged = MergeBed(spec, *bed, sha);
-  if (!merged.ok())
-    return absl::InvalidArgumentError(absl::StrCat(spec_json, ": ", merged.status().message()));
-  if (absl::Status st = ValidateSpec(*merged); !st.ok())
-    return absl::Status(st.code(), absl::StrCat(spec_json, " with ", bed_file, ": ", st.message()));
-  return merged;
+  absl::StatusOr<BedCompactionFiles> files = LoadBedCompactionFiles(spec_json, bed_file);
+  if (!files.ok()) return files.status();
+  return std::move(files->merged);
 }
 
 }  // namespace bpmcal

@@ -20,10 +20,8 @@ namespace bpmcal {
 int PrepareBedCommand(const std::string& bed_json, const std::string& out_dir, bool overwrite,
                       const RunOptions& options, std::string* error);
 
-// The spec of `bpmcal-sim bed compact SPEC.json --bed FILE`: SPEC.json parsed (not yet
-// validated: its scene holds only materials and laws), the bed file loaded and checked
-// (LoadBedFile), MergeBed with the file's SHA-256, then ValidateSpec. Errors name the file
-// that holds the problem.
+// The spec of `bpmcal-sim bed compact SPEC.json --bed FILE`: LoadBedCompactionFiles'
+// merged spec (common/formats/bed_file.h).
 absl::StatusOr<v1::SimulationSpec> LoadBedCompaction(const std::string& spec_json,
                                                      const std::string& bed_file);
 

@@ -129,8 +129,8 @@ absl::StatusOr<PreparedBed> PrepareBed(const v1::BedSpec& spec, const RunOptions
   f->set_generation_height_m(p.generation_height_m);
   f->set_die_diameter_m(2.0 * p.die_radius_m);
   const double area = M_PI * p.die_radius_m * p.die_radius_m;
-  f->set_bead_solid_fraction(h.max_m > 0.0 ? p.beads * M_PI / 6.0 * d_a * d_a * d_a / (area * h.max_m)
-                                           : 0.0);
+  f->set_bead_solid_fraction(
+      h.max_m > 0.0 ? p.beads * M_PI / 6.0 * d_a * d_a * d_a / (area * h.max_m) : 0.0);
   out.settling = run->facts();
   out.wall_time_s = Seconds(start);
   return out;

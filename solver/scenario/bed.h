@@ -12,9 +12,9 @@ namespace bpmcal {
 
 struct PreparedBed {
   v1::Bed bed;
-  double wall_time_s = 0.0;          // preparation (placement + settling), not part of the bed
+  double wall_time_s = 0.0;  // preparation (placement + settling), not part of the bed
   double placement_wall_time_s = 0.0;
-  v1::RunFacts settling;             // the settling run's facts (steps, steps/s, threads, ...)
+  v1::RunFacts settling;  // the settling run's facts (steps, steps/s, threads, ...)
 };
 
 // Prepares the bed of `spec`. Steps: ValidateBedSpec; PlaceBed; a dynamic run to

@@ -25,10 +25,10 @@ absl::StatusOr<v1::Scene> PackBead(const v1::BedSpec& spec, std::uint64_t seed,
   if (!bead.ok()) return bead.status();
   // An unconverged packing leaves overlaps that explode once the bead is simulated.
   if (!own.packing_converged()) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "bed.bead: the packing of seed ", seed, " did not converge (largest overlap ",
-        own.max_overlap_m(), " m after ", own.packing_iterations(),
-        " sweeps); lower solid_fraction or particle_count"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("bed.bead: the packing of seed ", seed, " did not converge (largest overlap ",
+                     own.max_overlap_m(), " m after ", own.packing_iterations(),
+                     " sweeps); lower solid_fraction or particle_count"));
   }
   if (stats != nullptr) *stats = own;
   return bead;
@@ -112,8 +112,8 @@ absl::StatusOr<v1::Scene> PlaceBed(const v1::BedSpec& spec, const BedParams& p,
     const Vec3 c = (*centres)[k];
     const std::uint32_t first = out.particles_size();
     for (const v1::Particle& src : bead->particles()) {
-      const Vec3 x = c + RotateUniform(
-                             u, {src.position_m().x(), src.position_m().y(), src.position_m().z()});
+      const Vec3 x =
+          c + RotateUniform(u, {src.position_m().x(), src.position_m().y(), src.position_m().z()});
       v1::Particle* q = out.add_particles();
       q->mutable_position_m()->set_x(x.x);
       q->mutable_position_m()->set_y(x.y);

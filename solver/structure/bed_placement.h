@@ -42,7 +42,8 @@ Vec3 RotateUniform(const double u[3], Vec3 v);
 // the rotation stream and moved to its centre. `spec` must have passed ValidateBedSpec.
 // `bead_stats` (may be null) gets the first bead's structure statistics. Errors: as
 // PlaceBeadCentres, the packing's INVALID_ARGUMENT, or FAILED_PRECONDITION "bed.bead: the packing
-// of seed S did not converge ..." (its overlaps would explode in the simulation). Deterministic. Thread-safe.
+// of seed S did not converge ..." (its overlaps would explode in the simulation). Deterministic.
+// Thread-safe.
 absl::StatusOr<v1::Scene> PlaceBed(const v1::BedSpec& spec, const BedParams& params,
                                    v1::StructureStats* bead_stats);
 

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 
 #include "common/formats/bed_file.h"
@@ -142,6 +143,27 @@ TEST(BedSpecValidation, NamesTheField) {
   s = bed->spec();
   s.mutable_bead()->set_particle_radius_m(0.01);
   EXPECT_THAT(ValidateBedSpec(s).message(), HasSubstr("bed.bead.particle_radius_m"));
+}
+
+// Every shipped bed example (examples/*/bed.json) is a valid recipe, states a die diameter, and
+// its compact.json is a compaction whose scene takes a bed.
+TEST(BedExamples, EveryShippedBedValidates) {
+  int found = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(BPMCAL_SOURCE_DIR) + "/examples")) {
+    const std::string dir = entry.path().string();
+    if (!std::filesystem::exists(dir + "/bed.json")) continue;
+    ++found;
+    v1::BedSpec bed;
+    ASSERT_TRUE(ParseJson(*ReadFileToString(dir + "/bed.json"), "bed.", &bed).ok()) << dir;
+    EXPECT_TRUE(ValidateBedSpec(bed).ok()) << dir << ": " << ValidateBedSpec(bed);
+    EXPECT_GT(bed.die_diameter_m(), 0.0) << dir;
+    v1::SimulationSpec compact;
+    ASSERT_TRUE(ParseJson(*ReadFileToString(dir + "/compact.json"), "", &compact).ok()) << dir;
+    EXPECT_TRUE(compact.scenario().has_compaction()) << dir;
+    EXPECT_EQ(compact.scene().particles_size(), 0) << dir;
+  }
+  EXPECT_GE(found, 3);  // bed-100, bed-125, bed-150
 }
 
 }  // namespace

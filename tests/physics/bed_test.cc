@@ -62,7 +62,7 @@ TEST(BedPlacement, RandomRotationKeepsLengths) {
   EXPECT_NEAR(Norm(ra), Norm(a), 1e-18);
   EXPECT_NEAR(Norm(ra - rb), Norm(a - b), 1e-18);
   EXPECT_NEAR(Dot(ra, rb), Dot(a, b), 1e-21);  // angles too: a rotation, not a reflection
-  EXPECT_GT(Norm(ra - a), 1e-4);                // and not the identity
+  EXPECT_GT(Norm(ra - a), 1e-4);               // and not the identity
 }
 
 // Settling: below the threshold, inside the die, above the floor, a plausible height, and the
@@ -166,9 +166,9 @@ TEST(BedCompaction, StressAndStrainFollowFromForceAndDisplacement) {
 // the sum over the loading window (points with force >= 10 % of the peak) within 1 %, and at
 // 90 % of the individual points within 1 %.
 struct Balance {
-  double imbalance = 0.0;        // |sum(P - B - D)| / sum(P)
-  double p90 = 0.0;              // 90th percentile of |P - B - D| / P
-  double die_share = 0.0;        // sum(D) / sum(P)
+  double imbalance = 0.0;  // |sum(P - B - D)| / sum(P)
+  double p90 = 0.0;        // 90th percentile of |P - B - D| / P
+  double die_share = 0.0;  // sum(D) / sum(P)
 };
 Balance MeasureBalance(const v1::SimulationResult& r) {
   double peak = 0;

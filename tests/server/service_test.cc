@@ -5,6 +5,8 @@
 #include <filesystem>
 
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "common/formats/bed_file.h"
+#include "common/formats/spec_file.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
@@ -336,6 +338,44 @@ TEST_F(ServiceTest, ArtifactsRoundTripInChunksAndAreHashChecked) {
   while (missing->Read(&chunk)) {
   }
   EXPECT_EQ(missing->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+// A compaction of a stored bed: refused while the bed is not uploaded, accepted (validated as
+// merged with the bed) once it is; the job keeps the unmerged spec with its bed_sha256.
+TEST_F(ServiceTest, BedCompactionIsValidatedAgainstTheStoredBed) {
+  const std::string fixtures = BPMCAL_FIXTURES_DIR;
+  absl::StatusOr<BedCompactionFiles> files =
+      LoadBedCompactionFiles(fixtures + "/beds/compact8.json", fixtures + "/beds/bed8.bpmbed");
+  ASSERT_TRUE(files.ok()) << files.status();
+  v1::SubmitSimulationRequest req;
+  *req.mutable_spec() = files->spec;
+  v1::SubmitSimulationResponse resp;
+  grpc::Status before = Submit(req, &resp);
+  EXPECT_EQ(before.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << before.error_message();
+  EXPECT_EQ(before.error_message().rfind("spec.bed_sha256:", 0), 0u) << before.error_message();
+  {
+    v1::PutArtifactResponse put;
+    auto ctx = Ctx(kClientToken);
+    auto writer = client_->PutArtifact(ctx.get(), &put);
+    v1::PutArtifactChunk c;
+    c.set_kind(kBedArtifactKind);
+    c.set_sha256(files->sha256);
+    c.set_data(files->bytes);
+    ASSERT_TRUE(writer->Write(c));
+    writer->WritesDone();
+    grpc::Status s = writer->Finish();
+    ASSERT_TRUE(s.ok()) << s.error_message();
+  }
+  grpc::Status after = Submit(req, &resp);
+  ASSERT_TRUE(after.ok()) << after.error_message();
+  EXPECT_EQ(resp.job().state(), v1::JOB_STATE_QUEUED);
+  // The merged spec's rules apply: a bad law in the spec is named with its field.
+  req.mutable_spec()->mutable_scene()->mutable_bond_law()->set_youngs_modulus_pa(-1);
+  ExpectInvalid(Submit(req, &resp), "spec.scene.bond_law.youngs_modulus_pa");
+  // A bed named by something that is not a hash.
+  *req.mutable_spec() = files->spec;
+  req.mutable_spec()->set_bed_sha256("nope");
+  ExpectInvalid(Submit(req, &resp), "spec.bed_sha256");
 }
 
 }  // namespace
