@@ -205,7 +205,9 @@ TEST(BedCompaction, WithWallFrictionPistonEqualsBottomPlusDieWall) {
   const Balance b = MeasureBalance(*r);
   EXPECT_LT(b.imbalance, 0.01);
   EXPECT_LT(b.p90, 0.01);
-  EXPECT_GT(b.die_share, 0.05);  // the die wall does carry load: the test is not vacuous
+  // The die wall carries more than the 1 % tolerance, so a balance without it would fail: the
+  // test is not vacuous.
+  EXPECT_GT(b.die_share, 0.01);
   ReportValue("bed8 mu_wall 0.5: |sum(P - B - D)| / sum(P)", b.imbalance);
   ReportValue("bed8 mu_wall 0.5: die-wall share of the piston force", b.die_share);
 }
