@@ -1,6 +1,6 @@
 # bpmcal-worker: register, acquire, run the solver, heartbeat, report.
 add_library(bpmcal_worker_lib STATIC backoff.cc heartbeat.cc worker.cc flags.cc metrics.cc
-            preflight.cc)
+            preflight.cc artifact_cache.cc)
 target_include_directories(bpmcal_worker_lib PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(bpmcal_worker_lib PUBLIC bpmcal_grpc bpmcal_net bpmcal_metrics bpmcal_formats
                       spdlog::spdlog absl::status absl::statusor absl::strings absl::str_format)
@@ -20,7 +20,8 @@ endif()
 
 if(BPMCAL_TESTS)
   include(GoogleTest)
-  add_executable(bpmcal_worker_test worker_test.cc backoff_test.cc flags_test.cc)
+  add_executable(bpmcal_worker_test worker_test.cc backoff_test.cc flags_test.cc
+                                   artifact_cache_test.cc)
   target_link_libraries(bpmcal_worker_test PRIVATE bpmcal_worker_lib GTest::gtest_main)
   gtest_discover_tests(bpmcal_worker_test PROPERTIES LABELS unit TIMEOUT 60)
   # The VTK budget of job files needs the solver's VTK writer.

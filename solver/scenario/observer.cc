@@ -40,6 +40,13 @@ RunObserver::RunObserver(const v1::SimulationSpec& spec, const RunSetup& run,
   // Model-time rules compare with a slack of 1e-6 Δt: t = n Δt is rounded, and "the first step
   // with t >= T" must not slip by one step because n Δt came out 1 ulp below T.
   t_slack_ = 1e-6 * run.system.time_step_s;
+  if (sc_.has_dynamic()) {
+    const double every_s = sc_.dynamic().settle().check_interval_s();
+    settle_every_ = every_s > 0.0
+                        ? std::max<std::uint64_t>(
+                              1, static_cast<std::uint64_t>(every_s / run.system.time_step_s))
+                        : 100;
+  }
 }
 
 double RunObserver::PistonForce(const SceneReader& sys) const {
@@ -63,6 +70,7 @@ void RunObserver::Offer(const SceneReader& sys, bool force) {
   p.set_bottom_force_n(run_.bottom >= 0 ? -sys.wall_force(run_.bottom).z : 0.0);
   if (run_.height_m > 0.0) p.set_strain(p.displacement_m() / run_.height_m);
   if (run_.die_area_m2 > 0.0) p.set_stress_pa(p.piston_force_n() / run_.die_area_m2);
+  p.set_die_wall_force_n(DieWallForce(sys));
   curve_.Offer(p, force, result_);
   if (quasi_ && result_->curve_size() > 0 && (result_->curve_size() != quasi_seen_ || force)) {
     quasi_->Sample(sys, result_->curve(result_->curve_size() - 1),
@@ -122,6 +130,7 @@ void RunObserver::TakeSnapshot(const SceneReader& sys, bool final) {
 v1::StopReason RunObserver::Observe(const SceneReader& sys) {
   const double t = sys.time() + t_slack_;
   const v1::StopRules& stop = sc_.stop();
+  if (!beads_) beads_.emplace(sys, result_);  // beds: per-bead compression (bed_outputs.h)
   if (sc_.has_compaction()) {
     if (first_contact_ < 0.0 && PistonForce(sys) > run_.trigger_force_n) {
       first_contact_ = sys.time();
@@ -130,6 +139,7 @@ v1::StopReason RunObserver::Observe(const SceneReader& sys) {
   }
   if (t >= next_bond_) {
     AddBondSample(sys, run_.histogram_edges_pa, displacement(sys), result_);
+    beads_->Sample(sys, displacement(sys), result_);
     next_bond_ = sys.time() + run_.bond_interval_s;
   }
   if (options_.on_snapshot && run_.vtk_interval_s > 0.0 && t >= next_vtk_) {
@@ -143,6 +153,12 @@ v1::StopReason RunObserver::Observe(const SceneReader& sys) {
       ++next_state_;
     }
     if (t >= end_time_) return v1::STOP_REASON_TIME;
+    const v1::Settle& settle = sc_.dynamic().settle();
+    if (settle.kinetic_energy_per_particle_j() > 0.0 && t >= settle.min_time_s() &&
+        sys.steps() % settle_every_ == 0 &&
+        KineticEnergyPerParticle(sys) < settle.kinetic_energy_per_particle_j()) {
+      return v1::STOP_REASON_SETTLED;
+    }
   }
   if (sc_.has_compaction()) {
     if (stop.max_force_n() > 0.0 && PistonForce(sys) >= stop.max_force_n()) {
@@ -180,6 +196,10 @@ AdvanceRequest RunObserver::Next(const SceneReader& sys) const {
     const auto& times = sc_.dynamic().output_times_s();
     if (next_state_ < times.size()) at_time(times[next_state_]);
     at_time(end_time_);
+    // Settling is checked at multiples of settle_every_ only (as the step loop always did).
+    if (sc_.dynamic().settle().kinetic_energy_per_particle_j() > 0.0) {
+      next = std::min(next, (s / settle_every_ + 1) * settle_every_);
+    }
   }
   if (stop.max_time_s() > 0.0) at_time(stop.max_time_s());
   if (sc_.has_compaction() && first_contact_ >= 0.0) {
@@ -227,6 +247,12 @@ void RunObserver::Finish(const SceneReader& sys) {
   const auto& bs = result_->bond_stats();
   if (bs.empty() || bs[bs.size() - 1].time_s() != sys.time()) {
     AddBondSample(sys, run_.histogram_edges_pa, displacement(sys), result_);
+    if (beads_) beads_->Sample(sys, displacement(sys), result_);
+  }
+  if (sc_.has_dynamic() && sc_.dynamic().record_final_state()) {
+    const auto& st = result_->states();
+    if (st.empty() || st[st.size() - 1].time_s() != sys.time())
+      AddStateSample(sys, sc_.dynamic(), result_);
   }
   if (quasi_) *result_->mutable_quasi_static() = quasi_->Report();
 }

@@ -23,6 +23,7 @@
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
 #include "solver/backend/backend.h"
+#include "solver/scenario/bed_outputs.h"
 #include "solver/scenario/outputs.h"
 #include "solver/scenario/protocol.h"
 #include "solver/scenario/quasistatic.h"
@@ -65,7 +66,9 @@ class RunObserver {
   v1::SimulationResult* result_;
   CurveRecorder curve_;
   std::optional<QuasiStaticMonitor> quasi_;
-  int quasi_seen_ = 0;  // curve points already sampled by quasi_
+  std::optional<BeadTracker> beads_;  // created at the first Observe (the state at t = 0)
+  std::uint64_t settle_every_ = 100;  // steps between settling checks (DynamicRun.settle)
+  int quasi_seen_ = 0;                // curve points already sampled by quasi_
   double end_time_ = 0.0;
   double t_slack_ = 0.0;
   double first_contact_ = -1.0;
