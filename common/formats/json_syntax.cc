@@ -1,5 +1,7 @@
 #include "common/formats/json_syntax.h"
 
+#include <cstdio>
+
 #include <cctype>
 #include <string>
 
@@ -196,5 +198,41 @@ class Checker {
 }  // namespace
 
 absl::Status CheckJsonSyntax(absl::string_view text) { return Checker(text).Run(); }
+
+std::string JsonQuote(std::string_view s) {
+  std::string out;
+  out.reserve(s.size() + 2);
+  out += '"';
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  out += '"';
+  return out;
+}
 
 }  // namespace bpmcal

@@ -4,6 +4,9 @@
 // elsewhere. Field names and values are protobuf's business; only the syntax is checked.
 #pragma once
 
+#include <string>
+#include <string_view>
+
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 
@@ -15,5 +18,10 @@ namespace bpmcal {
 // characters in strings, bad escapes, leading zeros, NaN/Infinity, nesting deeper than 200.
 // Pure function; thread-safe.
 absl::Status CheckJsonSyntax(absl::string_view text);
+
+// `s` as a JSON string literal (RFC 8259 §7): quotes around it; ", \ and the control
+// characters escaped (\n, \r, \t by name, the rest as \u00XX); other bytes, UTF-8 included,
+// copied as they are. Pure function; thread-safe.
+std::string JsonQuote(std::string_view s);
 
 }  // namespace bpmcal

@@ -14,6 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "common/formats/json_syntax.h"
+
 namespace bpmcal::server::http {
 
 class JsonWriter {
@@ -55,7 +57,7 @@ class JsonWriter {
   bool after_key_ = false;
 };
 
-// `s` as a JSON string literal, quotes included. Pure.
-std::string JsonQuote(std::string_view s);
+// `s` as a JSON string literal, quotes included (common/formats/json_syntax.h). Pure.
+using ::bpmcal::JsonQuote;
 
 }  // namespace bpmcal::server::http
