@@ -6,14 +6,14 @@ target_link_libraries(bpmcal_worker_lib PUBLIC bpmcal_grpc bpmcal_net bpmcal_met
                       spdlog::spdlog absl::status absl::statusor absl::strings absl::str_format)
 
 # The CPU JobRunner is separate so that the worker's unit tests do not need the solver.
-add_library(bpmcal_worker_cpu STATIC cpu_job_runner.cc vtk_series.cc)
+add_library(bpmcal_worker_cpu STATIC cpu_job_runner.cc solver_job.cc vtk_series.cc)
 target_link_libraries(bpmcal_worker_cpu PUBLIC bpmcal_worker_lib bpmcal_solver)
 
 add_executable(bpmcal-worker main.cc)
 target_link_libraries(bpmcal-worker PRIVATE bpmcal_worker_cpu)
 if(BPMCAL_HAVE_CUDA AND TARGET bpmcal_cuda)  # --backend cuda --device N
   add_library(bpmcal_worker_cuda STATIC cuda_job_runner.cc)
-  target_link_libraries(bpmcal_worker_cuda PUBLIC bpmcal_worker_lib bpmcal_solver bpmcal_cuda)
+  target_link_libraries(bpmcal_worker_cuda PUBLIC bpmcal_worker_cpu bpmcal_solver bpmcal_cuda)
   target_link_libraries(bpmcal-worker PRIVATE bpmcal_worker_cuda)
   target_compile_definitions(bpmcal-worker PRIVATE BPMCAL_WITH_CUDA=1)
 endif()

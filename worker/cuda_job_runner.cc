@@ -2,7 +2,6 @@
 // CreateCudaBackend), one job at a time. Built only with the CUDA backend (BPMCAL_WITH_CUDA).
 // Acquiring several jobs and running them as one batch (CreateCudaBatchBackend) is not wired
 // into the worker loop yet (docs/gpu.md).
-#include <exception>
 #include <memory>
 #include <string>
 
@@ -11,6 +10,7 @@
 #include "solver/backend/cuda/cuda_backend.h"
 #include "solver/scenario/run.h"
 #include "worker/job_runner.h"
+#include "worker/solver_job.h"
 
 namespace bpmcal::worker {
 namespace {
@@ -39,24 +39,7 @@ class CudaJobRunner final : public JobRunner {
       o.device = device;
       return CreateCudaBackend(s, o);
     };
-    if (control.on_progress) {
-      options.on_progress = [&control](const RunProgress& p) {
-        v1::JobProgress progress;
-        progress.set_fraction(p.fraction);
-        progress.set_model_time_s(p.model_time_s);
-        progress.set_steps_per_s(p.steps_per_s);
-        progress.set_steps(p.steps);
-        control.on_progress(progress);
-      };
-    }
-    if (control.cancelled) options.cancelled = control.cancelled;
-    try {
-      return RunSimulation(spec, options);
-    } catch (const std::exception& e) {
-      return absl::InternalError(absl::StrCat("solver threw: ", e.what()));
-    } catch (...) {
-      return absl::InternalError("solver threw an unknown exception");
-    }
+    return RunSolverJob(spec, control, std::move(options));
   }
 
  private:
