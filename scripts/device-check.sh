@@ -17,7 +17,7 @@ summary=()
 step() {  # step NAME LIMIT_S CMD...
   local name=$1 limit=$2; shift 2
   local t0=$SECONDS
-  timeout "$limit" "$@" >"$out/$name.log" 2>&1
+  timeout "$limit" bash -c '"$@"' _ "$@" >"$out/$name.log" 2>&1
   local rc=$?
   summary+=("$(printf '%-28s rc=%-3d %5ds' "$name" "$rc" $((SECONDS - t0)))")
   tail -n 25 "$out/$name.log"
@@ -28,6 +28,22 @@ step law_agreement 60 run cuda_law_agreement_test
 step run_agreement 150 run cuda_run_agreement_test
 step batch 150 run cuda_batch_test
 step bench 180 run bpmcal_bench_cuda 2000 1 132 528 1056
+# Whole runs through bpmcal-sim on both backends at once (CPU on the host's cores), compared by
+# scripts/compare-runs.py: the coarse bead and the paper bead at 0.3 m/s.
+whole() {  # whole NAME SPEC
+  local name=$1 spec=$2
+  run bpmcal-sim run "$spec" --out "$out/$name-cpu" --quiet --overwrite --backend cpu &
+  local cpu=$!
+  run bpmcal-sim run "$spec" --out "$out/$name-cuda" --quiet --overwrite --backend cuda
+  local rc=$?
+  wait "$cpu" || rc=$?
+  ((rc == 0)) || return "$rc"
+  python3 scripts/compare-runs.py "$out/$name-cpu" "$out/$name-cuda"
+  grep -h '"wall_time_s"\|"steps"\|"backend"' "$out/$name-cpu/summary.json" "$out/$name-cuda/summary.json"
+}
+export -f run whole; export out pack
+step whole_coarse 150 whole coarse examples/coarse-aerogel/spec.json
+step whole_paper 240 whole paper bench/cuda/paper_bead_0p3.json
 if [[ $mode == full ]]; then
   ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
   if [[ -n $ncu ]]; then
