@@ -12,6 +12,7 @@ mode=${2:-full}
 out=${OUT:-$PWD/device-out}
 mkdir -p "$out"
 run() { "$pack/run.sh" "$@"; }
+export -f run; export out pack
 export LD_LIBRARY_PATH="$pack/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 summary=()
 step() {  # step NAME LIMIT_S CMD...
@@ -41,7 +42,7 @@ whole() {  # whole NAME SPEC
   python3 scripts/compare-runs.py "$out/$name-cpu" "$out/$name-cuda"
   grep -h '"wall_time_s"\|"steps"\|"backend"' "$out/$name-cpu/summary.json" "$out/$name-cuda/summary.json"
 }
-export -f run whole; export out pack
+export -f whole
 step whole_coarse 150 whole coarse examples/coarse-aerogel/spec.json
 step whole_paper 240 whole paper bench/cuda/paper_bead_0p3.json
 if [[ $mode == full ]]; then
