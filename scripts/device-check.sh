@@ -61,4 +61,10 @@ if [[ $mode == full ]]; then
       "$pack/bin/cuda_law_agreement_test"
   fi
 fi
+# Two CUDA workers sharing the GPU, a short demo campaign, one worker killed mid-job (issue 14's
+# pool script on a one-GPU machine).
+if [[ -x $pack/bin/bpmcal-coordinator ]]; then
+  step pool2 200 python3 scripts/pool-run.py --bin "$pack/bin" --workers 2 --backend cuda \
+    --devices 0 --max-evaluations 6 --kill-after 3 --out "$out/pool2"
+fi
 printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
