@@ -85,6 +85,7 @@ usage:
       stress-strain (beds), bond states and the bond-stress heat map. Runs bpmcal-plot
       (python3 + matplotlib: scripts/install-deps.sh); its exit code, or 1 if it is missing.
   bpmcal-sim bed prepare BED.json --out DIR [--threads N] [--overwrite] [--quiet]
+                         [--backend cpu|cuda] [--device N]
       Prepare a packed bed (a BedSpec): place the beads in the die, settle them under gravity
       with elastic bonds until the kinetic energy per particle is below the threshold. Writes
       DIR/bed.bpmbed (the bed file), DIR/bed.json (height H0 and its 95th percentile, settling
@@ -135,6 +136,25 @@ struct Args {
   bool vtk = false, overwrite = false, quiet = false;
   double vtk_interval_s = 0.0;
 };
+
+// --backend/--device into options.backend (unset = the CPU backend). FailedPrecondition when
+// cuda is asked of a build without the CUDA backend.
+absl::Status SelectBackend(const Args& a, RunOptions* options) {
+  if (a.backend != "cuda") return absl::OkStatus();
+#if defined(BPMCAL_WITH_CUDA)
+  const int device = a.device;
+  options->backend = [device](const SystemSpec& s, const BackendOptions& b) {
+    BackendOptions o = b;
+    o.device = device;
+    return CreateCudaBackend(s, o);
+  };
+  return absl::OkStatus();
+#else
+  (void)options;
+  return absl::FailedPreconditionError(
+      "--backend cuda: this bpmcal-sim was built without the CUDA backend");
+#endif
+}
 
 // Parses argv; returns an error text for a usage error, "" on success.
 std::string Parse(int argc, char** argv, Args& a) {
@@ -282,20 +302,7 @@ int Run(const Args& a) {
   ProgressPrinter progress(stderr, ProgressPrinter::ModeFor(stderr, a.quiet));
   RunOptions options;
   options.threads = a.threads;
-  if (a.backend == "cuda") {
-#if defined(BPMCAL_WITH_CUDA)
-    const int device = a.device;
-    options.backend = [device](const SystemSpec& s, const BackendOptions& b) {
-      BackendOptions o = b;
-      o.device = device;
-      return CreateCudaBackend(s, o);
-    };
-#else
-    return Fail(absl::FailedPreconditionError(
-                    "--backend cuda: this bpmcal-sim was built without the CUDA backend"),
-                kUsage);
-#endif
-  }
+  if (absl::Status st = SelectBackend(a, &options); !st.ok()) return Fail(st, kUsage);
   options.on_progress = [&](const RunProgress& p) { progress.Report(p); };
   options.cancelled = [] { return g_interrupted != 0; };
   if (a.vtk) {
@@ -442,6 +449,7 @@ int Bed(const Args& a) {
   ProgressPrinter progress(stderr, ProgressPrinter::ModeFor(stderr, a.quiet));
   RunOptions options;
   options.threads = a.threads;
+  if (absl::Status st = SelectBackend(a, &options); !st.ok()) return Fail(st, kUsage);
   options.on_progress = [&](const RunProgress& p) { progress.Report(p); };
   options.cancelled = [] { return g_interrupted != 0; };
   std::string error;
