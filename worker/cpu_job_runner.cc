@@ -1,8 +1,10 @@
-// The CPU backend behind JobRunner: a thin adapter over bpmcal::RunSimulation (run.h).
+// The CPU backend behind JobRunner: a thin adapter over RunSolverJobs with the CPU batch
+// (CreateCpuBatch, solver/scenario/batch.h).
 #include <unistd.h>
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "common/base/version.h"
@@ -35,11 +37,12 @@ class CpuJobRunner final : public JobRunner {
     return caps;
   }
 
-  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
-                                           const RunControl& control) override {
+  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs,
+      const std::vector<RunControl>& controls) override {
     RunOptions options;
     options.threads = threads_;
-    return RunSolverJob(spec, control, std::move(options));
+    return RunSolverJobs(specs, controls, options);  // null factory: CreateCpuBatch
   }
 
  private:

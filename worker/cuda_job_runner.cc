@@ -1,13 +1,15 @@
-// The CUDA backend behind JobRunner: RunSimulation on one GPU (RunOptions::backend =
-// CreateCudaBackend), one job at a time. Built only with the CUDA backend (BPMCAL_WITH_CUDA).
-// Acquiring several jobs and running them as one batch (CreateCudaBatchBackend) is not wired
-// into the worker loop yet (docs/gpu.md).
+// The CUDA backend behind JobRunner: the jobs of one acquire as one CreateCudaBatchBackend on
+// one GPU (one launch per block for every member, docs/gpu.md "Batch mode"); the specs that do
+// not batch (RunsInBatch: speed-up probes, beds) run alone on CreateCudaBackend. Built only
+// with the CUDA backend (BPMCAL_WITH_CUDA).
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "common/base/version.h"
 #include "solver/backend/cuda/cuda_backend.h"
+#include "solver/scenario/batch.h"
 #include "solver/scenario/run.h"
 #include "worker/job_runner.h"
 #include "worker/solver_job.h"
@@ -29,8 +31,9 @@ class CudaJobRunner final : public JobRunner {
     return caps;
   }
 
-  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
-                                           const RunControl& control) override {
+  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs,
+      const std::vector<RunControl>& controls) override {
     RunOptions options;
     options.threads = 1;
     const int device = device_;
@@ -39,7 +42,13 @@ class CudaJobRunner final : public JobRunner {
       o.device = device;
       return CreateCudaBackend(s, o);
     };
-    return RunSolverJob(spec, control, std::move(options));
+    const BatchFactory batch = [device](const std::vector<const SystemSpec*>& members) {
+      BackendOptions o;
+      o.threads = 1;
+      o.device = device;
+      return CreateCudaBatchBackend(members, o);
+    };
+    return RunSolverJobs(specs, controls, options, batch);
   }
 
  private:

@@ -26,7 +26,9 @@ Usage: bpmcal-worker [flags]
   --threads N            most OpenMP threads per job (default 0: the usable cores); each
                          job uses fewer when it is small (1 per 2000 particles + bonds),
                          never more than the cores (docs/performance.md "Threads")
-  --max-batch N          jobs one AcquireJob may hand out (default 1; run one after another)
+  --batch K              acquire up to K jobs at once and run them as one batch (default 1;
+                         --max-batch is the same flag): each job keeps its own progress,
+                         cancel, lease and result; speed-up and bed jobs run alone
   --poll-ms N            long-poll bound of AcquireJob in ms (default 10000)
   --drain-seconds S      on SIGTERM/SIGINT: let the running job finish for S s, then hand it
                          back (default 30)
@@ -140,7 +142,7 @@ absl::StatusOr<WorkerFlags> ParseWorkerFlags(
       st = ParseInt(flag, value, 0, 1023, &f.device);
     } else if (flag == "--threads") {
       st = ParseInt(flag, value, 0, 4096, &f.threads);
-    } else if (flag == "--max-batch") {
+    } else if (flag == "--batch" || flag == "--max-batch") {
       st = ParseInt(flag, value, 1, 1024, &n);
       f.config.max_batch = static_cast<uint32_t>(n);
     } else if (flag == "--poll-ms") {

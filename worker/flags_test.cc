@@ -62,6 +62,15 @@ TEST(WorkerFlagsTest, FlagsOverrideEnvironment) {
   EXPECT_EQ(f->threads, 2);
 }
 
+TEST(WorkerFlagsTest, BatchSetsTheJobsOfOneAcquire) {
+  auto f = Parse({"--batch", "8"}, {});
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_EQ(f->config.max_batch, 8u);
+  auto g = Parse({"--batch=1025"}, {});  // above the coordinator's cap of one acquire
+  ASSERT_FALSE(g.ok());
+  EXPECT_NE(g.status().message().find("--batch"), std::string::npos) << g.status();
+}
+
 TEST(WorkerFlagsTest, BadInputNamesTheFlag) {
   auto a = Parse({"--max-batch", "0"});
   ASSERT_FALSE(a.ok());

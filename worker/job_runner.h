@@ -1,12 +1,14 @@
-// The worker's view of a solver backend: run one SimulationSpec, report progress, stop when
-// asked. The CPU runner wraps bpmcal::RunSimulation; a CUDA runner (--backend cuda --device N)
-// plugs in behind the same interface; unit tests use a fake.
+// The worker's view of a solver backend: run a batch of SimulationSpecs (one or more jobs a
+// single AcquireJob handed out), report each one's progress, stop each when asked. The CPU and
+// CUDA runners wrap bpmcal::RunSimulationBatch (solver/scenario/batch.h) through RunSolverJobs
+// (solver_job.h); unit tests use a fake.
 #pragma once
 
 #include <cstddef>
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/result.pb.h"
@@ -23,8 +25,9 @@ struct JobFile {
   std::string bytes;
 };
 
-// Callbacks a runner invokes while a job runs. They are called on the thread that called
-// JobRunner::Run, never concurrently with each other; any may be empty.
+// Callbacks a runner invokes while one job (one member of a batch) runs; they concern that job
+// alone. They are called on the thread that called JobRunner::RunBatch, never concurrently with
+// each other or with another member's; any may be empty.
 struct RunControl {
   // Progress of the run: fraction of the stop rule in [0, 1], model time in s, steps/s.
   std::function<void(const v1::JobProgress&)> on_progress;
@@ -49,21 +52,24 @@ class JobRunner {
   // Thread-safe; cheap.
   virtual v1::Capabilities Capabilities() const = 0;
 
-  // Runs one simulation to its end. Returns the result, or the solver's status:
-  // INVALID_ARGUMENT / FAILED_PRECONDITION (bad spec), ABORTED (divergence), CANCELLED
-  // (control.cancelled() returned true), anything else = an internal/resource failure.
-  // Must not throw. One call at a time per runner (the CPU backend uses all its threads).
-  virtual absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
-                                                   const RunControl& control) = 0;
+  // Runs specs[k] with controls[k] (controls.size() == specs.size(), else every entry is
+  // INVALID_ARGUMENT) to their ends, as one batch where the backend can: entry k is member k's
+  // result or its solver status: INVALID_ARGUMENT / FAILED_PRECONDITION (bad spec), ABORTED
+  // (divergence), CANCELLED (controls[k].cancelled() returned true), anything else = an
+  // internal/resource failure. A member's outcome and bits do not depend on the others (a
+  // diverging or cancelled member fails alone). Must not throw. One call at a time per runner
+  // (the CPU backend uses all its threads; a GPU runner the whole device).
+  virtual std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls) = 0;
 };
 
-// The CPU backend (bpmcal::RunSimulation with OpenMP). threads = 0 -> all OpenMP threads.
-// The result does not depend on the thread count (run.h contract).
+// The CPU backend (RunSimulationBatch over CreateCpuBatch, OpenMP). threads = 0 -> all OpenMP
+// threads. The results do not depend on the thread count (run.h contract) nor on the batch.
 std::unique_ptr<JobRunner> MakeCpuJobRunner(int threads);
 
 // The CUDA backend on GPU `device` (only in a build with CUDA; cuda_job_runner.cc): advertises
-// BACKEND_CUDA, the device's name and memory. UNAVAILABLE without a driver or GPU,
-// INVALID_ARGUMENT for a device that does not exist. One job at a time.
+// BACKEND_CUDA, the device's name and memory; a batch is one CreateCudaBatchBackend on it.
+// UNAVAILABLE without a driver or GPU, INVALID_ARGUMENT for a device that does not exist.
 absl::StatusOr<std::unique_ptr<JobRunner>> MakeCudaJobRunner(int device);
 
 }  // namespace bpmcal::worker

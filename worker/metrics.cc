@@ -18,38 +18,45 @@ class MeteredJobRunner final : public JobRunner {
 
   v1::Capabilities Capabilities() const override { return inner_->Capabilities(); }
 
-  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
-                                           const RunControl& control) override {
-    RunControl metered = control;
-    metered.on_progress = [this, &control](const v1::JobProgress& p) {
-      {
-        std::lock_guard<std::mutex> lock(stats_->mu_);
-        stats_->s_.steps_per_second = p.steps_per_s();
-      }
-      if (control.on_progress) control.on_progress(p);
-    };
+  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs,
+      const std::vector<RunControl>& controls) override {
+    std::vector<RunControl> metered = controls;
+    for (std::size_t k = 0; k < metered.size() && k < controls.size(); ++k) {
+      metered[k].on_progress = [this, &control = controls[k]](const v1::JobProgress& p) {
+        {
+          std::lock_guard<std::mutex> lock(stats_->mu_);
+          stats_->s_.steps_per_second = p.steps_per_s();
+        }
+        if (control.on_progress) control.on_progress(p);
+      };
+    }
     {
       std::lock_guard<std::mutex> lock(stats_->mu_);
       stats_->s_.running = true;
+      ++stats_->s_.batches;
+      stats_->s_.batch_members = specs.size();
     }
     const auto start = std::chrono::steady_clock::now();
-    absl::StatusOr<v1::SimulationResult> result = inner_->Run(spec, metered);
+    std::vector<absl::StatusOr<v1::SimulationResult>> results = inner_->RunBatch(specs, metered);
     const double busy =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::lock_guard<std::mutex> lock(stats_->mu_);
     RunStats::Snapshot& s = stats_->s_;
     s.running = false;
     s.busy_seconds += busy;
-    if (result.ok()) {
-      ++s.runs_succeeded;
-      s.steps += result->facts().steps();
-      s.steps_per_second = result->facts().steps_per_s();
-    } else if (result.status().code() == absl::StatusCode::kCancelled) {
-      ++s.runs_cancelled;
-    } else {
-      ++s.runs_failed;
+    for (const absl::StatusOr<v1::SimulationResult>& result : results) {
+      if (result.ok()) {
+        ++s.runs_succeeded;
+        s.steps += result->facts().steps();
+        s.steps_per_second = result->facts().steps_per_s();
+      } else if (result.status().code() == absl::StatusCode::kCancelled) {
+        ++s.runs_cancelled;
+      } else {
+        ++s.runs_failed;
+      }
     }
-    return result;
+    return results;
   }
 
  private:
@@ -79,6 +86,10 @@ std::string RenderWorkerMetrics(const RunStats& runs, const WorkerCounters& coun
   out.Counter("bpmcal_worker_busy_seconds_total", "Wall time spent running simulations",
               r.busy_seconds);
   out.Gauge("bpmcal_worker_busy", "1 while a simulation runs, else 0", r.running ? 1 : 0);
+  out.Counter("bpmcal_worker_batches_total", "Batches run (one per AcquireJob with leases to run)",
+              static_cast<double>(r.batches));
+  out.Gauge("bpmcal_worker_batch_members", "Jobs in the running or latest batch",
+            static_cast<double>(r.batch_members));
   out.Counter("bpmcal_worker_reports_completed_total", "CompleteJob calls accepted",
               static_cast<double>(counters.completed.load()));
   out.Counter("bpmcal_worker_reports_failed_total", "FailJob calls sent",

@@ -1,5 +1,5 @@
 // bpmcal-worker's Prometheus metrics (docs/service.md "Metrics"): a JobRunner decorator that
-// measures every run (busy time, steps, outcome, the latest steps/s) and the exposition text
+// measures every batch and run (busy time, batch size, steps, outcome per job, the latest steps/s) and the exposition text
 // built from it, the worker's report counters and the runner's capabilities.
 #pragma once
 
@@ -21,7 +21,9 @@ class RunStats {
     uint64_t runs_failed = 0;     // any error status except CANCELLED
     uint64_t runs_cancelled = 0;  // stopped on request (cancel, drain, lease lost)
     uint64_t steps = 0;           // time steps of every run (finished runs: their facts)
-    double busy_seconds = 0;      // wall time inside JobRunner::Run, finished runs
+    double busy_seconds = 0;      // wall time inside JobRunner::RunBatch, finished batches
+    uint64_t batches = 0;         // RunBatch calls (a lone job is a batch of one)
+    uint64_t batch_members = 0;   // jobs of the running or latest batch
     double steps_per_second = 0;  // of the latest progress report or finished run; 0 idle
     bool running = false;
   };

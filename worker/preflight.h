@@ -23,7 +23,10 @@ inline constexpr std::uint64_t kDefaultMaxUploadBytes = (64ull << 20) - (64ull <
 // Before a run. INVALID_ARGUMENT: the spec exceeds a resource limit (limits.h; permanent).
 // RESOURCE_EXHAUSTED: its memory estimate exceeds kMemoryHeadroom × memory_bytes, with both
 // numbers in MiB (another worker may have more). memory_bytes = 0 means unknown: not checked.
-absl::Status CheckSpecFitsWorker(const v1::SimulationSpec& spec, std::uint64_t memory_bytes);
+// batch_bytes (may be null): the estimate of the batch's members accepted before this one, in
+// bytes; the spec must fit beside them, and on OK its estimate is added to *batch_bytes.
+absl::Status CheckSpecFitsWorker(const v1::SimulationSpec& spec, std::uint64_t memory_bytes,
+                                 std::uint64_t* batch_bytes = nullptr);
 
 // After a run: INVALID_ARGUMENT naming a non-finite field, or RESOURCE_EXHAUSTED when the
 // serialized result exceeds max_upload_bytes. Both are permanent for this spec.

@@ -1,22 +1,30 @@
-// One job on the solver, whatever the backend: RunSimulation (run.h) with the worker's progress,
-// cancel and job-file (VTK series) plumbing. The CPU and the CUDA JobRunners both call it, so
-// a job reports and uploads the same way on either.
+// The jobs of one batch on the solver, whatever the backend: RunSimulationBatch (batch.h) with
+// each job's own progress, cancel and job-file (VTK series) plumbing. The CPU and the CUDA
+// JobRunners both call it, so a job reports and uploads the same way on either, alone or in a
+// batch (a lone job is a batch of one).
 #pragma once
+
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
+#include "solver/scenario/batch.h"
 #include "solver/scenario/run.h"
 #include "worker/job_runner.h"
 
 namespace bpmcal::worker {
 
-// Runs `spec` with `options` (threads and backend chosen by the caller; its on_progress,
-// cancelled and on_snapshot are set here from `control`). Snapshots of a spec with
-// outputs.vtk_interval_s go to control.on_file as a VTK series within control.file_budget_bytes
-// (vtk_series.h). Errors as RunSimulation's; an exception from the solver (e.g. std::bad_alloc)
-// becomes INTERNAL, never escapes. Runs on the calling thread; `control` must outlive the call.
-absl::StatusOr<v1::SimulationResult> RunSolverJob(const v1::SimulationSpec& spec,
-                                                  const RunControl& control, RunOptions options);
+// Runs specs[k] under controls[k] (sizes must match, else every entry is INVALID_ARGUMENT) as
+// one RunSimulationBatch with `options` (threads, and the backend of the members that run alone;
+// its callbacks are ignored: each member's come from its control) and `make_batch` (null: the
+// CPU batch). Snapshots of a member whose spec sets outputs.vtk_interval_s go to its
+// control.on_file as a VTK series within its control.file_budget_bytes (vtk_series.h), handed
+// over only when that member succeeded. Entry k: member k's result or RunSimulation's error; an
+// exception from the solver (e.g. std::bad_alloc) becomes INTERNAL for every member, never
+// escapes. Runs on the calling thread; `controls` must outlive the call.
+std::vector<absl::StatusOr<v1::SimulationResult>> RunSolverJobs(
+    const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls,
+    const RunOptions& options, const BatchFactory& make_batch = nullptr);
 
 }  // namespace bpmcal::worker

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <functional>
 #include <new>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -197,30 +198,84 @@ absl::StatusOr<v1::AcquireJobResponse> Worker::Acquire() {
 
 void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
   Heartbeater heartbeater(stub_.get(), worker_id_, config_.token, heartbeat_interval_);
+  const int n = batch.leases_size();
   std::vector<std::shared_ptr<LeaseState>> states;
   for (const v1::Lease& lease : batch.leases())
     states.push_back(heartbeater.Track(lease.lease_id()));
-  // CPU backend: one job at a time with all threads; the others stay leased (and heartbeated).
-  for (int i = 0; i < batch.leases_size(); ++i) {
+  // Every lease is prepared (artifacts, preflight); the runnable ones run as one batch on the
+  // runner, each with its own progress, cancel and files; then each is reported on its own.
+  // `files` is sized once: the controls keep pointers to its entries.
+  std::vector<std::vector<JobFile>> files(n);
+  std::vector<v1::SimulationSpec> specs;
+  std::vector<RunControl> controls;
+  std::vector<int> member_lease;  // member -> lease index
+  uint64_t batch_bytes = 0;       // memory estimate of the members so far (preflight.h)
+  for (int i = 0; i < n; ++i) {
     const v1::Lease& lease = batch.leases(i);
     if (ShutdownRequested()) {
       Fail(lease, "worker shutting down", /*retryable=*/true);
-    } else {
-      // Nothing a job does may end the worker: an allocation failure anywhere in running,
-      // checking or serializing it fails that job (the same spec would fail the same way).
+      continue;
+    }
+    // Nothing a job does may end the worker: an allocation failure anywhere in running,
+    // checking or serializing it fails that job (the same spec would fail the same way).
+    try {
+      RunControl control;
+      std::optional<v1::SimulationSpec> spec =
+          PrepareLease(lease, *states[i], &files[i], &batch_bytes, &control);
+      if (spec) {
+        specs.push_back(*std::move(spec));
+        controls.push_back(std::move(control));
+        member_lease.push_back(i);
+      }
+    } catch (const std::bad_alloc&) {
+      Fail(lease, "worker out of memory while preparing the job", false);
+    } catch (const std::exception& e) {
+      Fail(lease, absl::StrCat("worker error: ", e.what()), false);
+    }
+  }
+  if (!specs.empty()) {
+    spdlog::info("event=batch_started worker={} members={} leases={}", worker_id_, specs.size(),
+                 n);
+    std::vector<absl::StatusOr<v1::SimulationResult>> results;
+    const auto start = std::chrono::steady_clock::now();
+    std::string thrown;  // RunBatch must not throw; if it does, no member has a result
+    try {
+      results = runner_->RunBatch(specs, controls);
+      if (results.size() != specs.size()) thrown = "the runner did not return one result per job";
+    } catch (const std::bad_alloc&) {
+      thrown = "worker out of memory while running the job";
+    } catch (const std::exception& e) {
+      thrown = absl::StrCat("worker error: ", e.what());
+    }
+    if (!thrown.empty()) {
+      // A lone job would fail the same way again; in a batch the culprit is unknown and
+      // alone (or in a smaller batch) each member may fit: hand them back.
+      const bool retryable = specs.size() > 1;
+      for (int i : member_lease) Fail(batch.leases(i), thrown, retryable);
+      results.clear();
+    }
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    spdlog::info("event=batch_finished worker={} members={} wall_s={:.3f}", worker_id_,
+                 specs.size(), wall_s);
+    for (std::size_t m = 0; m < results.size(); ++m) {
+      const int i = member_lease[m];
       try {
-        RunLease(lease, *states[i]);
+        ReportOutcome(batch.leases(i), *states[i], std::move(results[m]), files[i], wall_s);
       } catch (const std::bad_alloc&) {
-        Fail(lease, "worker out of memory while running or uploading the job", false);
+        Fail(batch.leases(i), "worker out of memory while running or uploading the job", false);
       } catch (const std::exception& e) {
-        Fail(lease, absl::StrCat("worker error: ", e.what()), false);
+        Fail(batch.leases(i), absl::StrCat("worker error: ", e.what()), false);
       }
     }
-    heartbeater.Untrack(lease.lease_id());
   }
+  for (const v1::Lease& lease : batch.leases()) heartbeater.Untrack(lease.lease_id());
 }
 
-void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
+std::optional<v1::SimulationSpec> Worker::PrepareLease(const v1::Lease& lease, LeaseState& state,
+                                                       std::vector<JobFile>* files,
+                                                       uint64_t* batch_bytes,
+                                                       RunControl* control) {
   const std::string& name = JobName(lease);
   if (!config_.fault_crash_on_job_name.empty() && name == config_.fault_crash_on_job_name) {
     spdlog::critical("event=fault_injection_abort worker={} job={} name={}", worker_id_,
@@ -228,40 +283,40 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
     spdlog::default_logger()->flush();
     std::abort();
   }
-  // A later lease of a batch may have been cancelled or lost while it waited its turn.
+  // A lease may have been cancelled or lost while the batch was being prepared.
   if (state.invalid.load()) {
     counters_.abandoned++;
     spdlog::warn("event=job_abandoned worker={} job={} lease={} reason=\"lost before start\"",
                  worker_id_, lease.job_id(), lease.lease_id());
-    return;
+    return std::nullopt;
   }
   if (state.cancel.load()) {
     Fail(lease, "cancelled by coordinator", /*retryable=*/false);
-    return;
+    return std::nullopt;
   }
   spdlog::info("event=job_started worker={} job={} lease={} attempt={} name={}", worker_id_,
                lease.job_id(), lease.lease_id(), lease.attempt(), name);
-  RunControl control;
-  control.on_progress = [&state](const v1::JobProgress& p) {
+  control->on_progress = [&state](const v1::JobProgress& p) {
     // The coordinator refuses a fraction outside [0, 1] (and NaN) as INVALID_ARGUMENT.
     v1::JobProgress clamped = p;
     const double f = p.fraction();
     clamped.set_fraction(std::isfinite(f) ? std::clamp(f, 0.0, 1.0) : 0.0);
     state.SetProgress(clamped);
   };
-  control.cancelled = [this, &state] {
+  control->cancelled = [this, &state] {
     return state.cancel.load() || state.invalid.load() || PastDrainDeadline();
   };
-  std::vector<JobFile> files;
-  control.on_file = [&files](JobFile f) { files.push_back(std::move(f)); };
-  control.file_budget_bytes = config_.file_budget_bytes;
-  control.log_context =
+  control->on_file = [files](JobFile f) { files->push_back(std::move(f)); };
+  control->file_budget_bytes = config_.file_budget_bytes;
+  control->log_context =
       absl::StrCat("worker=", worker_id_, " job=", lease.job_id(), " lease=", lease.lease_id());
   if (!config_.fault_stall_on_job_name.empty() && name == config_.fault_stall_on_job_name) {
     spdlog::warn("event=fault_injection_stall worker={} job={} name={}", worker_id_, lease.job_id(),
                  name);
-    control.on_progress = [report = control.on_progress,
-                           stop = control.cancelled](const v1::JobProgress& p) {
+    // In a batch the stall holds every member (they advance on this one thread); the others'
+    // heartbeats go on, so their leases stay valid.
+    control->on_progress = [report = control->on_progress,
+                            stop = control->cancelled](const v1::JobProgress& p) {
       report(p);
       while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     };
@@ -276,22 +331,24 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
     spdlog::warn("event=artifact_error worker={} job={} lease={} error=\"{}\"", worker_id_,
                  lease.job_id(), lease.lease_id(), spec.status().ToString());
     Fail(lease, spec.status().ToString(), retryable);
-    return;
+    return std::nullopt;
   }
   // Refuse before allocating anything: a spec over the limits, or one this worker's memory
-  // cannot hold (another worker may: retryable).
-  if (absl::Status fits = CheckSpecFitsWorker(*spec, runner_->Capabilities().device_memory_bytes());
+  // cannot hold beside the batch's earlier members (another worker may: retryable).
+  if (absl::Status fits =
+          CheckSpecFitsWorker(*spec, runner_->Capabilities().device_memory_bytes(), batch_bytes);
       !fits.ok()) {
     spdlog::warn("event=job_refused worker={} job={} lease={} error=\"{}\"", worker_id_,
                  lease.job_id(), lease.lease_id(), fits.ToString());
     Fail(lease, fits.ToString(), /*retryable=*/absl::IsResourceExhausted(fits));
-    return;
+    return std::nullopt;
   }
-  const auto start = std::chrono::steady_clock::now();
-  absl::StatusOr<v1::SimulationResult> result = runner_->Run(*spec, control);
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return *std::move(spec);
+}
 
+void Worker::ReportOutcome(const v1::Lease& lease, const LeaseState& state,
+                           absl::StatusOr<v1::SimulationResult> result,
+                           const std::vector<JobFile>& files, double wall_s) {
   if (state.invalid.load()) {
     counters_.abandoned++;
     spdlog::warn("event=job_abandoned worker={} job={} lease={} reason=\"lease no longer valid\"",

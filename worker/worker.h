@@ -34,6 +34,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -103,8 +104,22 @@ class Worker {
   // Tells the coordinator of a clean exit (UnregisterWorker), so it shows this worker stopped.
   void Unregister();
   absl::StatusOr<v1::AcquireJobResponse> Acquire();
+  // The leases of one acquire: prepared one by one, run as one JobRunner::RunBatch, reported
+  // one by one (each on its own lease).
   void RunBatch(const v1::AcquireJobResponse& batch);
-  void RunLease(const v1::Lease& lease, LeaseState& state);
+  // Before the batch runs: the crash fault, a lease already cancelled or lost, the bed
+  // artifacts and the preflight (against the worker's memory less *batch_bytes, the estimate
+  // of the members prepared before; raised by this one when it fits). Returns the spec to run
+  // and fills *control (progress to `state`, cancel from it, files into *files); nullopt when
+  // the lease was already reported or abandoned.
+  std::optional<v1::SimulationSpec> PrepareLease(const v1::Lease& lease, LeaseState& state,
+                                                 std::vector<JobFile>* files,
+                                                 uint64_t* batch_bytes, RunControl* control);
+  // After the batch: what one member's outcome means for its lease (CompleteJob with its files,
+  // FailJob retryable or not, or nothing for a lost lease). wall_s: the batch's wall time.
+  void ReportOutcome(const v1::Lease& lease, const LeaseState& state,
+                     absl::StatusOr<v1::SimulationResult> result,
+                     const std::vector<JobFile>& files, double wall_s);
   // Retries `call` (one RPC attempt, returns its status) on transient codes with backoff
   // until OK, a permanent error or the report budget is spent.
   grpc::Status ReportWithRetry(const std::string& what, const std::string& lease_id,

@@ -127,8 +127,9 @@ class FakeCoordinator final : public v1::WorkerService::Service {
 };
 
 // Behaviour by job name: "ok" runs 5 steps of 20 ms; "diverge" returns ABORTED; "long" runs
-// until cancelled (at most 20 s); "oom" throws std::bad_alloc (an allocation that failed);
-// "large" and "infinite" return a ~3 MB and a non-finite result.
+// until cancelled (at most 20 s); "oom" throws std::bad_alloc out of RunBatch (an allocation
+// that failed); "large" and "infinite" return a ~3 MB and a non-finite result. The members of
+// a batch run one after the other, each with its own control; batch_sizes records each call.
 class FakeRunner final : public JobRunner {
  public:
   v1::Capabilities Capabilities() const override {
@@ -138,8 +139,19 @@ class FakeRunner final : public JobRunner {
     caps.set_device_memory_bytes(memory_bytes);
     return caps;
   }
-  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
-                                           const RunControl& control) override {
+  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs,
+      const std::vector<RunControl>& controls) override {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      batch_sizes.push_back(specs.size());
+    }
+    std::vector<absl::StatusOr<v1::SimulationResult>> out;
+    for (std::size_t k = 0; k < specs.size(); ++k) out.push_back(RunOne(specs[k], controls[k]));
+    return out;
+  }
+  absl::StatusOr<v1::SimulationResult> RunOne(const v1::SimulationSpec& spec,
+                                              const RunControl& control) {
     started++;
     const std::string& name = spec.scenario().name();
     if (name == "diverge") {
@@ -180,6 +192,12 @@ class FakeRunner final : public JobRunner {
     }
     return result;
   }
+  std::vector<std::size_t> BatchSizes() {
+    std::lock_guard<std::mutex> lock(mu);
+    return batch_sizes;
+  }
+  std::mutex mu;
+  std::vector<std::size_t> batch_sizes;  // guarded by mu
   std::atomic<int> started{0};
   uint64_t memory_bytes = 0;  // Capabilities.device_memory_bytes; 0 = unknown
 };
@@ -316,17 +334,32 @@ TEST_F(WorkerTest, ShutdownHandsBackAJobThatOutlivesTheDrainPeriod) {
 TEST_F(WorkerTest, ShutdownLetsAShortJobFinishWithinTheDrainPeriod) {
   WorkerConfig config;
   config.drain = milliseconds(10000);
-  fake_.AddBatch({"ok", "ok"});  // the second lease of the batch is handed back unstarted
+  fake_.AddBatch({"ok", "ok"});  // one batch: both members run within the drain period
+  fake_.AddBatch({"ok"});        // never acquired: no new jobs after the shutdown request
   Start(config);
   ASSERT_TRUE(WaitFor([&] { return runner_->started.load() == 1; }));
   StopAndJoin();
-  EXPECT_EQ(fake_.completed_steps.size(), 1u);
-  ASSERT_EQ(fake_.fails.size(), 1u);
-  EXPECT_EQ(fake_.fails[0].lease_id, "L2");
-  EXPECT_TRUE(fake_.fails[0].retryable);
-  EXPECT_EQ(runner_->started.load(), 1);
-  // A clean exit says goodbye once, after the batch was finished and handed back.
+  EXPECT_EQ(fake_.completed_steps.size(), 2u);
+  EXPECT_TRUE(fake_.fails.empty());
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{2});
+  // A clean exit says goodbye once, after the batch was finished.
   EXPECT_EQ(fake_.unregistered, std::vector<std::string>{"test:cpu"});
+}
+
+TEST_F(WorkerTest, ShutdownHandsBackEveryMemberStillRunningAfterTheDrainPeriod) {
+  WorkerConfig config;
+  config.drain = milliseconds(100);
+  fake_.AddBatch({"long", "ok"});
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return runner_->started.load() == 1; }));
+  StopAndJoin();
+  // Past the drain deadline every member's cancel is true: both handed back, retryable.
+  ASSERT_EQ(fake_.fails.size(), 2u);
+  for (const FailCall& f : fake_.fails) {
+    EXPECT_EQ(f.error, "worker shutting down") << f.lease_id;
+    EXPECT_TRUE(f.retryable) << f.lease_id;
+  }
+  EXPECT_TRUE(fake_.complete_calls.empty());
 }
 
 TEST_F(WorkerTest, AWorkerRefusedAtRegistrationDoesNotUnregister) {
@@ -336,7 +369,7 @@ TEST_F(WorkerTest, AWorkerRefusedAtRegistrationDoesNotUnregister) {
   EXPECT_TRUE(fake_.unregistered.empty());
 }
 
-TEST_F(WorkerTest, BatchIsRunInOrder) {
+TEST_F(WorkerTest, BatchIsOneRunnerCallAndEachLeaseIsReportedInOrder) {
   WorkerConfig config;
   config.max_batch = 3;
   fake_.AddBatch({"ok", "ok", "ok"});
@@ -345,6 +378,58 @@ TEST_F(WorkerTest, BatchIsRunInOrder) {
   StopAndJoin();
   EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L2", "L3"}));
   EXPECT_EQ(fake_.max_batch_seen, 3u);  // advertised in the capabilities
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{3});
+  // Every lease was heartbeated while the batch ran (>= 300 ms at a 20 ms period), and L1's
+  // member, done before the other two ran their >= 200 ms, reported its own final fraction 1
+  // on its own lease.
+  for (const char* lease : {"L1", "L2", "L3"}) EXPECT_GE(fake_.heartbeats[lease], 1) << lease;
+  EXPECT_DOUBLE_EQ(fake_.last_progress["L1"].fraction(), 1.0);
+}
+
+TEST_F(WorkerTest, ADivergingMemberFailsAloneAndTheOthersComplete) {
+  WorkerConfig config;
+  config.max_batch = 3;
+  fake_.AddBatch({"ok", "diverge", "ok"});
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 2 && fake_.fails.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{3});
+  EXPECT_EQ(fake_.fails[0].lease_id, "L2");
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L3"}));
+}
+
+TEST_F(WorkerTest, CancelOfOneMemberStopsOnlyIt) {
+  WorkerConfig config;
+  config.max_batch = 2;
+  fake_.cancel.insert("L1");
+  fake_.AddBatch({"long", "ok"});
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1 && fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.fails[0].lease_id, "L1");
+  EXPECT_EQ(fake_.fails[0].error, "cancelled by coordinator");
+  EXPECT_FALSE(fake_.fails[0].retryable);
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L2"}));
+}
+
+// The batch's members share the worker's memory: a member that does not fit beside the ones
+// before it is handed back (retryable) with the numbers; the others run.
+TEST_F(WorkerTest, AMemberThatDoesNotFitBesideTheBatchIsHandedBack) {
+  WorkerConfig config;
+  config.max_batch = 2;
+  fake_.AddBatch({"ok", "ok"});
+  // 100 MiB: the budget (80 MiB) holds one job's 64 MiB base estimate, not two.
+  Start(config, /*runner_memory_bytes=*/100 << 20);
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1 && fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{1});
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1"}));
+  EXPECT_EQ(fake_.fails[0].lease_id, "L2");
+  EXPECT_TRUE(fake_.fails[0].retryable);
+  EXPECT_NE(fake_.fails[0].error.find("beside ~64 MiB of the batch's other jobs"),
+            std::string::npos)
+      << fake_.fails[0].error;
 }
 
 TEST_F(WorkerTest, RegistersAgainAfterTheCoordinatorWasAway) {
@@ -448,19 +533,36 @@ TEST_F(WorkerTest, SpecNeedingMoreMemoryThanTheWorkerHasIsRefusedBeforeRunning) 
       << fake_.fails[0].error;
 }
 
-// Item 2: no allocation failure can kill a worker (it died three times on one spec): the job
-// fails for good with the reason, and the worker runs the next job of the batch.
+// Item 2: no allocation failure can kill a worker (it died three times on one spec): a lone
+// job fails for good with the reason, and the worker runs the next job.
 TEST_F(WorkerTest, AllocationFailureFailsTheJobAndTheWorkerLivesOn) {
-  fake_.AddBatch({"oom", "ok"});
+  fake_.AddBatch({"oom"});
+  fake_.AddBatch({"ok"});
   Start();
   ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1 && fake_.complete_calls.size() == 1; }));
   StopAndJoin();
-  EXPECT_EQ(runner_->started.load(), 2);
   EXPECT_EQ(fake_.fails[0].lease_id, "L1");
   EXPECT_FALSE(fake_.fails[0].retryable);  // the same spec would fail the same way
   EXPECT_NE(fake_.fails[0].error.find("worker out of memory"), std::string::npos)
       << fake_.fails[0].error;
   EXPECT_EQ(fake_.complete_calls[0], "L2");
+}
+
+// In a batch the allocation that failed cannot be laid at one member's door: every member is
+// handed back (retryable; alone or in a smaller batch it may fit), and the worker lives on.
+TEST_F(WorkerTest, AllocationFailureInABatchHandsBackEveryMember) {
+  WorkerConfig config;
+  config.max_batch = 2;
+  fake_.AddBatch({"oom", "ok"});
+  fake_.AddBatch({"ok"});
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 2 && fake_.complete_calls.size() == 1; }));
+  StopAndJoin();
+  for (const FailCall& f : fake_.fails) {
+    EXPECT_TRUE(f.retryable) << f.lease_id;
+    EXPECT_NE(f.error.find("worker out of memory"), std::string::npos) << f.error;
+  }
+  EXPECT_EQ(fake_.complete_calls[0], "L3");
 }
 
 // Item 2: a spec over a resource limit fails for good before the runner is called.

@@ -5,6 +5,7 @@
 #include <optional>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "solver/scenario/driver.h"
 #include "solver/scenario/protocol.h"
 #include "solver/scenario/threads.h"
@@ -41,13 +42,30 @@ absl::StatusOr<std::unique_ptr<BatchBackend>> CreateCpuBatch(
   return std::unique_ptr<BatchBackend>(new CpuBatch(std::move(backends)));
 }
 
+bool RunsInBatch(const v1::SimulationSpec& spec) {
+  return !spec.scenario().has_speed_up() && spec.bed_sha256().empty();
+}
+
 std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
     const std::vector<v1::SimulationSpec>& specs, const RunOptions& options,
-    const BatchFactory& make_batch) {
+    const BatchFactory& make_batch, const std::vector<MemberCallbacks>& members) {
   const auto wall_start = std::chrono::steady_clock::now();
+  if (!members.empty() && members.size() != specs.size()) {
+    return std::vector<absl::StatusOr<v1::SimulationResult>>(
+        specs.size(), absl::InvalidArgumentError(absl::StrCat(
+                          "RunSimulationBatch: ", members.size(), " member callbacks for ",
+                          specs.size(), " specs")));
+  }
   std::vector<absl::StatusOr<v1::SimulationResult>> out(specs.size(),
                                                         absl::UnknownError("not run"));
-  // Set-ups; members that fail here or have a speed-up are settled on their own.
+  // Each member's own options: the shared ones with its callbacks (the drivers keep references).
+  std::vector<RunOptions> own(specs.size(), options);
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    own[k].on_progress = members[k].on_progress;
+    own[k].cancelled = members[k].cancelled;
+    own[k].on_snapshot = members[k].on_snapshot;
+  }
+  // Set-ups; members that fail here or do not batch are settled on their own.
   std::vector<std::unique_ptr<internal::RunDriver>> drivers;
   std::vector<std::size_t> index;  // driver -> spec
   for (std::size_t k = 0; k < specs.size(); ++k) {
@@ -55,17 +73,17 @@ std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
       out[k] = st;
       continue;
     }
-    if (specs[k].scenario().has_speed_up()) {
-      out[k] = RunSimulation(specs[k], options);
+    if (!RunsInBatch(specs[k])) {
+      out[k] = RunSimulation(specs[k], own[k]);
       continue;
     }
-    absl::StatusOr<RunSetup> run = SetUpRun(specs[k]);
+    absl::StatusOr<RunSetup> run = SetUpRun(specs[k], internal::PackingControl(own[k]));
     if (!run.ok()) {
       out[k] = run.status();
       continue;
     }
     drivers.push_back(
-        std::make_unique<internal::RunDriver>(specs[k], *std::move(run), options, wall_start));
+        std::make_unique<internal::RunDriver>(specs[k], *std::move(run), own[k], wall_start));
     index.push_back(k);
   }
   if (drivers.empty()) return out;

@@ -26,13 +26,34 @@ using BatchFactory = std::function<absl::StatusOr<std::unique_ptr<BatchBackend>>
 absl::StatusOr<std::unique_ptr<BatchBackend>> CreateCpuBatch(
     const std::vector<const SystemSpec*>& members, const BackendOptions& options);
 
+// What one member of a batch is told and asked while it runs: RunOptions' callbacks, for that
+// member alone (a worker's per-job heartbeat, cancel and VTK files). Any may be empty; all are
+// called on RunSimulationBatch's calling thread, never concurrently.
+struct MemberCallbacks {
+  std::function<void(const RunProgress&)> on_progress;  // as RunOptions::on_progress
+  std::function<bool()> cancelled;                      // true: this member stops, CANCELLED
+  std::function<void(const Snapshot&)> on_snapshot;     // as RunOptions::on_snapshot
+};
+
+// Whether RunSimulationBatch advances `spec` inside the batch. Not: scenario.speed_up (its
+// probes are separate runs, RunWithSpeedUp) and a bed compaction (bed_sha256 set: a large scene
+// that takes a whole device, not one member's share). Such a spec runs alone through
+// RunSimulation, with the same options and its own callbacks. Pure.
+bool RunsInBatch(const v1::SimulationSpec& spec);
+
 // Runs every spec; the i-th entry is the i-th spec's result or error (a member that fails its
-// validation, diverges or is cancelled fails alone; the others go on). A spec with
-// scenario.speed_up runs on its own through RunSimulation (its probes are separate runs).
-// `make_batch` null = CreateCpuBatch. The RunOptions callbacks are shared by all members and
-// are called on the calling thread. An error of the factory fails every member.
+// validation or set-up, diverges or is cancelled fails alone; the others go on). Members may
+// be of different kinds (compaction, free motion): each stops on its own rules. Specs for which
+// RunsInBatch is false run alone, before the batch. `make_batch` null = CreateCpuBatch; an
+// error of the factory fails every batched member with it.
+// Callbacks: `members` empty = options' callbacks, shared by all members; otherwise
+// members.size() == specs.size() (else every entry is INVALID_ARGUMENT) and member k's
+// callbacks are members[k]'s alone (options' are not called); that includes the agglomerate
+// packing of its set-up (progress with packing sweeps, cancel), as in RunSimulation.
+// options.threads / exact_threads / backend apply to every member (backend: the members run
+// alone). Runs on the calling thread; no exception escapes the solver's own code.
 std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
     const std::vector<v1::SimulationSpec>& specs, const RunOptions& options = {},
-    const BatchFactory& make_batch = nullptr);
+    const BatchFactory& make_batch = nullptr, const std::vector<MemberCallbacks>& members = {});
 
 }  // namespace bpmcal

@@ -7,6 +7,20 @@
 
 namespace bpmcal::internal {
 
+ExpandControl PackingControl(const RunOptions& options) {
+  ExpandControl expand;
+  expand.cancelled = options.cancelled;
+  if (options.on_progress) {
+    expand.on_sweep = [&options](std::uint32_t sweeps, std::uint32_t max_sweeps, double) {
+      RunProgress p;
+      p.packing_sweeps = sweeps;
+      p.packing_max_sweeps = max_sweeps;
+      options.on_progress(p);
+    };
+  }
+  return expand;
+}
+
 RunDriver::RunDriver(const v1::SimulationSpec& spec, RunSetup run, const RunOptions& options,
                      std::chrono::steady_clock::time_point wall_start)
     : spec_(spec), run_(std::move(run)), options_(options), wall_start_(wall_start) {

@@ -19,6 +19,10 @@
 
 namespace bpmcal::internal {
 
+// The set-up's agglomerate-packing control (SetUpRun) from a run's callbacks: `cancelled` polled,
+// progress reported with the packing sweeps (fraction 0). `options` must outlive the result.
+ExpandControl PackingControl(const RunOptions& options);
+
 class RunDriver {
  public:
   // `spec` and `options` must outlive the driver. `run` is the spec's SetUpRun; wall_start

@@ -26,17 +26,7 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
   if (auto st = ValidateSpec(spec); !st.ok()) return st;
   if (spec.scenario().has_speed_up()) return internal::RunWithSpeedUp(spec, options);
   // Generation is polled for cancel and reports progress (fraction 0, packing sweeps).
-  ExpandControl expand;
-  expand.cancelled = options.cancelled;
-  if (options.on_progress) {
-    expand.on_sweep = [&options](std::uint32_t sweeps, std::uint32_t max_sweeps, double) {
-      RunProgress p;
-      p.packing_sweeps = sweeps;
-      p.packing_max_sweeps = max_sweeps;
-      options.on_progress(p);
-    };
-  }
-  absl::StatusOr<RunSetup> set_up = SetUpRun(spec, expand);
+  absl::StatusOr<RunSetup> set_up = SetUpRun(spec, internal::PackingControl(options));
   if (!set_up.ok()) return set_up.status();
   // threads.h: the one rule (size, usable cores, the caller's bound); results never depend on it.
   BackendOptions bo;
