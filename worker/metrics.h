@@ -1,6 +1,7 @@
 // bpmcal-worker's Prometheus metrics (docs/service.md "Metrics"): a JobRunner decorator that
-// measures every batch and run (busy time, batch size, steps, outcome per job, the latest steps/s) and the exposition text
-// built from it, the worker's report counters and the runner's capabilities.
+// measures every batch and run (busy time, batch size, steps, outcome per job, the latest steps/s)
+// and the exposition text built from it, the worker's report counters and the runner's
+// capabilities.
 #pragma once
 
 #include <memory>

@@ -234,8 +234,7 @@ void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
     }
   }
   if (!specs.empty()) {
-    spdlog::info("event=batch_started worker={} members={} leases={}", worker_id_, specs.size(),
-                 n);
+    spdlog::info("event=batch_started worker={} members={} leases={}", worker_id_, specs.size(), n);
     std::vector<absl::StatusOr<v1::SimulationResult>> results;
     const auto start = std::chrono::steady_clock::now();
     std::string thrown;  // RunBatch must not throw; if it does, no member has a result
@@ -274,8 +273,7 @@ void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
 
 std::optional<v1::SimulationSpec> Worker::PrepareLease(const v1::Lease& lease, LeaseState& state,
                                                        std::vector<JobFile>* files,
-                                                       uint64_t* batch_bytes,
-                                                       RunControl* control) {
+                                                       uint64_t* batch_bytes, RunControl* control) {
   const std::string& name = JobName(lease);
   if (!config_.fault_crash_on_job_name.empty() && name == config_.fault_crash_on_job_name) {
     spdlog::critical("event=fault_injection_abort worker={} job={} name={}", worker_id_,

@@ -113,13 +113,13 @@ class Worker {
   // and fills *control (progress to `state`, cancel from it, files into *files); nullopt when
   // the lease was already reported or abandoned.
   std::optional<v1::SimulationSpec> PrepareLease(const v1::Lease& lease, LeaseState& state,
-                                                 std::vector<JobFile>* files,
-                                                 uint64_t* batch_bytes, RunControl* control);
+                                                 std::vector<JobFile>* files, uint64_t* batch_bytes,
+                                                 RunControl* control);
   // After the batch: what one member's outcome means for its lease (CompleteJob with its files,
   // FailJob retryable or not, or nothing for a lost lease). wall_s: the batch's wall time.
   void ReportOutcome(const v1::Lease& lease, const LeaseState& state,
-                     absl::StatusOr<v1::SimulationResult> result,
-                     const std::vector<JobFile>& files, double wall_s);
+                     absl::StatusOr<v1::SimulationResult> result, const std::vector<JobFile>& files,
+                     double wall_s);
   // Retries `call` (one RPC attempt, returns its status) on transient codes with backoff
   // until OK, a permanent error or the report budget is spent.
   grpc::Status ReportWithRetry(const std::string& what, const std::string& lease_id,

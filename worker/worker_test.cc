@@ -391,7 +391,8 @@ TEST_F(WorkerTest, ADivergingMemberFailsAloneAndTheOthersComplete) {
   config.max_batch = 3;
   fake_.AddBatch({"ok", "diverge", "ok"});
   Start(config);
-  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 2 && fake_.fails.size() == 1; }));
+  ASSERT_TRUE(
+      WaitFor([&] { return fake_.completed_steps.size() == 2 && fake_.fails.size() == 1; }));
   StopAndJoin();
   EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{3});
   EXPECT_EQ(fake_.fails[0].lease_id, "L2");
@@ -405,7 +406,8 @@ TEST_F(WorkerTest, CancelOfOneMemberStopsOnlyIt) {
   fake_.cancel.insert("L1");
   fake_.AddBatch({"long", "ok"});
   Start(config);
-  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1 && fake_.completed_steps.size() == 1; }));
+  ASSERT_TRUE(
+      WaitFor([&] { return fake_.fails.size() == 1 && fake_.completed_steps.size() == 1; }));
   StopAndJoin();
   EXPECT_EQ(fake_.fails[0].lease_id, "L1");
   EXPECT_EQ(fake_.fails[0].error, "cancelled by coordinator");
@@ -421,7 +423,8 @@ TEST_F(WorkerTest, AMemberThatDoesNotFitBesideTheBatchIsHandedBack) {
   fake_.AddBatch({"ok", "ok"});
   // 100 MiB: the budget (80 MiB) holds one job's 64 MiB base estimate, not two.
   Start(config, /*runner_memory_bytes=*/100 << 20);
-  ASSERT_TRUE(WaitFor([&] { return fake_.fails.size() == 1 && fake_.completed_steps.size() == 1; }));
+  ASSERT_TRUE(
+      WaitFor([&] { return fake_.fails.size() == 1 && fake_.completed_steps.size() == 1; }));
   StopAndJoin();
   EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{1});
   EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1"}));

@@ -52,9 +52,9 @@ std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
   const auto wall_start = std::chrono::steady_clock::now();
   if (!members.empty() && members.size() != specs.size()) {
     return std::vector<absl::StatusOr<v1::SimulationResult>>(
-        specs.size(), absl::InvalidArgumentError(absl::StrCat(
-                          "RunSimulationBatch: ", members.size(), " member callbacks for ",
-                          specs.size(), " specs")));
+        specs.size(),
+        absl::InvalidArgumentError(absl::StrCat("RunSimulationBatch: ", members.size(),
+                                                " member callbacks for ", specs.size(), " specs")));
   }
   std::vector<absl::StatusOr<v1::SimulationResult>> out(specs.size(),
                                                         absl::UnknownError("not run"));

@@ -63,5 +63,63 @@ TEST(BatchTest, MembersAreBitIdenticalToLoneRunsAndFailAlone) {
   EXPECT_EQ(batch[3].status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Per-member callbacks (the worker's per-job heartbeat, cancel and VTK files): each member's
+// progress and snapshots are exactly those of the same spec run alone, cancelling one member
+// stops only it, and the others keep the bits of their lone runs.
+TEST(BatchTest, EachMembersCallbacksConcernItAlone) {
+  std::vector<v1::SimulationSpec> specs(3, Example("bonded-pair"));
+  for (v1::SimulationSpec& s : specs)
+    s.mutable_scenario()->mutable_outputs()->set_progress_interval_steps(500);
+  specs[1].mutable_scene()->mutable_particles(1)->mutable_velocity_m_s()->set_x(0.02);
+  specs[1].mutable_scenario()->mutable_outputs()->set_vtk_interval_s(5e-5);  // 5 snapshots
+  int progress[3] = {0, 0, 0}, snapshots[3] = {0, 0, 0}, polls[3] = {0, 0, 0};
+  std::vector<MemberCallbacks> members(3);
+  for (int k = 0; k < 3; ++k) {
+    members[k].on_progress = [&progress, k](const RunProgress&) { ++progress[k]; };
+    members[k].on_snapshot = [&snapshots, k](const Snapshot&) { ++snapshots[k]; };
+    // Member 2 is cancelled at its first poll; the others never.
+    members[k].cancelled = [&polls, k] { return ++polls[k] >= 1 && k == 2; };
+  }
+  const std::vector<absl::StatusOr<v1::SimulationResult>> batch =
+      RunSimulationBatch(specs, {}, nullptr, members);
+  ASSERT_EQ(batch.size(), 3u);
+  EXPECT_EQ(batch[2].status().code(), absl::StatusCode::kCancelled) << batch[2].status();
+  EXPECT_EQ(polls[2], 1);  // stopped at its first poll
+  EXPECT_EQ(progress[2], 1);
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(batch[k].ok()) << k << ": " << batch[k].status();
+    int lone_progress = 0, lone_snapshots = 0;
+    RunOptions lone;
+    lone.on_progress = [&](const RunProgress&) { ++lone_progress; };
+    lone.on_snapshot = [&](const Snapshot&) { ++lone_snapshots; };
+    absl::StatusOr<v1::SimulationResult> alone = RunSimulation(specs[k], lone);
+    ASSERT_TRUE(alone.ok()) << alone.status();
+    EXPECT_EQ(Bytes(*batch[k]), Bytes(*alone)) << "member " << k;
+    // 4,000 steps at a report every 500: 8 reports, each member its own.
+    EXPECT_EQ(progress[k], 8) << "member " << k;
+    EXPECT_EQ(progress[k], lone_progress) << "member " << k;
+    EXPECT_EQ(snapshots[k], lone_snapshots) << "member " << k;
+  }
+  EXPECT_EQ(snapshots[0], 0);  // no vtk_interval_s: none
+  EXPECT_GE(snapshots[1], 5);  // t = 0, 50, 100, 150, 200 us (and the final state if apart)
+  EXPECT_EQ(snapshots[2], 0);
+}
+
+TEST(BatchTest, SpeedUpAndBedSpecsRunAloneAndCallbackCountMustMatch) {
+  v1::SimulationSpec plain = Example("bonded-pair");
+  EXPECT_TRUE(RunsInBatch(plain));
+  v1::SimulationSpec speed_up = plain;
+  speed_up.mutable_scenario()->mutable_speed_up();
+  EXPECT_FALSE(RunsInBatch(speed_up));
+  v1::SimulationSpec bed = plain;
+  bed.set_bed_sha256(std::string(64, 'a'));
+  EXPECT_FALSE(RunsInBatch(bed));
+  // One callback set for two specs: a caller's mistake, refused for every member.
+  const std::vector<absl::StatusOr<v1::SimulationResult>> out =
+      RunSimulationBatch({plain, plain}, {}, nullptr, std::vector<MemberCallbacks>(1));
+  ASSERT_EQ(out.size(), 2u);
+  for (const auto& r : out) EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace bpmcal
