@@ -2,6 +2,7 @@
 // one GPU (one launch per block for every member, docs/gpu.md "Batch mode"); the specs that do
 // not batch (RunsInBatch: speed-up probes, beds) run alone on CreateCudaBackend. Built only
 // with the CUDA backend (BPMCAL_WITH_CUDA).
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ class CudaJobRunner final : public JobRunner {
     caps.set_device_name(absl::StrCat(info_.name, " (device ", device_, ")"));
     caps.set_device_memory_bytes(info_.total_bytes);
     caps.set_threads(1);
+    // One member per multiprocessor fills the device in one wave (one persistent thread block
+    // per member, BatchOptions::blocks_per_sm = 1); docs/gpu.md "Worker batches".
+    caps.set_max_batch(static_cast<uint32_t>(std::max(info_.multiprocessors, 1)));
     caps.set_version(CodeVersion());
     return caps;
   }

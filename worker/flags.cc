@@ -26,9 +26,10 @@ Usage: bpmcal-worker [flags]
   --threads N            most OpenMP threads per job (default 0: the usable cores); each
                          job uses fewer when it is small (1 per 2000 particles + bonds),
                          never more than the cores (docs/performance.md "Threads")
-  --batch K              acquire up to K jobs at once and run them as one batch (default 1;
-                         --max-batch is the same flag): each job keeps its own progress,
-                         cancel, lease and result; speed-up and bed jobs run alone
+  --batch K              acquire up to K jobs at once and run them as one batch (--max-batch
+                         is the same flag; default: 1 on the CPU, one job per multiprocessor
+                         on a GPU): each job keeps its own progress, cancel, lease and
+                         result; speed-up and bed jobs run alone
   --poll-ms N            long-poll bound of AcquireJob in ms (default 10000)
   --drain-seconds S      on SIGTERM/SIGINT: let the running job finish for S s, then hand it
                          back (default 30)

@@ -22,7 +22,7 @@ TEST(WorkerFlagsTest, DefaultsAndEnvironment) {
   ASSERT_TRUE(f.ok()) << f.status();
   EXPECT_EQ(f->server, "10.0.0.1:9000");
   EXPECT_EQ(f->config.token, "w");
-  EXPECT_EQ(f->config.max_batch, 1u);
+  EXPECT_EQ(f->config.max_batch, 0u);  // the backend's default (CPU 1, CUDA the SM count)
   EXPECT_EQ(f->config.worker_id, f->config.hostname + ":cpu");  // documented default
   // Default: the per-user socket (issue 7 item 8), in XDG_RUNTIME_DIR when set.
   auto g = Parse({});

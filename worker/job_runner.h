@@ -48,7 +48,8 @@ class JobRunner {
  public:
   virtual ~JobRunner() = default;
 
-  // What this runner offers the coordinator (backend, device, memory, threads, version).
+  // What this runner offers the coordinator (backend, device, memory, threads, version) and,
+  // in max_batch, the batch size it suggests when the worker's --batch is not given (>= 1).
   // Thread-safe; cheap.
   virtual v1::Capabilities Capabilities() const = 0;
 

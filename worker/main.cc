@@ -2,6 +2,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
@@ -105,9 +106,11 @@ int Main(int argc, char** argv) {
       worker.RequestShutdown();
     }
   }).detach();
-  spdlog::info("event=starting worker={} server={} tls={} max_batch={} max_threads={}",
-               flags->config.worker_id, flags->server, !flags->tls_ca_file.empty(),
-               flags->config.max_batch, flags->threads);
+  spdlog::info(
+      "event=starting worker={} server={} tls={} batch={} max_threads={}", flags->config.worker_id,
+      flags->server, !flags->tls_ca_file.empty(),
+      flags->config.max_batch > 0 ? flags->config.max_batch : std::max(caps.max_batch(), 1u),
+      flags->threads);
   const absl::Status status = worker.Run();
   if (!status.ok()) {
     spdlog::error("event=exit worker={} error=\"{}\"", flags->config.worker_id, status.ToString());

@@ -13,9 +13,11 @@ absl::Status CheckSpecFitsWorker(const v1::SimulationSpec& spec, std::uint64_t m
   if (memory_bytes == 0) return absl::OkStatus();
   const ResourceEstimate e = EstimateResources(spec);
   const std::uint64_t others = batch_bytes != nullptr ? *batch_bytes : 0;
+  // The first member brings the worker process's share; the others add only their own.
+  const std::uint64_t adds = others > 0 ? e.memory_bytes - e.process_bytes : e.memory_bytes;
   const double budget = kMemoryHeadroom * static_cast<double>(memory_bytes);
-  if (static_cast<double>(e.memory_bytes) + static_cast<double>(others) <= budget) {
-    if (batch_bytes != nullptr) *batch_bytes += e.memory_bytes;
+  if (static_cast<double>(adds) + static_cast<double>(others) <= budget) {
+    if (batch_bytes != nullptr) *batch_bytes += adds;
     return absl::OkStatus();
   }
   constexpr double kMiB = 1 << 20;

@@ -24,7 +24,9 @@ inline constexpr std::uint64_t kDefaultMaxUploadBytes = (64ull << 20) - (64ull <
 // RESOURCE_EXHAUSTED: its memory estimate exceeds kMemoryHeadroom × memory_bytes, with both
 // numbers in MiB (another worker may have more). memory_bytes = 0 means unknown: not checked.
 // batch_bytes (may be null): the estimate of the batch's members accepted before this one, in
-// bytes; the spec must fit beside them, and on OK its estimate is added to *batch_bytes.
+// bytes (0: none yet); the spec must fit beside them, and on OK what it adds is added to
+// *batch_bytes: its whole estimate for the first member, less the shared process part
+// (ResourceEstimate::process_bytes) for the others.
 absl::Status CheckSpecFitsWorker(const v1::SimulationSpec& spec, std::uint64_t memory_bytes,
                                  std::uint64_t* batch_bytes = nullptr);
 

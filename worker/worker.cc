@@ -56,7 +56,9 @@ Worker::Worker(WorkerConfig config, std::unique_ptr<v1::WorkerService::StubInter
     : config_(std::move(config)),
       stub_(std::move(stub)),
       runner_(std::move(runner)),
-      worker_id_(config_.worker_id) {
+      worker_id_(config_.worker_id),
+      max_batch_(config_.max_batch > 0 ? config_.max_batch
+                                       : std::max(runner_->Capabilities().max_batch(), 1u)) {
   std::string dir = config_.artifact_cache_dir;
   if (dir.empty()) {
     const char* tmp = std::getenv("TMPDIR");
@@ -134,7 +136,7 @@ absl::Status Worker::Register() {
   request.set_worker_id(config_.worker_id);
   request.set_hostname(config_.hostname);
   *request.mutable_capabilities() = runner_->Capabilities();
-  request.mutable_capabilities()->set_max_batch(config_.max_batch);
+  request.mutable_capabilities()->set_max_batch(max_batch_);
   v1::RegisterWorkerResponse response;
   grpc::ClientContext context;
   net::PrepareContext(&context, config_.token, milliseconds(5000));
@@ -150,10 +152,11 @@ absl::Status Worker::Register() {
   }
   registered_ = true;
   counters_.registrations++;
-  spdlog::info("event=registered worker={} heartbeat_ms={} lease_ms={} backend={} threads={}",
-               worker_id_, heartbeat_interval_.count(), response.lease_ms(),
-               v1::Backend_Name(request.capabilities().backend()),
-               request.capabilities().threads());
+  spdlog::info(
+      "event=registered worker={} heartbeat_ms={} lease_ms={} backend={} threads={} max_batch={}",
+      worker_id_, heartbeat_interval_.count(), response.lease_ms(),
+      v1::Backend_Name(request.capabilities().backend()), request.capabilities().threads(),
+      max_batch_);
   return absl::OkStatus();
 }
 
@@ -176,7 +179,7 @@ void Worker::Unregister() {
 absl::StatusOr<v1::AcquireJobResponse> Worker::Acquire() {
   v1::AcquireJobRequest request;
   request.set_worker_id(worker_id_);
-  request.set_max_jobs(config_.max_batch);
+  request.set_max_jobs(max_batch_);
   request.set_wait_ms(config_.poll_wait_ms);
   v1::AcquireJobResponse response;
   grpc::ClientContext context;

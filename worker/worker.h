@@ -1,5 +1,7 @@
-// bpmcal-worker's main loop: register, long-poll AcquireJob, run each leased job through a
-// JobRunner while heartbeating, report CompleteJob/FailJob with retries keyed by lease id.
+// bpmcal-worker's main loop: register, long-poll AcquireJob for up to max_batch jobs, run the
+// leased jobs as one batch through a JobRunner while heartbeating each lease, report each
+// one's CompleteJob/FailJob with retries keyed by its lease id (docs/service.md "Batches").
+// Everything below holds per job, for each member of a batch alike.
 //
 // Failure handling (docs/service.md "Worker"):
 // - coordinator unreachable / restarted: back off (100 ms doubling to 5 s, jittered), register
@@ -13,13 +15,15 @@
 // - divergence or a bad spec (ABORTED, INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE):
 //   FailJob(retryable=false, reason); other solver errors: FailJob(retryable=true).
 // - preflight.h: a spec over the resource limits fails at once (retryable=false); one whose
-//   memory estimate exceeds this worker's memory is handed back (retryable=true) with the
-//   numbers; a result with a non-finite number or larger than max_upload_bytes fails the job
+//   memory estimate exceeds this worker's memory (beside the batch's members before it) is
+//   handed back (retryable=true) with the numbers; a result with a non-finite number or larger than max_upload_bytes fails the job
 //   (retryable=false) naming the field / the size. A CompleteJob refused for any
 //   non-transient code (RESOURCE_EXHAUSTED included) fails the job with that reason.
-// - RequestShutdown: no new jobs; the running job may finish within the drain period, else it
-//   is stopped and handed back with FailJob(retryable=true, "worker shutting down"); leases of
-//   the batch not yet started are handed back the same way.
+// - RequestShutdown: no new jobs; the running batch may finish within the drain period, else
+//   each member still running is stopped and handed back with FailJob(retryable=true, "worker
+//   shutting down"); leases of the batch not yet started are handed back the same way.
+// - an exception out of the runner: a lone job fails (retryable=false), the members of a
+//   batch are handed back (retryable=true: the culprit is unknown).
 // - files of the run (VTK snapshots, within file_budget_bytes) are uploaded before CompleteJob
 //   (PutJobArtifact, retried like reports); a file that cannot be stored is logged and the
 //   result completed anyway.
@@ -52,8 +56,10 @@ namespace bpmcal::worker {
 struct WorkerConfig {
   std::string worker_id;  // stable name, e.g. "host:cpu"; must not be empty
   std::string hostname;
-  std::string token;                                      // worker-role token; empty = none
-  uint32_t max_batch = 1;                                 // AcquireJob.max_jobs (>= 1)
+  std::string token;  // worker-role token; empty = none
+  // Jobs one AcquireJob may hand out, run as one batch (--batch); 0 = the runner's
+  // Capabilities().max_batch (CPU 1; CUDA one member per multiprocessor), at least 1.
+  uint32_t max_batch = 0;
   uint32_t poll_wait_ms = 10000;                          // AcquireJob.wait_ms (long-poll bound)
   std::chrono::milliseconds drain{30000};                 // grace period after RequestShutdown
   std::chrono::milliseconds report_retry_budget{120000};  // Complete/FailJob retries, total
@@ -145,6 +151,7 @@ class Worker {
   bool registered_ = false;  // Run's thread only
   std::string worker_id_;    // as confirmed by the coordinator; Run's thread only
   std::chrono::milliseconds heartbeat_interval_{1000};  // Run's thread only
+  uint32_t max_batch_ = 1;  // config_.max_batch, or the runner's default (constructor)
 
   std::atomic<bool> shutdown_{false};
   mutable std::mutex mu_;

@@ -137,6 +137,7 @@ class FakeRunner final : public JobRunner {
     caps.set_backend(v1::BACKEND_CPU);
     caps.set_threads(1);
     caps.set_device_memory_bytes(memory_bytes);
+    caps.set_max_batch(suggested_batch);
     return caps;
   }
   std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
@@ -199,7 +200,8 @@ class FakeRunner final : public JobRunner {
   std::mutex mu;
   std::vector<std::size_t> batch_sizes;  // guarded by mu
   std::atomic<int> started{0};
-  uint64_t memory_bytes = 0;  // Capabilities.device_memory_bytes; 0 = unknown
+  uint64_t memory_bytes = 0;     // Capabilities.device_memory_bytes; 0 = unknown
+  uint32_t suggested_batch = 0;  // Capabilities.max_batch (the backend's default batch)
 };
 
 class WorkerTest : public ::testing::Test {
@@ -227,6 +229,7 @@ class WorkerTest : public ::testing::Test {
     config.report_retry_budget = milliseconds(10000);
     auto runner = std::make_unique<FakeRunner>();
     runner->memory_bytes = runner_memory_bytes;
+    runner->suggested_batch = runner_batch_;
     runner_ = runner.get();
     auto channel = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
     worker_ =
@@ -253,6 +256,7 @@ class WorkerTest : public ::testing::Test {
   std::unique_ptr<grpc::Server> server_;
   std::string address_;
   FakeRunner* runner_ = nullptr;
+  uint32_t runner_batch_ = 0;  // the fake runner's suggested batch (Capabilities.max_batch)
   std::unique_ptr<Worker> worker_;
   std::thread thread_;
   absl::Status run_status_;
@@ -386,6 +390,26 @@ TEST_F(WorkerTest, BatchIsOneRunnerCallAndEachLeaseIsReportedInOrder) {
   EXPECT_DOUBLE_EQ(fake_.last_progress["L1"].fraction(), 1.0);
 }
 
+// Without --batch the worker takes the backend's suggestion (a GPU runner: its SM count), and
+// never less than one job.
+TEST_F(WorkerTest, WithoutABatchSizeTheRunnersSuggestionIsUsed) {
+  runner_batch_ = 2;
+  fake_.AddBatch({"ok", "ok"});
+  Start();
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 2; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.max_batch_seen, 2u);
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{2});
+}
+
+TEST_F(WorkerTest, ARunnerWithoutASuggestionGetsBatchesOfOne) {
+  fake_.AddBatch({"ok"});
+  Start();  // the fake suggests 0
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 1; }));
+  StopAndJoin();
+  EXPECT_EQ(fake_.max_batch_seen, 1u);
+}
+
 TEST_F(WorkerTest, ADivergingMemberFailsAloneAndTheOthersComplete) {
   WorkerConfig config;
   config.max_batch = 3;
@@ -416,13 +440,34 @@ TEST_F(WorkerTest, CancelOfOneMemberStopsOnlyIt) {
 }
 
 // The batch's members share the worker's memory: a member that does not fit beside the ones
-// before it is handed back (retryable) with the numbers; the others run.
-TEST_F(WorkerTest, AMemberThatDoesNotFitBesideTheBatchIsHandedBack) {
+// before it is handed back (retryable) with the numbers; the others run. The worker process's
+// own share (64 MiB of the estimate, limits.cc) counts once per batch, not once per member.
+class BatchMemoryTest : public WorkerTest {
+ protected:
+  // Two leases "ok" whose specs hold 10,000 explicit particles: ~83.5 MiB estimated alone
+  // (64 MiB process + 10,000 × 2,048 B), ~19.5 MiB more for a second member.
+  void AddTwoLargeJobs() {
+    std::vector<v1::Lease> batch;
+    for (int k = 1; k <= 2; ++k) {
+      v1::Lease lease;
+      lease.set_job_id(absl::StrCat("J", k));
+      lease.set_lease_id(absl::StrCat("L", k));
+      lease.set_job_name("ok");
+      lease.mutable_spec()->mutable_scenario()->set_name("ok");
+      for (int p = 0; p < 10000; ++p) lease.mutable_spec()->mutable_scene()->add_particles();
+      batch.push_back(lease);
+    }
+    std::lock_guard<std::mutex> lock(fake_.mu);
+    fake_.batches.push_back(batch);
+  }
+};
+
+TEST_F(BatchMemoryTest, AMemberThatDoesNotFitBesideTheBatchIsHandedBack) {
   WorkerConfig config;
   config.max_batch = 2;
-  fake_.AddBatch({"ok", "ok"});
-  // 100 MiB: the budget (80 MiB) holds one job's 64 MiB base estimate, not two.
-  Start(config, /*runner_memory_bytes=*/100 << 20);
+  AddTwoLargeJobs();
+  // 125 MiB: the budget (100 MiB) holds the first (83.5) but not the second beside it (103).
+  Start(config, /*runner_memory_bytes=*/125 << 20);
   ASSERT_TRUE(
       WaitFor([&] { return fake_.fails.size() == 1 && fake_.completed_steps.size() == 1; }));
   StopAndJoin();
@@ -430,9 +475,21 @@ TEST_F(WorkerTest, AMemberThatDoesNotFitBesideTheBatchIsHandedBack) {
   EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1"}));
   EXPECT_EQ(fake_.fails[0].lease_id, "L2");
   EXPECT_TRUE(fake_.fails[0].retryable);
-  EXPECT_NE(fake_.fails[0].error.find("beside ~64 MiB of the batch's other jobs"),
+  EXPECT_NE(fake_.fails[0].error.find("beside ~84 MiB of the batch's other jobs"),
             std::string::npos)
       << fake_.fails[0].error;
+}
+
+TEST_F(BatchMemoryTest, TheProcessShareCountsOncePerBatch) {
+  WorkerConfig config;
+  config.max_batch = 2;
+  AddTwoLargeJobs();
+  // 150 MiB: budget 120 MiB >= 83.5 + 19.5; counting 64 MiB per member (167 MiB) would not fit.
+  Start(config, /*runner_memory_bytes=*/150 << 20);
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 2; }));
+  StopAndJoin();
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{2});
+  EXPECT_TRUE(fake_.fails.empty());
 }
 
 TEST_F(WorkerTest, RegistersAgainAfterTheCoordinatorWasAway) {

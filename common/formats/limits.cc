@@ -143,6 +143,7 @@ ResourceEstimate EstimateResources(const v1::SimulationSpec& spec) {
   bytes = Add(bytes, Mul(bins + 1, 9) + 1024);  // edges, structure, facts
   e.result_bytes = bytes;
   const std::uint64_t nm = scene.materials_size();
+  e.process_bytes = kBaseBytes;
   std::uint64_t mem = kBaseBytes;
   mem = Add(mem, Mul(e.particles, kParticleResidentBytes));
   mem = Add(mem, Mul(e.bonds, kBondResidentBytes));

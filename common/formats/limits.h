@@ -52,6 +52,9 @@ struct ResourceEstimate {
   std::uint64_t curve_points = 0;
   std::uint64_t result_bytes = 0;  // serialized SimulationResult
   std::uint64_t memory_bytes = 0;  // peak resident memory of a worker running it
+  // The part of memory_bytes that is the worker process itself (code, thread stacks, gRPC
+  // buffers), shared by the jobs of one batch: a further member adds memory_bytes − this.
+  std::uint64_t process_bytes = 0;
 };
 
 // Model time [s] a run of `scenario` is expected to take: a dynamic run's end_time_s; else

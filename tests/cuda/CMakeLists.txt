@@ -18,3 +18,12 @@ target_link_libraries(cuda_run_agreement_test PRIVATE bpmcal_cuda bpmcal_solver
                       bpmcal_physics_testing GTest::gtest_main)
 gtest_discover_tests(cuda_run_agreement_test PROPERTIES LABELS "cuda" TIMEOUT 300
                      DISCOVERY_MODE PRE_TEST)
+
+# The worker's CUDA runner: the jobs of one acquire as one CUDA batch (worker/cuda_job_runner.cc).
+if(TARGET bpmcal_worker_cuda)
+  add_executable(cuda_worker_batch_test worker_batch_test.cc)
+  target_link_libraries(cuda_worker_batch_test PRIVATE bpmcal_worker_cuda bpmcal_physics_testing
+                        GTest::gtest_main)
+  gtest_discover_tests(cuda_worker_batch_test PROPERTIES LABELS "cuda" TIMEOUT 300
+                       DISCOVERY_MODE PRE_TEST)
+endif()
