@@ -28,6 +28,10 @@ nvidia-smi --query-gpu=name,memory.total,driver_version,clocks.sm,clocks.max.sm 
 step law_agreement 60 run cuda_law_agreement_test
 step run_agreement 150 run cuda_run_agreement_test
 step batch 150 run cuda_batch_test
+# The worker's CUDA runner: the jobs of one acquire as one batch, members equal to lone jobs.
+if [[ -x $pack/bin/cuda_worker_batch_test ]]; then
+  step worker_batch 150 run cuda_worker_batch_test
+fi
 step bench 180 run bpmcal_bench_cuda 2000 1 132 528 1056
 # Whole runs through bpmcal-sim on both backends at once (CPU on the host's cores), compared by
 # scripts/compare-runs.py: the coarse bead and the paper bead at 0.3 m/s.

@@ -71,6 +71,27 @@ std::string ResultBytes(v1::CalibrationService::Stub& stub, const std::string& i
   return bytes;
 }
 
+// Member 2 of the first test also asks for VTK snapshots every 50 µs (its own job files).
+v1::SimulationSpec Member(int k) {
+  v1::SimulationSpec spec = BondedPair(k);
+  if (k == 2) spec.mutable_scenario()->mutable_outputs()->set_vtk_interval_s(5e-5);
+  return spec;
+}
+
+// "name sha256" of each of a job's files, in the coordinator's order.
+std::vector<std::string> Files(v1::CalibrationService::Stub& stub, const std::string& id) {
+  v1::ListJobArtifactsRequest req;
+  req.set_job_id(id);
+  v1::ListJobArtifactsResponse resp;
+  grpc::ClientContext ctx;
+  Authorize(&ctx, "");
+  const grpc::Status s = stub.ListJobArtifacts(&ctx, req, &resp);
+  EXPECT_TRUE(s.ok()) << id << ": " << s.error_message();
+  std::vector<std::string> out;
+  for (const v1::JobArtifact& a : resp.artifacts()) out.push_back(a.name() + " " + a.sha256());
+  return out;
+}
+
 // Occurrences of `needle` in `text`.
 int Occurrences(const std::string& text, const std::string& needle) {
   int n = 0;
@@ -95,7 +116,7 @@ TEST_F(ServiceTest, BatchOfFourIsOneAcquireWithTheBitsOfLoneRuns) {
   // All four are queued before the worker exists, so one acquire can take them.
   std::vector<std::string> batched, alone;
   for (int k = 0; k < 4; ++k) {
-    batched.push_back(Submit(*clients_->calibration, BondedPair(k), absl::StrCat("b", k)));
+    batched.push_back(Submit(*clients_->calibration, Member(k), absl::StrCat("b", k)));
   }
   auto w4 = StartWorker(coordinator_->address(), dir_.path(), "w4", {"--batch", "4"});
   for (const v1::Job& j : WaitTerminal(*clients_->calibration, batched, seconds(120))) {
@@ -116,7 +137,7 @@ TEST_F(ServiceTest, BatchOfFourIsOneAcquireWithTheBitsOfLoneRuns) {
 
   // The same specs on a --batch 1 worker: one batch of one per job, the same bits.
   for (int k = 0; k < 4; ++k) {
-    alone.push_back(Submit(*clients_->calibration, BondedPair(k), absl::StrCat("a", k)));
+    alone.push_back(Submit(*clients_->calibration, Member(k), absl::StrCat("a", k)));
   }
   auto w1 = StartWorker(coordinator_->address(), dir_.path(), "w1", {"--batch", "1"});
   for (const v1::Job& j : WaitTerminal(*clients_->calibration, alone, seconds(120))) {
@@ -132,6 +153,11 @@ TEST_F(ServiceTest, BatchOfFourIsOneAcquireWithTheBitsOfLoneRuns) {
   // The comparison is not vacuous: the members pull at different speeds, so differ.
   for (int k = 1; k < 4; ++k) EXPECT_NE(bytes[k], bytes[0]) << "member " << k;
   for (const std::string& id : batched) EXPECT_EQ(ResultRows(id), 1);
+  // Job files: only member 2 asked for them; its series is the lone run's, file for file.
+  const std::vector<std::string> files = Files(*clients_->calibration, batched[2]);
+  EXPECT_GE(files.size(), 5u);  // >= 5 snapshots' files and the .pvd collections
+  EXPECT_EQ(files, Files(*clients_->calibration, alone[2]));
+  for (int k : {0, 1, 3}) EXPECT_TRUE(Files(*clients_->calibration, batched[k]).empty()) << k;
 }
 
 TEST_F(ServiceTest, ADivergingMemberFailsAloneAndTheOthersComplete) {
