@@ -16,9 +16,10 @@
 //   FailJob(retryable=false, reason); other solver errors: FailJob(retryable=true).
 // - preflight.h: a spec over the resource limits fails at once (retryable=false); one whose
 //   memory estimate exceeds this worker's memory (beside the batch's members before it) is
-//   handed back (retryable=true) with the numbers; a result with a non-finite number or larger than max_upload_bytes fails the job
-//   (retryable=false) naming the field / the size. A CompleteJob refused for any
-//   non-transient code (RESOURCE_EXHAUSTED included) fails the job with that reason.
+//   handed back (retryable=true) with the numbers; a result with a non-finite number or larger than
+//   max_upload_bytes fails the job (retryable=false) naming the field / the size. A CompleteJob
+//   refused for any non-transient code (RESOURCE_EXHAUSTED included) fails the job with that
+//   reason.
 // - RequestShutdown: no new jobs; the running batch may finish within the drain period, else
 //   each member still running is stopped and handed back with FailJob(retryable=true, "worker
 //   shutting down"); leases of the batch not yet started are handed back the same way.
