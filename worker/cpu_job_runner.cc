@@ -1,8 +1,10 @@
-// The CPU backend behind JobRunner: a thin adapter over bpmcal::RunSimulation (run.h).
+// The CPU backend behind JobRunner: a thin adapter over RunSolverJobs with the CPU batch
+// (CreateCpuBatch, solver/scenario/batch.h).
 #include <unistd.h>
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "common/base/version.h"
@@ -31,15 +33,19 @@ class CpuJobRunner final : public JobRunner {
       caps.set_device_memory_bytes(static_cast<uint64_t>(pages) * static_cast<uint64_t>(page_size));
     }
     caps.set_threads(static_cast<uint32_t>(threads_));
+    // A CPU batch advances its members one after the other: no speed to gain, and every
+    // report waits for the whole batch (docs/service.md "Batches").
+    caps.set_max_batch(1);
     caps.set_version(CodeVersion());
     return caps;
   }
 
-  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
-                                           const RunControl& control) override {
+  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs,
+      const std::vector<RunControl>& controls) override {
     RunOptions options;
     options.threads = threads_;
-    return RunSolverJob(spec, control, std::move(options));
+    return RunSolverJobs(specs, controls, options);  // null factory: CreateCpuBatch
   }
 
  private:

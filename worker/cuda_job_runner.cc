@@ -1,13 +1,16 @@
-// The CUDA backend behind JobRunner: RunSimulation on one GPU (RunOptions::backend =
-// CreateCudaBackend), one job at a time. Built only with the CUDA backend (BPMCAL_WITH_CUDA).
-// Acquiring several jobs and running them as one batch (CreateCudaBatchBackend) is not wired
-// into the worker loop yet (docs/gpu.md).
+// The CUDA backend behind JobRunner: the jobs of one acquire as one CreateCudaBatchBackend on
+// one GPU (one launch per block for every member, docs/gpu.md "Batch mode"); the specs that do
+// not batch (RunsInBatch: speed-up probes, beds) run alone on CreateCudaBackend. Built only
+// with the CUDA backend (BPMCAL_WITH_CUDA).
+#include <algorithm>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "common/base/version.h"
 #include "solver/backend/cuda/cuda_backend.h"
+#include "solver/scenario/batch.h"
 #include "solver/scenario/run.h"
 #include "worker/job_runner.h"
 #include "worker/solver_job.h"
@@ -25,12 +28,16 @@ class CudaJobRunner final : public JobRunner {
     caps.set_device_name(absl::StrCat(info_.name, " (device ", device_, ")"));
     caps.set_device_memory_bytes(info_.total_bytes);
     caps.set_threads(1);
+    // One member per multiprocessor fills the device in one wave (one persistent thread block
+    // per member, BatchOptions::blocks_per_sm = 1); docs/gpu.md "Worker batches".
+    caps.set_max_batch(static_cast<uint32_t>(std::max(info_.multiprocessors, 1)));
     caps.set_version(CodeVersion());
     return caps;
   }
 
-  absl::StatusOr<v1::SimulationResult> Run(const v1::SimulationSpec& spec,
-                                           const RunControl& control) override {
+  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs,
+      const std::vector<RunControl>& controls) override {
     RunOptions options;
     options.threads = 1;
     const int device = device_;
@@ -39,7 +46,13 @@ class CudaJobRunner final : public JobRunner {
       o.device = device;
       return CreateCudaBackend(s, o);
     };
-    return RunSolverJob(spec, control, std::move(options));
+    const BatchFactory batch = [device](const std::vector<const SystemSpec*>& members) {
+      BackendOptions o;
+      o.threads = 1;
+      o.device = device;
+      return CreateCudaBatchBackend(members, o);
+    };
+    return RunSolverJobs(specs, controls, options, batch);
   }
 
  private:

@@ -22,7 +22,7 @@ TEST(WorkerFlagsTest, DefaultsAndEnvironment) {
   ASSERT_TRUE(f.ok()) << f.status();
   EXPECT_EQ(f->server, "10.0.0.1:9000");
   EXPECT_EQ(f->config.token, "w");
-  EXPECT_EQ(f->config.max_batch, 1u);
+  EXPECT_EQ(f->config.max_batch, 0u);  // the backend's default (CPU 1, CUDA the SM count)
   EXPECT_EQ(f->config.worker_id, f->config.hostname + ":cpu");  // documented default
   // Default: the per-user socket (issue 7 item 8), in XDG_RUNTIME_DIR when set.
   auto g = Parse({});
@@ -60,6 +60,15 @@ TEST(WorkerFlagsTest, FlagsOverrideEnvironment) {
   EXPECT_EQ(f->config.max_batch, 4u);
   EXPECT_EQ(f->config.drain.count(), 1500);  // 1.5 s in ms
   EXPECT_EQ(f->threads, 2);
+}
+
+TEST(WorkerFlagsTest, BatchSetsTheJobsOfOneAcquire) {
+  auto f = Parse({"--batch", "8"}, {});
+  ASSERT_TRUE(f.ok()) << f.status();
+  EXPECT_EQ(f->config.max_batch, 8u);
+  auto g = Parse({"--batch=1025"}, {});  // above the coordinator's cap of one acquire
+  ASSERT_FALSE(g.ok());
+  EXPECT_NE(g.status().message().find("--batch"), std::string::npos) << g.status();
 }
 
 TEST(WorkerFlagsTest, BadInputNamesTheFlag) {

@@ -1,5 +1,7 @@
-// bpmcal-worker's main loop: register, long-poll AcquireJob, run each leased job through a
-// JobRunner while heartbeating, report CompleteJob/FailJob with retries keyed by lease id.
+// bpmcal-worker's main loop: register, long-poll AcquireJob for up to max_batch jobs, run the
+// leased jobs as one batch through a JobRunner while heartbeating each lease, report each
+// one's CompleteJob/FailJob with retries keyed by its lease id (docs/service.md "Batches").
+// Everything below holds per job, for each member of a batch alike.
 //
 // Failure handling (docs/service.md "Worker"):
 // - coordinator unreachable / restarted: back off (100 ms doubling to 5 s, jittered), register
@@ -13,13 +15,16 @@
 // - divergence or a bad spec (ABORTED, INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE):
 //   FailJob(retryable=false, reason); other solver errors: FailJob(retryable=true).
 // - preflight.h: a spec over the resource limits fails at once (retryable=false); one whose
-//   memory estimate exceeds this worker's memory is handed back (retryable=true) with the
-//   numbers; a result with a non-finite number or larger than max_upload_bytes fails the job
-//   (retryable=false) naming the field / the size. A CompleteJob refused for any
-//   non-transient code (RESOURCE_EXHAUSTED included) fails the job with that reason.
-// - RequestShutdown: no new jobs; the running job may finish within the drain period, else it
-//   is stopped and handed back with FailJob(retryable=true, "worker shutting down"); leases of
-//   the batch not yet started are handed back the same way.
+//   memory estimate exceeds this worker's memory (beside the batch's members before it) is
+//   handed back (retryable=true) with the numbers; a result with a non-finite number or larger than
+//   max_upload_bytes fails the job (retryable=false) naming the field / the size. A CompleteJob
+//   refused for any non-transient code (RESOURCE_EXHAUSTED included) fails the job with that
+//   reason.
+// - RequestShutdown: no new jobs; the running batch may finish within the drain period, else
+//   each member still running is stopped and handed back with FailJob(retryable=true, "worker
+//   shutting down"); leases of the batch not yet started are handed back the same way.
+// - an exception out of the runner: a lone job fails (retryable=false), the members of a
+//   batch are handed back (retryable=true: the culprit is unknown).
 // - files of the run (VTK snapshots, within file_budget_bytes) are uploaded before CompleteJob
 //   (PutJobArtifact, retried like reports); a file that cannot be stored is logged and the
 //   result completed anyway.
@@ -34,6 +39,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,8 +57,10 @@ namespace bpmcal::worker {
 struct WorkerConfig {
   std::string worker_id;  // stable name, e.g. "host:cpu"; must not be empty
   std::string hostname;
-  std::string token;                                      // worker-role token; empty = none
-  uint32_t max_batch = 1;                                 // AcquireJob.max_jobs (>= 1)
+  std::string token;  // worker-role token; empty = none
+  // Jobs one AcquireJob may hand out, run as one batch (--batch); 0 = the runner's
+  // Capabilities().max_batch (CPU 1; CUDA one member per multiprocessor), at least 1.
+  uint32_t max_batch = 0;
   uint32_t poll_wait_ms = 10000;                          // AcquireJob.wait_ms (long-poll bound)
   std::chrono::milliseconds drain{30000};                 // grace period after RequestShutdown
   std::chrono::milliseconds report_retry_budget{120000};  // Complete/FailJob retries, total
@@ -103,8 +111,22 @@ class Worker {
   // Tells the coordinator of a clean exit (UnregisterWorker), so it shows this worker stopped.
   void Unregister();
   absl::StatusOr<v1::AcquireJobResponse> Acquire();
+  // The leases of one acquire: prepared one by one, run as one JobRunner::RunBatch, reported
+  // one by one (each on its own lease).
   void RunBatch(const v1::AcquireJobResponse& batch);
-  void RunLease(const v1::Lease& lease, LeaseState& state);
+  // Before the batch runs: the crash fault, a lease already cancelled or lost, the bed
+  // artifacts and the preflight (against the worker's memory less *batch_bytes, the estimate
+  // of the members prepared before; raised by this one when it fits). Returns the spec to run
+  // and fills *control (progress to `state`, cancel from it, files into *files); nullopt when
+  // the lease was already reported or abandoned.
+  std::optional<v1::SimulationSpec> PrepareLease(const v1::Lease& lease, LeaseState& state,
+                                                 std::vector<JobFile>* files, uint64_t* batch_bytes,
+                                                 RunControl* control);
+  // After the batch: what one member's outcome means for its lease (CompleteJob with its files,
+  // FailJob retryable or not, or nothing for a lost lease). wall_s: the batch's wall time.
+  void ReportOutcome(const v1::Lease& lease, const LeaseState& state,
+                     absl::StatusOr<v1::SimulationResult> result, const std::vector<JobFile>& files,
+                     double wall_s);
   // Retries `call` (one RPC attempt, returns its status) on transient codes with backoff
   // until OK, a permanent error or the report budget is spent.
   grpc::Status ReportWithRetry(const std::string& what, const std::string& lease_id,
@@ -130,6 +152,7 @@ class Worker {
   bool registered_ = false;  // Run's thread only
   std::string worker_id_;    // as confirmed by the coordinator; Run's thread only
   std::chrono::milliseconds heartbeat_interval_{1000};  // Run's thread only
+  uint32_t max_batch_ = 1;  // config_.max_batch, or the runner's default (constructor)
 
   std::atomic<bool> shutdown_{false};
   mutable std::mutex mu_;
