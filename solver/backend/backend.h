@@ -181,10 +181,17 @@ class BatchBackend {
                        absl::Span<AdvanceResult> results) = 0;
 };
 
+// GPU: how the CUDA backend lays a lone scene on the device (docs/gpu.md). kBatch: one thread
+// block (the batch mode's member); kLargeScene: the whole device (one cooperatively launched
+// grid); kAuto: kBatch when the scene's particle state fits one block's shared memory (about
+// 1,890 particles on an H100), else kLargeScene. The bits do not depend on the mode.
+enum class GpuMode { kAuto, kBatch, kLargeScene };
+
 struct BackendOptions {
   int threads =
       0;           // CPU: OpenMP team size (0 = omp_get_max_threads()); results do not depend on it
   int device = 0;  // GPU: device ordinal
+  GpuMode gpu_mode = GpuMode::kAuto;  // GPU: lone-scene layout (CreateCudaBackend)
 };
 
 // Creates the CPU backend for `spec` (which must satisfy SystemSpec's invariants and have

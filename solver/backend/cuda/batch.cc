@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "solver/backend/cuda/batch_kernel.h"
+#include "solver/backend/cuda/large_plan.h"
 
 namespace bpmcal::cuda {
 namespace {
@@ -146,18 +147,39 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
     if (members[k] == nullptr) return absl::InvalidArgumentError("batch member is null");
     if (auto st = CheckMember(k, *members[k]); !st.ok()) return st;
   }
+  if (options.large_scene && members.size() != 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("large-scene mode runs one scene, not ", members.size()));
+  }
   absl::StatusOr<DeviceInfo> info = QueryDevice(options.device);
   if (!info.ok()) return info.status();
+  int grid_blocks = 0;
+  if (options.large_scene) {
+    grid_blocks = LargeGridBlocks(options.device, options.blocks_per_sm);
+    if (grid_blocks <= 0) {
+      return absl::UnavailableError(absl::StrCat(
+          info->name, " cannot run the large-scene kernel (no cooperative launch support)"));
+    }
+  }
+  const std::uint64_t grid_threads = static_cast<std::uint64_t>(grid_blocks) * kBlockThreads;
 
   // Memory accounting before any allocation: refuse what does not fit (5 % headroom).
   std::uint64_t bytes = 0, largest = 0;
   for (const SystemSpec* m : members) {
-    const std::uint64_t b = MemberDeviceBytes(*m, options);
+    std::uint64_t b = MemberDeviceBytes(*m, options);
+    if (options.large_scene) b += LargeSceneExtraBytes(m->particle_count(), grid_threads);
     bytes += b;
     largest = std::max(largest, b);
   }
   const std::uint64_t usable = info->free_bytes / 100 * 95;
   if (bytes > usable) {
+    if (options.large_scene) {
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "large scene of %d particles, %d bonds needs %d bytes of device memory, %s has %d "
+          "free (%d usable)",
+          members[0]->particle_count(), members[0]->bond_count(), bytes, info->name,
+          info->free_bytes, usable));
+    }
     return absl::ResourceExhaustedError(absl::StrFormat(
         "batch of %d members needs %d bytes of device memory, %s has %d free (%d usable); the "
         "largest member takes %d bytes, so at most ~%d such members fit",
@@ -196,7 +218,8 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
     d.nbr_cap = options.neighbors_per_particle;
     d.bonded_contact = in.rules.bonded_contact;
     d.wall_side = in.rules.wall_contact;
-    d.use_shared = options.shared_memory && SharedBytesFor(n) <= max_shared ? 1 : 0;
+    d.use_shared =
+        !options.large_scene && options.shared_memory && SharedBytesFor(n) <= max_shared ? 1 : 0;
     if (d.use_shared) shared_bytes = std::max(shared_bytes, SharedBytesFor(n));
     d.po = po;
     d.bo = bo;
@@ -372,6 +395,16 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
   a.state = B.state;
   a.target_step = B.target;
   a.watches = B.watches;
+  if (options.large_scene) {
+    a.cell_cap = LargeCellCap(po);
+    for (absl::Status s : {B.Alloc(&a.cell_of, po), B.Alloc(&a.cell_sorted, po),
+                           B.Alloc(&a.cell_count, std::uint64_t{a.cell_cap} + 1),
+                           B.Alloc(&a.cell_start, std::uint64_t{a.cell_cap} + 1),
+                           B.Alloc(&a.grid_vars, 1), B.Alloc(&a.grid_scratch, grid_threads + 1)}) {
+      if (!s.ok()) return s;
+    }
+    batch->grid_blocks_ = grid_blocks;
+  }
   // Member states start as MemberState{} (first contact −1 etc.), not as zero bytes.
   batch->states_.assign(descs.size(), MemberState{});
   BPMCAL_CUDA_RETURN(cudaMemcpy(B.state, batch->states_.data(), sizeof(MemberState) * descs.size(),
@@ -380,10 +413,7 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
   BPMCAL_CUDA_RETURN(cudaMallocHost(&batch->pinned_states_, sizeof(MemberState) * descs.size()),
                      "cudaMallocHost");
 
-  BPMCAL_CUDA_RETURN(
-      static_cast<cudaError_t>(LaunchBatch(a, static_cast<std::uint32_t>(descs.size()),
-                                           shared_bytes, true, options.blocks_per_sm, B.stream)),
-      "initial loads");
+  BPMCAL_CUDA_RETURN(static_cast<cudaError_t>(batch->Launch(true)), "initial loads");
   BPMCAL_CUDA_RETURN(cudaStreamSynchronize(B.stream), "initial loads");
   BPMCAL_CUDA_RETURN(cudaMemcpy(batch->states_.data(), B.state, sizeof(MemberState) * descs.size(),
                                 cudaMemcpyDeviceToHost),
@@ -424,16 +454,20 @@ absl::Status CudaBatch::Run(const std::vector<MemberRequest>& requests) {
   BPMCAL_CUDA_RETURN(cudaMemcpyAsync(B.watches, watches.data(), sizeof(DevWatch) * watches.size(),
                                      cudaMemcpyHostToDevice, B.stream),
                      "upload watches");
-  BPMCAL_CUDA_RETURN(
-      static_cast<cudaError_t>(LaunchBatch(B.a, static_cast<std::uint32_t>(size()), shared_bytes_,
-                                           false, blocks_per_sm_, B.stream)),
-      "batch launch");
+  BPMCAL_CUDA_RETURN(static_cast<cudaError_t>(Launch(false)), "batch launch");
   BPMCAL_CUDA_RETURN(cudaMemcpyAsync(pinned_states_, B.state, sizeof(MemberState) * size(),
                                      cudaMemcpyDeviceToHost, B.stream),
                      "read states");
   BPMCAL_CUDA_RETURN(cudaStreamSynchronize(B.stream), "batch run");
   std::memcpy(states_.data(), pinned_states_, sizeof(MemberState) * size());
   return absl::OkStatus();
+}
+
+int CudaBatch::Launch(bool init) {
+  Buffers& B = *buf_;
+  if (grid_blocks_ > 0) return LaunchLarge(B.a, grid_blocks_, init, blocks_per_sm_, B.stream);
+  return LaunchBatch(B.a, static_cast<std::uint32_t>(size()), shared_bytes_, init, blocks_per_sm_,
+                     B.stream);
 }
 
 std::string CudaBatch::Failure(std::size_t m) const {

@@ -42,6 +42,10 @@ struct BatchOptions {
   // Kernel variant: 1 = up to 255 registers a thread (one member per SM at a time), 2 = 128
   // registers (two per SM, some register spills). The bits do not depend on it.
   int blocks_per_sm = 1;
+  // Large-scene mode: exactly one member, run by the whole device (every SM, one cooperatively
+  // launched grid, grid.sync() between the step's phases; docs/gpu.md). Particle state stays in
+  // global memory; the rebuild bins particles in a cell grid. Same bits as batch mode.
+  bool large_scene = false;
 };
 
 struct DeviceInfo {
@@ -52,16 +56,19 @@ struct DeviceInfo {
 // The device's name and memory; UNAVAILABLE without a driver or device.
 absl::StatusOr<DeviceInfo> QueryDevice(int device);
 
-// Device bytes a member takes under `options` (the accounting Create checks).
+// Device bytes a member takes under `options` (the accounting Create checks); in large-scene
+// mode add LargeSceneExtraBytes (large_plan.h) for the grid Create launches.
 std::uint64_t MemberDeviceBytes(const SystemSpec& m, const BatchOptions& options);
 
 class CudaBatch {
  public:
   // Uploads the members (SystemSpecs with their run part set: Δt, skin, domain; not retained)
   // and evaluates the loads at t = 0 (CpuSystem::Create's initial build).
-  // INVALID_ARGUMENT for a bad member (bad indices, too many walls, empty, ...);
+  // INVALID_ARGUMENT for a bad member (bad indices, too many walls, empty, ...) or for
+  // large_scene with more than one member;
   // RESOURCE_EXHAUSTED when the batch does not fit the device's free memory (message gives the
-  // bytes per member and the largest batch that fits); UNAVAILABLE without a device.
+  // bytes per member and the largest batch that fits); UNAVAILABLE without a device (or, for
+  // large_scene, a device that cannot launch cooperatively).
   static absl::StatusOr<std::unique_ptr<CudaBatch>> Create(
       const std::vector<const SystemSpec*>& members, const BatchOptions& options = {});
   ~CudaBatch();
@@ -102,9 +109,12 @@ class CudaBatch {
   absl::Status ReadMember(std::size_t m, HostState* out) const;
   std::uint64_t device_bytes() const { return bytes_; }
   bool uses_shared_memory(std::size_t m) const { return members_[m].use_shared != 0; }
+  bool large_scene() const { return grid_blocks_ > 0; }
+  int grid_blocks() const { return grid_blocks_; }  // large-scene grid (0 in batch mode)
 
  private:
   CudaBatch() = default;
+  int Launch(bool init);  // the batch or large-scene kernel on the stream; a cudaError_t
   struct Buffers;
   std::unique_ptr<Buffers> buf_;
   std::vector<MemberDesc> members_;
@@ -112,6 +122,7 @@ class CudaBatch {
   MemberState* pinned_states_ = nullptr;  // page-locked copy target
   int shared_bytes_ = 0;
   int blocks_per_sm_ = 1;
+  int grid_blocks_ = 0;
   std::uint64_t bytes_ = 0;
 };
 

@@ -1,5 +1,5 @@
 // Device-side layout of a CUDA batch: many independent scenes ("members"), one thread block
-// each (batch_kernel.cu). Plain structs shared by the host code (batch.cc) and the kernel; no
+// each (batch_kernel.cu), or one large scene run by the whole grid (large-scene mode). Plain structs shared by the host code (batch.cc) and the kernel; no
 // CUDA headers, so the host side compiles with the C++ compiler.
 //
 // Every array of every member is concatenated into one device allocation per quantity; a
@@ -99,6 +99,22 @@ struct MemberState {
   std::uint32_t wall_list_count[kMaxWalls];
 };
 
+// A team's shared scalars (batch mode: one per block in shared memory; large-scene mode: one in
+// global memory for the whole grid). Maxima of non-negative doubles are kept as their bit
+// patterns (ordered as integers); the bounding-box keys are order-preserving encodings of
+// signed doubles (min kept as the max of the complemented key), so every reduction is an
+// integer max, min, or, or add: order-free, no float atomics. max_disp2_bits and bad are kept
+// per step parity: the next step's kick–drift writes one slot while the last reads finish.
+struct TeamVars {
+  unsigned long long max_disp2_bits[2];
+  unsigned long long overlap_max_bits;
+  unsigned long long overlap_new;
+  unsigned long long box_lo_key[3], box_hi_key[3];  // rebuild's bounding box (large scene)
+  int bad[2];  // lowest bad particle, INT_MAX if none
+  unsigned int changed;
+  unsigned int overflow;
+};
+
 // Device pointers of the concatenated arrays (one set per batch).
 struct BatchArrays {
   const MemberDesc* desc = nullptr;
@@ -140,7 +156,18 @@ struct BatchArrays {
   Vec3 *wall_spring = nullptr, *wall_f = nullptr, *wall_m = nullptr;
   // Parameter tables.
   const ContactParams *pp = nullptr, *pw = nullptr;
+  // Large-scene mode only (null in batch mode): the rebuild's cell grid (particle i's cell,
+  // particles per cell, cell starts (cell_cap + 1), particles sorted by cell), the grid team's
+  // scalars and its scan scratch (one entry per grid thread + 1).
+  std::uint32_t *cell_of = nullptr, *cell_count = nullptr, *cell_start = nullptr;
+  std::uint32_t* cell_sorted = nullptr;
+  std::uint32_t cell_cap = 0;
+  TeamVars* grid_vars = nullptr;
+  std::uint32_t* grid_scratch = nullptr;
 };
+
+// Shared memory a particle's state (x, v, ω, F, M) takes when a member holds it there [B].
+inline constexpr std::uint64_t kSharedBytesPerParticle = 5 * sizeof(Vec3);
 
 // Device bytes per particle, bond, pair slot and wall pair (batch.cc's accounting; the kernel's
 // arrays above, counted once). nbr_cap neighbour entries per particle are extra.
@@ -151,5 +178,10 @@ inline constexpr std::uint64_t kBytesPerBond =
     2 * 4 + sizeof(BondShape) + sizeof(BondHistory) + 8 + 3 * 24 + 2 * (4 + 4 + 4);
 inline constexpr std::uint64_t kBytesPerPair = 2 * (4 + 4 + 4 + 24 + 1) + 4 * 24;
 inline constexpr std::uint64_t kBytesPerWallPair = 2 + 4 + 3 * 24;
+// Large-scene mode, extra: per particle (cell_of, cell_sorted), per cell (count, start) and per
+// grid thread (scan scratch).
+inline constexpr std::uint64_t kLargeBytesPerParticle = 4 + 4;
+inline constexpr std::uint64_t kLargeBytesPerCell = 4 + 4;
+inline constexpr std::uint64_t kLargeBytesPerThread = 4;
 
 }  // namespace bpmcal::cuda

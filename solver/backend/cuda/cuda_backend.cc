@@ -4,6 +4,8 @@
 #include <utility>
 
 #include "solver/backend/bond_stats.h"
+#include "solver/backend/cuda/batch_kernel.h"
+#include "solver/backend/cuda/large_plan.h"
 #include "solver/model/energy.h"
 #include "solver/model/kinematics.h"
 
@@ -11,6 +13,11 @@ namespace bpmcal {
 namespace {
 
 using cuda::CudaBatch;
+
+// Large-scene kernel variant: 128 registers a thread, two blocks (16 warps) per SM, to hide
+// more of the memory latency a bed's step is bound by (docs/gpu.md; the bits do not depend on
+// it).
+constexpr int kLargeSceneBlocksPerSm = 2;
 
 // Host copies of what a member's reads need besides the device state (from its SystemSpec).
 struct MemberStatic {
@@ -335,7 +342,18 @@ absl::StatusOr<std::unique_ptr<BatchBackend>> CreateCudaBatchBackend(
 
 absl::StatusOr<std::unique_ptr<Backend>> CreateCudaBackend(const SystemSpec& spec,
                                                            const BackendOptions& options) {
-  absl::StatusOr<std::unique_ptr<BatchBackend>> batch = CreateCudaBatchBackend({&spec}, options);
+  cuda::BatchOptions bo;
+  if (options.gpu_mode != GpuMode::kBatch) {
+    // kAuto needs the device's shared memory per block; without a device Create reports it.
+    const int max_shared = cuda::MaxSharedBytes(options.device);
+    if (cuda::ChooseSceneMode(options.gpu_mode, spec.particle_count(), max_shared) ==
+        cuda::SceneMode::kLargeScene) {
+      bo.large_scene = true;
+      bo.blocks_per_sm = kLargeSceneBlocksPerSm;
+    }
+  }
+  absl::StatusOr<std::unique_ptr<BatchBackend>> batch =
+      CreateCudaBatchBackend({&spec}, options, bo);
   if (!batch.ok()) return batch.status();
   return std::unique_ptr<Backend>(new CudaBackend(*std::move(batch)));
 }

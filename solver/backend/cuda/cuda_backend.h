@@ -30,6 +30,8 @@ absl::StatusOr<std::unique_ptr<BatchBackend>> CreateCudaBatchBackend(
     const std::vector<const SystemSpec*>& specs, const BackendOptions& options,
     const cuda::BatchOptions& batch_options = {});
 
+// A lone scene: a batch of one, in batch mode (one thread block) or large-scene mode (the whole
+// device) as options.gpu_mode and ChooseSceneMode (large_plan.h) decide.
 absl::StatusOr<std::unique_ptr<Backend>> CreateCudaBackend(const SystemSpec& spec,
                                                            const BackendOptions& options);
 
