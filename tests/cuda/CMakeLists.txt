@@ -18,3 +18,9 @@ target_link_libraries(cuda_run_agreement_test PRIVATE bpmcal_cuda bpmcal_solver
                       bpmcal_physics_testing GTest::gtest_main)
 gtest_discover_tests(cuda_run_agreement_test PROPERTIES LABELS "cuda" TIMEOUT 300
                      DISCOVERY_MODE PRE_TEST)
+
+add_executable(cuda_large_scene_test large_scene_test.cc)
+target_link_libraries(cuda_large_scene_test PRIVATE bpmcal_cuda bpmcal_solver
+                      bpmcal_physics_testing GTest::gtest_main)
+gtest_discover_tests(cuda_large_scene_test PROPERTIES LABELS "cuda" TIMEOUT 300
+                     DISCOVERY_MODE PRE_TEST)
