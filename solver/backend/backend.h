@@ -184,7 +184,7 @@ class BatchBackend {
 // GPU: how the CUDA backend lays a lone scene on the device (docs/gpu.md). kBatch: one thread
 // block (the batch mode's member); kLargeScene: the whole device (one cooperatively launched
 // grid); kAuto: kBatch when the scene's particle state fits one block's shared memory (about
-// 1,890 particles on an H100), else kLargeScene. The bits do not depend on the mode.
+// 1,920 particles on an H100), else kLargeScene. The bits do not depend on the mode.
 enum class GpuMode { kAuto, kBatch, kLargeScene };
 
 struct BackendOptions {
