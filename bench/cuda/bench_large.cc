@@ -68,24 +68,22 @@ Traffic StepTraffic(const Counts& c) {
   const double gather = 8 + 4 + 2 * kV + 1 + 2 * kV + c.nw;
   const double side = 4 + 2 * kV;
   t.named = c.n * (kick + gather) + c.nb * bond + 2.0 * c.nb * side + c.pairs * pair +
-            c.pairs_touching * touch + 2.0 * c.pairs * side +
-            c.nw * c.n * wall_entry + c.wall_listed * (wall_listed + 2 * kV + 4 + kV) +
-            c.wall_touching * wall_touch;
+            c.pairs_touching * touch + 2.0 * c.pairs * side + c.nw * c.n * wall_entry +
+            c.wall_listed * (wall_listed + 2 * kV + 4 + kV) + c.wall_touching * wall_touch;
   // Compulsory: particles read once (motion, F, M, 1/m, 1/I, prescribed v ω, x v ω, x_build,
   // r, m, material, CSR start, count, external F M, wall flags), written once (x v ω F M);
   // bonds: ends, shape, history read and written, stress and loads written and loads read
   // back, two incidence entries; pairs: ends, flags, two slot entries, and when touching the
   // spring (r/w), flag write, four slots written and read; wall pairs likewise.
-  const double p_read = 1 + 2 * kV + 2 * 8 + 2 * kV + 3 * kV + kV + 8 + 8 + 4 + 4 + 4 + 2 * kV +
-                        c.nw;
+  const double p_read =
+      1 + 2 * kV + 2 * 8 + 2 * kV + 3 * kV + kV + 8 + 8 + 4 + 4 + 4 + 2 * kV + c.nw;
   const double p_write = 5 * kV;
   const double b_all = 8 + shape + 2 * hist + 8 + 3 * kV + 3 * kV + 2 * 4;
   const double pr_all = 8 + 1 + 2 * 4;
   const double pr_touch = 2 * kV + 1 + 2 * 4 * kV;
   const double w_listed = 4, w_touch = 2 * kV + 1 + 2 * 2 * kV;
   t.compulsory = c.n * (p_read + p_write) + c.nb * b_all + c.pairs * pr_all +
-                 c.pairs_touching * pr_touch + c.wall_listed * w_listed +
-                 c.wall_touching * w_touch;
+                 c.pairs_touching * pr_touch + c.wall_listed * w_listed + c.wall_touching * w_touch;
   return t;
 }
 
@@ -135,13 +133,14 @@ Counts Census(const CudaBatch& batch, const bpmcal::SystemSpec& spec) {
 int main(int argc, char** argv) {
   const std::uint64_t steps = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 5000;
   const std::uint64_t per_launch = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1000;
-  auto c = bpmcal::cuda_testing::MakeCompaction(bpmcal::cuda_testing::PaperBead(1), 3e-3, 1e-12,
-                                                5e-8);
+  auto c =
+      bpmcal::cuda_testing::MakeCompaction(bpmcal::cuda_testing::PaperBead(1), 3e-3, 1e-12, 5e-8);
   if (!c.ok()) {
     std::fprintf(stderr, "%s\n", std::string(c.status().message()).c_str());
     return 1;
   }
-  const bpmcal::SystemSpec bed = bpmcal::cuda_testing::ReplicateBead(c->spec, c->piston, 5, 5, 4, 0.0);
+  const bpmcal::SystemSpec bed =
+      bpmcal::cuda_testing::ReplicateBead(c->spec, c->piston, 5, 5, 4, 0.0);
   std::printf("scene: 100 paper beads (5 x 5 x 4), %zu particles, %zu bonds, %zu walls\n",
               bed.particle_count(), bed.bond_count(), bed.walls.size());
   {
@@ -152,10 +151,11 @@ int main(int argc, char** argv) {
     c0.nb = bed.bond_count();
     c0.nw = bed.walls.size();
     const Traffic t0 = StepTraffic(c0);
-    std::printf("traffic without contacts: named %.2f MB/step, compulsory %.2f MB/step, floor "
-                "%.2f us/step at %.1f TB/s\n",
-                t0.named / 1e6, t0.compulsory / 1e6, 1e6 * t0.compulsory / kCopyBandwidth,
-                kCopyBandwidth / 1e12);
+    std::printf(
+        "traffic without contacts: named %.2f MB/step, compulsory %.2f MB/step, floor "
+        "%.2f us/step at %.1f TB/s\n",
+        t0.named / 1e6, t0.compulsory / 1e6, 1e6 * t0.compulsory / kCopyBandwidth,
+        kCopyBandwidth / 1e12);
   }
   auto info = bpmcal::cuda::QueryDevice(0);
   if (!info.ok()) {
@@ -178,7 +178,8 @@ int main(int argc, char** argv) {
     o.blocks_per_sm = bps;
     auto batch = CudaBatch::Create({&bed}, o);
     if (!batch.ok()) {
-      std::printf("%d blocks/SM: refused: %s\n", bps, std::string(batch.status().message()).c_str());
+      std::printf("%d blocks/SM: refused: %s\n", bps,
+                  std::string(batch.status().message()).c_str());
       continue;
     }
     RunSteps(**batch, 200, per_launch);
@@ -193,18 +194,18 @@ int main(int argc, char** argv) {
     r.rebuilds = (*batch)->state(0).rebuilds - rebuilds0;
     r.counts = Census(**batch, bed);
     r.traffic = StepTraffic(r.counts);
-    std::printf("%d blocks/SM (%d blocks): %llu steps in %.4f s, %u rebuilds, pairs %llu (touching "
-                "%llu), wall pairs %llu (touching %llu), %.1f MB on the device\n",
-                bps, r.blocks, static_cast<unsigned long long>(steps), secs, r.rebuilds,
-                static_cast<unsigned long long>(r.counts.pairs),
-                static_cast<unsigned long long>(r.counts.pairs_touching),
-                static_cast<unsigned long long>(r.counts.wall_listed),
-                static_cast<unsigned long long>(r.counts.wall_touching), r.mb_device);
+    std::printf(
+        "%d blocks/SM (%d blocks): %llu steps in %.4f s, %u rebuilds, pairs %llu (touching "
+        "%llu), wall pairs %llu (touching %llu), %.1f MB on the device\n",
+        bps, r.blocks, static_cast<unsigned long long>(steps), secs, r.rebuilds,
+        static_cast<unsigned long long>(r.counts.pairs),
+        static_cast<unsigned long long>(r.counts.pairs_touching),
+        static_cast<unsigned long long>(r.counts.wall_listed),
+        static_cast<unsigned long long>(r.counts.wall_touching), r.mb_device);
     rows.push_back(r);
   }
-  std::printf("\n%-10s %7s %10s %16s %12s %12s %12s %10s %8s\n", "blocks/SM", "blocks",
-              "us/step", "particle-steps/s", "named MB", "compuls. MB", "floor us", "GB/s eff",
-              "target");
+  std::printf("\n%-10s %7s %10s %16s %12s %12s %12s %10s %8s\n", "blocks/SM", "blocks", "us/step",
+              "particle-steps/s", "named MB", "compuls. MB", "floor us", "GB/s eff", "target");
   for (const Row& r : rows) {
     const double floor_us = 1e6 * r.traffic.compulsory / kCopyBandwidth;
     std::printf("%-10d %7d %10.2f %16.4g %12.2f %12.2f %12.2f %10.0f %8s\n", r.bps, r.blocks, r.us,

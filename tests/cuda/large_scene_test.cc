@@ -152,10 +152,11 @@ TEST(LargeScenePlan, EightBeadSceneExercisesContactsRebuildsAndYield) {
   (*cpu)->ReadBonds(&bonds);
   std::size_t yielded = 0;
   for (const BondRecord& b : bonds) yielded += b.state != 0;
-  std::printf("eight beads, %llu steps: %u rebuilds, %zu bead-bead and %zu wall contacts, %zu of %zu "
-              "bonds yielded\n",
-              static_cast<unsigned long long>(kSteps), (*cpu)->rebuilds(), between_beads,
-              with_walls, yielded, bonds.size());
+  std::printf(
+      "eight beads, %llu steps: %u rebuilds, %zu bead-bead and %zu wall contacts, %zu of %zu "
+      "bonds yielded\n",
+      static_cast<unsigned long long>(kSteps), (*cpu)->rebuilds(), between_beads, with_walls,
+      yielded, bonds.size());
   EXPECT_GE((*cpu)->rebuilds(), 2u);
   EXPECT_GT(between_beads, 0u);
   EXPECT_GT(with_walls, 0u);

@@ -1,6 +1,7 @@
 // Device-side layout of a CUDA batch: many independent scenes ("members"), one thread block
-// each (batch_kernel.cu), or one large scene run by the whole grid (large-scene mode). Plain structs shared by the host code (batch.cc) and the kernel; no
-// CUDA headers, so the host side compiles with the C++ compiler.
+// each (batch_kernel.cu), or one large scene run by the whole grid (large-scene mode). Plain
+// structs shared by the host code (batch.cc) and the kernel; no CUDA headers, so the host side
+// compiles with the C++ compiler.
 //
 // Every array of every member is concatenated into one device allocation per quantity; a
 // member's MemberDesc holds its offsets. A block touches only its own member's ranges, and no
@@ -110,7 +111,7 @@ struct TeamVars {
   unsigned long long overlap_max_bits;
   unsigned long long overlap_new;
   unsigned long long box_lo_key[3], box_hi_key[3];  // rebuild's bounding box (large scene)
-  int bad[2];  // lowest bad particle, INT_MAX if none
+  int bad[2];                                       // lowest bad particle, INT_MAX if none
   unsigned int changed;
   unsigned int overflow;
 };

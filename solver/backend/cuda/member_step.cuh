@@ -156,7 +156,8 @@ struct Member {
     }
     team.sync();
     if (bv.overflow) return;
-    const std::uint32_t np = TeamExclusiveScan(team, a.nbr_own + d.po, a.nbr_base + d.po, n, scratch);
+    const std::uint32_t np =
+        TeamExclusiveScan(team, a.nbr_own + d.po, a.nbr_base + d.po, n, scratch);
     if (np > d.pair_cap) {
       if (team.leader()) bv.overflow = 2;
       team.sync();
@@ -430,8 +431,7 @@ struct Member {
 // particle state (batch mode, d.use_shared), else unused.
 template <class Team>
 __device__ void RunMember(const Team& team, const BatchArrays& a, std::uint32_t member, bool init,
-                          TeamVars& bv, std::uint32_t* scratch, const MemberDesc& d,
-                          double* smem) {
+                          TeamVars& bv, std::uint32_t* scratch, const MemberDesc& d, double* smem) {
   MemberState& st = a.state[member];
   if (team.leader() && st.status == kMemberWatch) {  // a watch ends one launch, not the member
     st.status = kMemberRunning;
@@ -462,7 +462,8 @@ __device__ void RunMember(const Team& team, const BatchArrays& a, std::uint32_t 
     bv.changed = 0;
     bv.overflow = 0;
     bv.overlap_new = 0;
-    bv.overlap_max_bits = static_cast<unsigned long long>(__double_as_longlong(st.overlap_max_ratio));
+    bv.overlap_max_bits =
+        static_cast<unsigned long long>(__double_as_longlong(st.overlap_max_ratio));
     for (int k = 0; k < 2; ++k) {
       bv.max_disp2_bits[k] = 0;
       bv.bad[k] = kNoBad;
