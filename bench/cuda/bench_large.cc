@@ -50,8 +50,10 @@ Traffic StepTraffic(const Counts& c) {
   const double shape = sizeof(bpmcal::BondShape), hist = sizeof(bpmcal::BondHistory);
   const double params = sizeof(bpmcal::ContactParams);
   Traffic t;
-  // Kick–drift: motion, F, M, 1/m, 1/I, prescribed v and ω, x v ω (read and write), x_build.
-  const double kick = 1 + 2 * kV + 2 * 8 + 2 * kV + 3 * kV + kV + 3 * kV;
+  // Every particle free (the benchmark has no prescribed or externally loaded particle: their
+  // prescribed values and external loads are not read).
+  // Kick–drift: motion, F, M, 1/m, 1/I, x v ω (read and write), x_build.
+  const double kick = 1 + 2 * kV + 2 * 8 + 3 * kV + kV + 3 * kV;
   // Bonds: ends, shape, history (read, write), x v ω of both ends, stress and three loads.
   const double bond = 8 + shape + 2 * hist + 6 * kV + 8 + 3 * kV;
   // Pairs: ends, radii, flags, two positions; touching: masses, v ω of both, spring (r/w),
@@ -62,21 +64,20 @@ Traffic StepTraffic(const Counts& c) {
   // v ω, spring (r/w), material, parameters, two load slots, counted flag.
   const double wall_entry = 1, wall_listed = kV + 8;
   const double wall_touch = 8 + 2 * kV + 2 * kV + 4 + params + 2 * kV + 1;
-  // Gather: CSR starts, count, external loads, motion, F M writes; per bond side: incidence
+  // Gather: CSR starts, count, motion, F M writes; per bond side: incidence
   // entry and two loads; per pair side: slot entry and two loads; per listed wall pair: two
   // loads and the wall sum's list entry and force.
-  const double gather = 8 + 4 + 2 * kV + 1 + 2 * kV + c.nw;
+  const double gather = 8 + 4 + 1 + 2 * kV + c.nw;
   const double side = 4 + 2 * kV;
   t.named = c.n * (kick + gather) + c.nb * bond + 2.0 * c.nb * side + c.pairs * pair +
             c.pairs_touching * touch + 2.0 * c.pairs * side + c.nw * c.n * wall_entry +
             c.wall_listed * (wall_listed + 2 * kV + 4 + kV) + c.wall_touching * wall_touch;
-  // Compulsory: particles read once (motion, F, M, 1/m, 1/I, prescribed v ω, x v ω, x_build,
-  // r, m, material, CSR start, count, external F M, wall flags), written once (x v ω F M);
+  // Compulsory: particles read once (motion, F, M, 1/m, 1/I, x v ω, x_build, r, m, material,
+  // CSR start, count, wall flags), written once (x v ω F M);
   // bonds: ends, shape, history read and written, stress and loads written and loads read
   // back, two incidence entries; pairs: ends, flags, two slot entries, and when touching the
   // spring (r/w), flag write, four slots written and read; wall pairs likewise.
-  const double p_read =
-      1 + 2 * kV + 2 * 8 + 2 * kV + 3 * kV + kV + 8 + 8 + 4 + 4 + 4 + 2 * kV + c.nw;
+  const double p_read = 1 + 2 * kV + 2 * 8 + 3 * kV + kV + 8 + 8 + 4 + 4 + 4 + c.nw;
   const double p_write = 5 * kV;
   const double b_all = 8 + shape + 2 * hist + 8 + 3 * kV + 3 * kV + 2 * 4;
   const double pr_all = 8 + 1 + 2 * 4;

@@ -110,12 +110,11 @@ TEST(LargeScenePlan, ChoosesTheModeAndCountsTheBytes) {
   EXPECT_EQ(ChooseSceneMode(GpuMode::kBatch, 69000, kH100), SceneMode::kBatch);
   EXPECT_EQ(ChooseSceneMode(GpuMode::kLargeScene, 56, kH100), SceneMode::kLargeScene);
 
-  // 69,000 particles on 264 blocks × 256 threads: cell_of + cell_sorted 8 B a particle,
-  // 2 n + 64 = 138,064 cells (+1) × 8 B, 67,585 scratch entries × 4 B, TeamVars 96 B.
+  // 69,000 particles on 264 blocks: cell_of + cell_sorted 8 B a particle, 2 n + 64 = 138,064
+  // cells (+1) × 8 B, 265 scratch entries × 4 B, TeamVars 96 B.
   EXPECT_EQ(LargeCellCap(69000), 138064u);
   EXPECT_EQ(sizeof(TeamVars), 96u);
-  EXPECT_EQ(LargeSceneExtraBytes(69000, 264 * 256),
-            69000u * 8 + 138065u * 8 + (264u * 256 + 1) * 4 + 96);
+  EXPECT_EQ(LargeSceneExtraBytes(69000, 264), 69000u * 8 + 138065u * 8 + 265u * 4 + 96);
 }
 
 TEST(LargeScenePlan, RefusesMoreThanOneSceneBeforeTouchingTheDevice) {

@@ -161,13 +161,12 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
           info->name, " cannot run the large-scene kernel (no cooperative launch support)"));
     }
   }
-  const std::uint64_t grid_threads = static_cast<std::uint64_t>(grid_blocks) * kBlockThreads;
 
   // Memory accounting before any allocation: refuse what does not fit (5 % headroom).
   std::uint64_t bytes = 0, largest = 0;
   for (const SystemSpec* m : members) {
     std::uint64_t b = MemberDeviceBytes(*m, options);
-    if (options.large_scene) b += LargeSceneExtraBytes(m->particle_count(), grid_threads);
+    if (options.large_scene) b += LargeSceneExtraBytes(m->particle_count(), grid_blocks);
     bytes += b;
     largest = std::max(largest, b);
   }
@@ -397,10 +396,11 @@ absl::StatusOr<std::unique_ptr<CudaBatch>> CudaBatch::Create(
   a.watches = B.watches;
   if (options.large_scene) {
     a.cell_cap = LargeCellCap(po);
-    for (absl::Status s : {B.Alloc(&a.cell_of, po), B.Alloc(&a.cell_sorted, po),
-                           B.Alloc(&a.cell_count, std::uint64_t{a.cell_cap} + 1),
-                           B.Alloc(&a.cell_start, std::uint64_t{a.cell_cap} + 1),
-                           B.Alloc(&a.grid_vars, 1), B.Alloc(&a.grid_scratch, grid_threads + 1)}) {
+    for (absl::Status s :
+         {B.Alloc(&a.cell_of, po), B.Alloc(&a.cell_sorted, po),
+          B.Alloc(&a.cell_count, std::uint64_t{a.cell_cap} + 1),
+          B.Alloc(&a.cell_start, std::uint64_t{a.cell_cap} + 1), B.Alloc(&a.grid_vars, 1),
+          B.Alloc(&a.grid_scratch, std::uint64_t(grid_blocks) + 1)}) {
       if (!s.ok()) return s;
     }
     batch->grid_blocks_ = grid_blocks;

@@ -24,11 +24,10 @@ template <int kMinBlocks>
 __global__ void __launch_bounds__(kBlockThreads, kMinBlocks) BatchKernel(BatchArrays a, int init) {
   extern __shared__ double smem_raw[];
   __shared__ TeamVars bv;
-  __shared__ std::uint32_t scratch[kBlockThreads + 1];
   __shared__ MemberDesc d;
   if (threadIdx.x == 0) d = a.desc[blockIdx.x];
   __syncthreads();
-  RunMember(BlockTeam{}, a, blockIdx.x, init != 0, bv, scratch, d, smem_raw);
+  RunMember(BlockTeam{}, a, blockIdx.x, init != 0, bv, nullptr, d, smem_raw);
 }
 
 // Member 0 by the whole grid; every block keeps its own copy of the descriptor.

@@ -3,9 +3,9 @@
 //
 // Contract: `arrays` points at device memory laid out as batch_layout.h describes; batch mode:
 // one block per member; large-scene mode: member 0 only, by a cooperatively launched grid, with
-// the large-scene arrays (cell grid, grid_vars, grid_scratch for grid_blocks × kBlockThreads + 1
-// entries) set. Returns cudaSuccess (0) or the CUDA error code; asynchronous on `stream`
-// (a cudaStream_t, nullptr = the default stream). Not thread-safe for the same arrays.
+// the large-scene arrays (cell grid, grid_vars, grid_scratch for grid_blocks + 1 entries) set.
+// Returns cudaSuccess (0) or the CUDA error code; asynchronous on `stream` (a cudaStream_t, nullptr
+// = the default stream). Not thread-safe for the same arrays.
 #pragma once
 
 #include <cstdint>

@@ -159,7 +159,7 @@ struct BatchArrays {
   const ContactParams *pp = nullptr, *pw = nullptr;
   // Large-scene mode only (null in batch mode): the rebuild's cell grid (particle i's cell,
   // particles per cell, cell starts (cell_cap + 1), particles sorted by cell), the grid team's
-  // scalars and its scan scratch (one entry per grid thread + 1).
+  // scalars and its scan scratch (one entry per grid block + 1).
   std::uint32_t *cell_of = nullptr, *cell_count = nullptr, *cell_start = nullptr;
   std::uint32_t* cell_sorted = nullptr;
   std::uint32_t cell_cap = 0;
@@ -180,9 +180,9 @@ inline constexpr std::uint64_t kBytesPerBond =
 inline constexpr std::uint64_t kBytesPerPair = 2 * (4 + 4 + 4 + 24 + 1) + 4 * 24;
 inline constexpr std::uint64_t kBytesPerWallPair = 2 + 4 + 3 * 24;
 // Large-scene mode, extra: per particle (cell_of, cell_sorted), per cell (count, start) and per
-// grid thread (scan scratch).
+// grid block (scan scratch).
 inline constexpr std::uint64_t kLargeBytesPerParticle = 4 + 4;
 inline constexpr std::uint64_t kLargeBytesPerCell = 4 + 4;
-inline constexpr std::uint64_t kLargeBytesPerThread = 4;
+inline constexpr std::uint64_t kLargeBytesPerBlock = 4;
 
 }  // namespace bpmcal::cuda

@@ -42,7 +42,7 @@ struct CellGridView {
 };
 
 // Builds the grid of the n particles at x (every thread returns the same view). Team-wide; all
-// threads must call it. Uses bv.box_*_key, a.cell_* and scratch (team.size() + 1 entries).
+// threads must call it. Uses bv.box_*_key, a.cell_* and scratch (TeamExclusiveScan's).
 template <class Team>
 __device__ CellGridView BuildCells(const Team& team, const BatchArrays& a, TeamVars& bv,
                                    const Vec3* x, std::uint32_t n, double cutoff,

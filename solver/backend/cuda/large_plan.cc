@@ -20,10 +20,10 @@ std::uint32_t LargeCellCap(std::uint64_t particles) {
   return static_cast<std::uint32_t>(2 * particles + 64);
 }
 
-std::uint64_t LargeSceneExtraBytes(std::uint64_t particles, std::uint64_t grid_threads) {
+std::uint64_t LargeSceneExtraBytes(std::uint64_t particles, std::uint64_t grid_blocks) {
   return particles * kLargeBytesPerParticle +
          (static_cast<std::uint64_t>(LargeCellCap(particles)) + 1) * kLargeBytesPerCell +
-         (grid_threads + 1) * kLargeBytesPerThread + sizeof(TeamVars);
+         (grid_blocks + 1) * kLargeBytesPerBlock + sizeof(TeamVars);
 }
 
 }  // namespace bpmcal::cuda

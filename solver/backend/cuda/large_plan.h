@@ -27,7 +27,7 @@ SceneMode ChooseSceneMode(GpuMode requested, std::uint64_t particles,
 std::uint32_t LargeCellCap(std::uint64_t particles);
 
 // Device bytes the large-scene mode adds to MemberDeviceBytes: cell grid (per particle and per
-// cell), the grid team's scalars and its scan scratch (grid_threads + 1 entries) [B].
-std::uint64_t LargeSceneExtraBytes(std::uint64_t particles, std::uint64_t grid_threads);
+// cell), the grid team's scalars and its scan scratch (grid_blocks + 1 entries) [B].
+std::uint64_t LargeSceneExtraBytes(std::uint64_t particles, std::uint64_t grid_blocks);
 
 }  // namespace bpmcal::cuda

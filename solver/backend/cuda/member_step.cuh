@@ -386,7 +386,10 @@ struct Member {
         m += a.wall_m[s];
       }
       const std::uint64_t gi = d.po + i;
-      AddExternalLoad(a.motion[gi], a.external_f[gi], a.external_m[gi], &f, &m);
+      const std::uint8_t motion = a.motion[gi];
+      if (motion & kMotionExternalLoad) {  // read only where used (same bits)
+        AddExternalLoad(motion, a.external_f[gi], a.external_m[gi], &f, &m);
+      }
       p.f[i] = f;
       p.m[i] = m;
     }
@@ -498,8 +501,13 @@ __device__ void RunMember(const Team& team, const BatchArrays& a, std::uint32_t 
       for (std::uint32_t i = tid; i < n; i += nt) {
         const std::uint64_t gi = d.po + i;
         Vec3 v = p.v[i], w = p.w[i], x = p.x[i];
-        KickDrift(a.motion[gi], p.f[i], p.m[i], a.inv_mass[gi], a.inv_inertia[gi], d.gravity, dt,
-                  a.prescribed_v[gi], a.prescribed_w[gi], &x, &v, &w);
+        // The prescribed values are read only where KickDrift uses them (same bits, 48 B less a
+        // free particle).
+        const std::uint8_t motion = a.motion[gi];
+        const Vec3 pv = motion & kMotionPrescribedVelocity ? a.prescribed_v[gi] : Vec3{};
+        const Vec3 pw = motion & kMotionPrescribedSpin ? a.prescribed_w[gi] : Vec3{};
+        KickDrift(motion, p.f[i], p.m[i], a.inv_mass[gi], a.inv_inertia[gi], d.gravity, dt, pv, pw,
+                  &x, &v, &w);
         p.v[i] = v;
         p.w[i] = w;
         p.x[i] = x;

@@ -64,11 +64,40 @@ __device__ __forceinline__ void TeamMax(const Team&, unsigned long long* target,
   }
 }
 
+// Exclusive scan of one value a thread over its block (every thread of the block calls it):
+// returns the sum of the values of the lower threads and sets *block_total. Warp shuffles,
+// then one pass over the block's warps; ends with a block barrier.
+__device__ __forceinline__ std::uint32_t BlockExclusiveScan(std::uint32_t v,
+                                                            std::uint32_t* block_total) {
+  __shared__ std::uint32_t warp_sums[32];
+  const std::uint32_t lane = threadIdx.x & 31u, warp = threadIdx.x >> 5, warps = blockDim.x >> 5;
+  std::uint32_t x = v;  // inclusive within the warp
+  for (std::uint32_t o = 1; o < 32; o <<= 1) {
+    const std::uint32_t y = __shfl_up_sync(0xffffffffu, x, o);
+    if (lane >= o) x += y;
+  }
+  if (lane == 31) warp_sums[warp] = x;
+  __syncthreads();
+  if (warp == 0) {
+    std::uint32_t s = lane < warps ? warp_sums[lane] : 0;
+    for (std::uint32_t o = 1; o < 32; o <<= 1) {
+      const std::uint32_t y = __shfl_up_sync(0xffffffffu, s, o);
+      if (lane >= o) s += y;
+    }
+    if (lane < warps) warp_sums[lane] = s;  // inclusive over the warps
+  }
+  __syncthreads();
+  const std::uint32_t result = (warp == 0 ? 0 : warp_sums[warp - 1]) + x - v;
+  *block_total = warp_sums[warps - 1];
+  __syncthreads();  // warp_sums free for the next call
+  return result;
+}
+
 // Exclusive prefix sum of in[0..n) into out[0..n) over the team; returns the total (to every
-// thread). Fixed partition by rank; integer sums, so any order gives the same result. scratch:
-// team.size() + 1 entries (shared for a block, global for the grid). Ends with a barrier.
-// The leader's serial pass is over team.size() partial sums (tens of µs for a whole grid; it
-// runs at neighbour rebuilds only).
+// thread). Each thread sums a fixed chunk, the chunk sums are scanned within each block (warp
+// shuffles) and, for the grid, the block totals by the leader (one entry per block, in
+// scratch: gridDim.x + 1 entries; unused by a block team). Integer sums: any order gives the
+// same result. Every thread of the team must call it; ends with a team barrier.
 template <class Team, class T>
 __device__ std::uint32_t TeamExclusiveScan(const Team& team, const T* in, std::uint32_t* out,
                                            std::uint32_t n, std::uint32_t* scratch) {
@@ -77,25 +106,32 @@ __device__ std::uint32_t TeamExclusiveScan(const Team& team, const T* in, std::u
   const std::uint32_t lo = min(n, t * chunk), hi = min(n, lo + chunk);
   std::uint32_t sum = 0;
   for (std::uint32_t i = lo; i < hi; ++i) sum += in[i];
-  scratch[t] = sum;
-  team.sync();
-  if (team.leader()) {
-    std::uint32_t run = 0;
-    for (std::uint32_t k = 0; k < nt; ++k) {
-      const std::uint32_t s = scratch[k];
-      scratch[k] = run;
-      run += s;
+  std::uint32_t block_total = 0;
+  std::uint32_t run = BlockExclusiveScan(sum, &block_total);
+  std::uint32_t total = block_total;
+  if constexpr (Team::kGrid) {
+    if (threadIdx.x == 0) scratch[blockIdx.x] = block_total;
+    team.sync();
+    if (team.leader()) {
+      std::uint32_t acc = 0;
+      for (std::uint32_t k = 0; k < gridDim.x; ++k) {
+        const std::uint32_t s = scratch[k];
+        scratch[k] = acc;
+        acc += s;
+      }
+      scratch[gridDim.x] = acc;
     }
-    scratch[nt] = run;
+    team.sync();
+    run += scratch[blockIdx.x];
+    total = scratch[gridDim.x];
+  } else {
+    (void)scratch;
   }
-  team.sync();
-  std::uint32_t run = scratch[t];
   for (std::uint32_t i = lo; i < hi; ++i) {
     const std::uint32_t s = in[i];
     out[i] = run;
     run += s;
   }
-  const std::uint32_t total = scratch[nt];
   team.sync();
   return total;
 }
