@@ -6,62 +6,95 @@
 #
 #   scripts/device-check.sh PACK_DIR [quick|full|large]
 #
-# quick: tests + benchmarks; full: also ncu and compute-sanitizer; large: the large-scene
-# steps alone (test, benchmark, ncu, memcheck; < 10 min). Prints a summary table last.
-# The pack: docs/performance.md, "Device check".
+# quick: tests + benchmarks + whole runs; full: also ncu, compute-sanitizer and the pool;
+# large: the large-scene steps alone (test, benchmark, ncu, memcheck; < 10 min). Prints a
+# summary table last. The pack: docs/performance.md, "Device check".
 set -uo pipefail
-pack=$(cd "${1:?usage: device-check.sh PACK_DIR [quick|full]}" && pwd)
+pack=$(cd "${1:?usage: device-check.sh PACK_DIR [quick|full|large]}" && pwd)
 mode=${2:-full}
 out=${OUT:-$PWD/device-out}
 mkdir -p "$out"
-# (timeout cannot run a shell function: the steps call $pack/run.sh itself.)
+run() { "$pack/run.sh" "$@"; }
+export -f run; export out pack
 export LD_LIBRARY_PATH="$pack/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 summary=()
 step() {  # step NAME LIMIT_S CMD...
   local name=$1 limit=$2; shift 2
   local t0=$SECONDS
-  timeout "$limit" "$@" >"$out/$name.log" 2>&1
+  timeout "$limit" bash -c '"$@"' _ "$@" >"$out/$name.log" 2>&1
   local rc=$?
   summary+=("$(printf '%-28s rc=%-3d %5ds' "$name" "$rc" $((SECONDS - t0)))")
   tail -n 25 "$out/$name.log"
 }
 nvidia-smi --query-gpu=name,memory.total,driver_version,clocks.sm,clocks.max.sm --format=csv \
   | tee "$out/nvidia-smi.txt"
-if [[ $mode != large ]]; then
-  step law_agreement 60 "$pack/run.sh" cuda_law_agreement_test
-  step run_agreement 150 "$pack/run.sh" cuda_run_agreement_test
-  step batch 150 "$pack/run.sh" cuda_batch_test
-fi
-step large_scene 150 "$pack/run.sh" cuda_large_scene_test
-if [[ $mode != large ]]; then
-  step bench 180 "$pack/run.sh" bpmcal_bench_cuda 2000 1 132 528 1056
-fi
-step bench_large 120 "$pack/run.sh" bpmcal_bench_cuda_large 5000 1000
-if [[ $mode != quick ]]; then
+# The large-scene mode (one scene over the whole GPU): bits against the CPU, its benchmark,
+# one Nsight Compute profile of its kernel and a memcheck pass.
+large_steps() {
+  step large_scene 150 run cuda_large_scene_test
+  step bench_large 120 run bpmcal_bench_cuda_large 5000 1000
+  [[ $mode == quick ]] && return
+  local ncu cs
   ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
-  cs=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null)
-  if [[ -n $ncu && $mode == full ]]; then
-    step ncu 120 "$ncu" --clock-control none --launch-skip 1 --launch-count 1 \
-      --section SpeedOfLight --section MemoryWorkloadAnalysis --section Occupancy \
-      --section LaunchStats --section ComputeWorkloadAnalysis \
-      "$pack/bin/bpmcal_bench_cuda" 1000 132
-  fi
   if [[ -n $ncu ]]; then
-    # The large-scene kernel: the 200-step warm-up launch of the 1-block/SM variant.
+    # The 200-step warm-up launch of the 1-block/SM variant.
     step ncu_large 150 "$ncu" --clock-control none -k regex:LargeKernel --launch-skip 1 \
       --launch-count 1 --section SpeedOfLight --section MemoryWorkloadAnalysis \
       --section Occupancy --section LaunchStats --section ComputeWorkloadAnalysis \
       "$pack/bin/bpmcal_bench_cuda_large" 200 200
   fi
-  if [[ -n $cs && $mode == full ]]; then
+  cs=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null)
+  if [[ -n $cs ]]; then
+    step memcheck_large 150 "$cs" --tool memcheck --error-exitcode 9 \
+      "$pack/bin/cuda_large_scene_test" --gtest_filter='*CoarseBeadEqualsBatchModeAndCpu*'
+  fi
+}
+if [[ $mode == large ]]; then
+  large_steps
+  printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
+  exit 0
+fi
+step law_agreement 60 run cuda_law_agreement_test
+step run_agreement 150 run cuda_run_agreement_test
+step batch 150 run cuda_batch_test
+step bench 180 run bpmcal_bench_cuda 2000 1 132 528 1056
+large_steps
+# Whole runs through bpmcal-sim on both backends at once (CPU on the host's cores), compared by
+# scripts/compare-runs.py: the coarse bead and the paper bead at 0.3 m/s.
+whole() {  # whole NAME SPEC
+  local name=$1 spec=$2
+  run bpmcal-sim run "$spec" --out "$out/$name-cpu" --quiet --overwrite --backend cpu &
+  local cpu=$!
+  run bpmcal-sim run "$spec" --out "$out/$name-cuda" --quiet --overwrite --backend cuda
+  local rc=$?
+  wait "$cpu" || rc=$?
+  ((rc == 0)) || return "$rc"
+  python3 scripts/compare-runs.py "$out/$name-cpu" "$out/$name-cuda"
+  grep -h '"wall_time_s"\|"steps"\|"backend"' "$out/$name-cpu/summary.json" "$out/$name-cuda/summary.json"
+}
+export -f whole
+step whole_coarse 150 whole coarse examples/coarse-aerogel/spec.json
+step whole_paper 240 whole paper bench/cuda/paper_bead_0p3.json
+if [[ $mode == full ]]; then
+  ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
+  if [[ -n $ncu ]]; then
+    step ncu 120 "$ncu" --clock-control none --launch-skip 1 --launch-count 1 \
+      --section SpeedOfLight --section MemoryWorkloadAnalysis --section Occupancy \
+      --section LaunchStats --section ComputeWorkloadAnalysis \
+      "$pack/bin/bpmcal_bench_cuda" 1000 132
+  fi
+  cs=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null)
+  if [[ -n $cs ]]; then
     step memcheck 120 "$cs" --tool memcheck --error-exitcode 9 \
       "$pack/bin/cuda_batch_test" --gtest_filter='*MembersGiveTheSameBits*'
     step racecheck 60 "$cs" --tool racecheck --error-exitcode 9 \
       "$pack/bin/cuda_law_agreement_test"
   fi
-  if [[ -n $cs ]]; then
-    step memcheck_large 150 "$cs" --tool memcheck --error-exitcode 9 \
-      "$pack/bin/cuda_large_scene_test" --gtest_filter='*CoarseBeadEqualsBatchModeAndCpu*'
-  fi
+fi
+# Two CUDA workers sharing the GPU, a short demo campaign, one worker killed mid-job (issue 14's
+# pool script on a one-GPU machine).
+if [[ -x $pack/bin/bpmcal-coordinator ]]; then
+  step pool2 200 python3 scripts/pool-run.py --bin "$pack/bin" --workers 2 --backend cuda \
+    --devices 0 --max-evaluations 6 --kill-after 3 --out "$out/pool2"
 fi
 printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
