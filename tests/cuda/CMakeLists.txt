@@ -27,3 +27,9 @@ if(TARGET bpmcal_worker_cuda)
   gtest_discover_tests(cuda_worker_batch_test PROPERTIES LABELS "cuda" TIMEOUT 300
                        DISCOVERY_MODE PRE_TEST)
 endif()
+
+add_executable(cuda_large_scene_test large_scene_test.cc)
+target_link_libraries(cuda_large_scene_test PRIVATE bpmcal_cuda bpmcal_solver
+                      bpmcal_physics_testing GTest::gtest_main)
+gtest_discover_tests(cuda_large_scene_test PROPERTIES LABELS "cuda" TIMEOUT 300
+                     DISCOVERY_MODE PRE_TEST)
