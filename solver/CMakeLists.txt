@@ -15,6 +15,14 @@ file(GLOB BPMCAL_SOLVER_SRCS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cc)
 list(FILTER BPMCAL_SOLVER_SRCS EXCLUDE REGEX "_test\\.cc$")
 
+# The CPU backend's SIMD packs (backend/cpu/simd.h) need -fno-math-errno for their square roots
+# to become vector instructions (std::sqrt must otherwise be able to set errno); the results
+# are the same correctly rounded values. -Wno-psabi: the 8-wide packs are passed by value only
+# inside the flattened AVX-512 kernels (GCC notes an ABI change for such arguments).
+file(GLOB BPMCAL_CPU_BACKEND_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/backend/cpu/*.cc)
+set_source_files_properties(${BPMCAL_CPU_BACKEND_SRCS} PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-Wno-psabi")
+
 add_subdirectory(model)  # bpmcal_model (header-only laws; also used by common/formats)
 
 add_library(bpmcal_solver STATIC ${BPMCAL_SOLVER_SRCS})

@@ -10,6 +10,8 @@
 // Usage: bpmcal_bench_compaction [SPEC.json (default examples/single-aerogel/spec.json)]
 //                                [piston m/s (default 0.3)] [displacement m (default 2.82e-3)]
 // Profile with: perf record -e cpu-clock -g bpmcal_bench_compaction (docs/performance.md).
+// It also prints an FNV-1a hash of every snapshot's positions, velocities, forces and bond
+// states: a kernel change that is meant to keep the bits must keep this hash.
 #include <time.h>
 
 #include <algorithm>
@@ -71,6 +73,15 @@ Census Count(const bpmcal::Snapshot& s) {
   return c;
 }
 
+// FNV-1a 64 over raw bytes (the bit check of a kernel change).
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void Add(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  }
+};
+
 struct Mark {
   std::uint64_t steps;
   double cpu_s, displacement_m, force_n;
@@ -105,7 +116,14 @@ int main(int argc, char** argv) {
     marks.push_back({p.steps, ProcessCpuSeconds(), p.displacement_m, p.piston_force_n});
   };
   std::vector<Census> census;
-  opt.on_snapshot = [&](const bpmcal::Snapshot& s) { census.push_back(Count(s)); };
+  Fnv state_hash;
+  opt.on_snapshot = [&](const bpmcal::Snapshot& s) {
+    census.push_back(Count(s));
+    state_hash.Add(s.position_xyz, 3 * s.particle_count * sizeof(double));
+    state_hash.Add(s.velocity_xyz, 3 * s.particle_count * sizeof(double));
+    state_hash.Add(s.force_xyz, 3 * s.particle_count * sizeof(double));
+    state_hash.Add(s.bond_state, s.bond_count);
+  };
   absl::StatusOr<bpmcal::v1::SimulationResult> r = bpmcal::RunSimulation(*spec, opt);
   if (!r.ok()) {
     std::fprintf(stderr, "run failed: %s\n", r.status().ToString().c_str());
@@ -121,6 +139,8 @@ int main(int argc, char** argv) {
       marks.size() > 1 ? static_cast<double>(marks.back().steps - marks.front().steps) : 0.0;
   std::printf("# whole run: %.1f µs/step (wall), %.1f CPU µs/step\n", 1e6 / f.steps_per_s(),
               steps > 0 ? 1e6 * cpu / steps : 0.0);
+  std::printf("# state hash 0x%016llx (%zu snapshots)\n",
+              static_cast<unsigned long long>(state_hash.h), census.size());
   std::printf("| tenth | steps | displacement (mm) | piston force (N) | CPU µs/step |\n");
   std::printf("|---:|---:|---:|---:|---:|\n");
   for (int t = 0; t < 10 && marks.size() > 10; ++t) {

@@ -7,9 +7,26 @@
 #include "solver/model/contact.h"
 #include "solver/model/hd.h"
 #include "solver/model/law_rules.h"
+#include "solver/model/real.h"
 #include "solver/model/vec3.h"
 
 namespace bpmcal {
+
+// Sphere pair with d = x_i − x_j and rs = r_i + r_j [m]: touching when |d| < rs. Written as
+// NOT(|d|² ≥ rs²) over T (double, or a SIMD pack: a lane mask), so the test is the same one in
+// the scalar and pack paths.
+template <class T>
+BPMCAL_HD BPMCAL_INLINE auto SpheresTouchT(V3<T> d, T rs) {
+  return Not(Norm2(d) >= rs * rs);
+}
+// Where touching: *n = unit normal from j to i, *overlap = ξ_n = rs − |d| > 0 [m] (garbage
+// for a pair that does not touch; a pack computes every lane).
+template <class T>
+BPMCAL_HD BPMCAL_INLINE void SphereNormalOverlapT(V3<T> d, T rs, V3<T>* n, T* overlap) {
+  const T dist = Sqrt(Norm2(d));
+  *n = d / dist;
+  *overlap = rs - dist;
+}
 
 // Sphere pair: true when touching (|x_i − x_j| < r_i + r_j); then *n = unit normal from j to i
 // and *overlap = ξ_n = r_i + r_j − |x_i − x_j| > 0 [m]. Untouched outputs when false.
@@ -17,11 +34,8 @@ BPMCAL_HD BPMCAL_INLINE bool SpherePairOverlap(Vec3 x_i, Vec3 x_j, double r_i, d
                                                double* overlap) {
   const Vec3 d = x_i - x_j;
   const double rs = r_i + r_j;
-  const double dist2 = Norm2(d);
-  if (dist2 >= rs * rs) return false;
-  const double dist = sqrt(dist2);
-  *n = d / dist;
-  *overlap = rs - dist;
+  if (!SpheresTouchT<double>(d, rs)) return false;
+  SphereNormalOverlapT<double>(d, rs, n, overlap);
   return true;
 }
 
@@ -57,8 +71,16 @@ BPMCAL_HD BPMCAL_INLINE double CylinderOverlap(Vec3 axis_point, double radius, V
   return r + rho - radius;
 }
 
-// Kinematics of a touching sphere pair (n, overlap from SpherePairOverlap): r* = r_i r_j/(r_i +
-// r_j), m* = m_i m_j/(m_i + m_j).
+// Effective radius r* = r_i r_j/(r_i + r_j) [m] and mass m* = m_i m_j/(m_i + m_j) [kg] of a
+// sphere pair (constant per pair: the CPU backend computes them once per neighbour build).
+BPMCAL_HD BPMCAL_INLINE double EffectiveRadius(double r_i, double r_j) {
+  return r_i * r_j / (r_i + r_j);
+}
+BPMCAL_HD BPMCAL_INLINE double EffectiveMass(double m_i, double m_j) {
+  return m_i * m_j / (m_i + m_j);
+}
+
+// Kinematics of a touching sphere pair (n, overlap from SpherePairOverlap): r* and m* above.
 BPMCAL_HD BPMCAL_INLINE ContactKinematics PairKinematics(Vec3 n, double overlap, double r_i,
                                                          double r_j, double m_i, double m_j,
                                                          Vec3 v_i, Vec3 w_i, Vec3 v_j, Vec3 w_j) {
@@ -67,8 +89,8 @@ BPMCAL_HD BPMCAL_INLINE ContactKinematics PairKinematics(Vec3 n, double overlap,
   c.overlap = overlap;
   c.r_i = r_i;
   c.r_j = r_j;
-  c.r_eff = r_i * r_j / (r_i + r_j);
-  c.m_eff = m_i * m_j / (m_i + m_j);
+  c.r_eff = EffectiveRadius(r_i, r_j);
+  c.m_eff = EffectiveMass(m_i, m_j);
   c.v_i = v_i;
   c.w_i = w_i;
   c.v_j = v_j;

@@ -15,6 +15,7 @@ namespace bpmcal {
 
 BPMCAL_HD BPMCAL_INLINE double Select(bool c, double a, double b) { return c ? a : b; }
 BPMCAL_HD BPMCAL_INLINE double Sqrt(double a) { return sqrt(a); }
+BPMCAL_HD BPMCAL_INLINE double Abs(double a) { return fabs(a); }
 BPMCAL_HD BPMCAL_INLINE bool And(bool a, bool b) { return a && b; }
 BPMCAL_HD BPMCAL_INLINE bool Or(bool a, bool b) { return a || b; }
 BPMCAL_HD BPMCAL_INLINE bool Not(bool a) { return !a; }
@@ -50,6 +51,10 @@ BPMCAL_HD BPMCAL_INLINE V3Generic<T> operator-(V3Generic<T> a) {
 template <class T, class S>
 BPMCAL_HD BPMCAL_INLINE V3Generic<T> operator*(S s, V3Generic<T> a) {
   return {s * a.x, s * a.y, s * a.z};
+}
+template <class T>
+BPMCAL_HD BPMCAL_INLINE V3Generic<T> operator/(V3Generic<T> a, T s) {
+  return {a.x / s, a.y / s, a.z / s};
 }
 template <class T>
 BPMCAL_HD BPMCAL_INLINE V3Generic<T>& operator+=(V3Generic<T>& a, V3Generic<T> b) {

@@ -85,6 +85,15 @@ void CpuSystem::Rebuild() {
   pairs_ = std::move(fresh);
   pair_spring_ = std::move(springs);
   pair_active_ = std::move(active);
+  pair_reff_.resize(pairs_.size());
+  pair_meff_.resize(pairs_.size());
+  pair_param_.resize(pairs_.size());
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::uint32_t i = pairs_[k].i, j = pairs_[k].j;
+    pair_reff_[k] = EffectiveRadius(radius_[i], radius_[j]);
+    pair_meff_[k] = EffectiveMass(mass_[i], mass_[j]);
+    pair_param_[k] = static_cast<std::uint32_t>(material_[i] * n_materials_ + material_[j]);
+  }
 
   std::vector<WallPair> fresh_w;
   for (std::uint32_t w = 0; w < walls_.size(); ++w) {

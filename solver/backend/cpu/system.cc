@@ -25,6 +25,7 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   s->gravity_ = spec.gravity;
   s->rules_ = spec.rules;
   s->tally_.assign(s->threads_, OverlapTally{});
+  s->SelectKernels();
 
   // Particles: the resolved arrays as they are (SystemSpec holds the invariants).
   const ParticleArrays& pa = spec.particles;
@@ -63,12 +64,12 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   const std::size_t nb = spec.bond_count();
   s->bond_i_ = spec.bonds.i;
   s->bond_j_ = spec.bonds.j;
-  s->bond_slots_ = (nb + 3) / 4 * 4;
+  s->bond_slots_ = (nb + kBondBlock - 1) / kBondBlock * kBondBlock;
   s->bond_.Resize(s->bond_slots_);
   s->bond_pi_.assign(s->bond_slots_, 0);
   s->bond_pj_.assign(s->bond_slots_, 0);
   s->bond_stress_.assign(s->bond_slots_, 0.0);
-  s->block_changed_.assign(s->bond_slots_ / 4, 0);
+  s->block_changed_.assign(s->bond_slots_ / kBondBlock, 0);
   for (std::size_t b = nb; b < s->bond_slots_; ++b) {  // padding: removed, never referenced
     s->bond_.state[b] = kBondRemoved;
     s->bond_.l0[b] = s->bond_.inv_l0[b] = 1.0;
@@ -131,32 +132,41 @@ int CpuSystem::FindWall(const std::string& name) const {
   return -1;
 }
 
-std::int64_t CpuSystem::Step(std::string* cause) {
+void CpuSystem::StepInRegion(double* max_disp2_out, std::int64_t* bad_out) {
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
   const double dt = dt_;
   const Vec3 g = gravity_;
-  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
+  double& max_disp2 = *max_disp2_out;
+  std::int64_t& bad = *bad_out;
+  // Drift: deterministic per particle; max and min reductions are order-independent.
+#pragma omp for schedule(static) reduction(max : max_disp2) reduction(min : bad)
+  for (std::int64_t i = 0; i < n; ++i) {
+    KickDrift(motion_[i], f_[i], m_[i], inv_mass_[i], inv_inertia_[i], g, dt, prescribed_v_[i],
+              prescribed_w_[i], &x_[i], &v_[i], &w_[i]);
+    if (Diverged(x_[i], v_[i], w_[i], domain_min_, domain_max_)) bad = std::min(bad, i);
+    max_disp2 = std::max(max_disp2, Norm2(x_[i] - x_build_[i]));
+  }
+#pragma omp single
+  {
+    ++steps_;
+    time_ = static_cast<double>(steps_) * dt_;  // no accumulated rounding in t
+    if (bad == kNoParticle && (bond_state_changed_ || NeedsRebuild(max_disp2))) Rebuild();
+  }
+  if (bad == kNoParticle) LoadsInRegion();
+}
+
+std::int64_t CpuSystem::Step(std::string* cause) {
+  constexpr std::int64_t kNone = kNoParticle;
   double max_disp2 = 0.0;
   std::int64_t bad = kNone;
   // One parallel region per step: drift, (serial) rebuild check, loads. Every thread sees the
-  // same `bad` after the single's barrier, so all or none enter the load loops.
+  // same `bad` after the single's barrier, so all or none enter the load loops. With one
+  // thread there is no region at all (the orphaned loops then run serially).
+  if (threads_ == 1) {
+    StepInRegion(&max_disp2, &bad);
+  } else {
 #pragma omp parallel num_threads(threads_)
-  {
-    // Drift: deterministic per particle; max and min reductions are order-independent.
-#pragma omp for schedule(static) reduction(max : max_disp2) reduction(min : bad)
-    for (std::int64_t i = 0; i < n; ++i) {
-      KickDrift(motion_[i], f_[i], m_[i], inv_mass_[i], inv_inertia_[i], g, dt, prescribed_v_[i],
-                prescribed_w_[i], &x_[i], &v_[i], &w_[i]);
-      if (Diverged(x_[i], v_[i], w_[i], domain_min_, domain_max_)) bad = std::min(bad, i);
-      max_disp2 = std::max(max_disp2, Norm2(x_[i] - x_build_[i]));
-    }
-#pragma omp single
-    {
-      ++steps_;
-      time_ = static_cast<double>(steps_) * dt_;  // no accumulated rounding in t
-      if (bad == kNone && (bond_state_changed_ || NeedsRebuild(max_disp2))) Rebuild();
-    }
-    if (bad == kNone) LoadsInRegion();
+    StepInRegion(&max_disp2, &bad);
   }
   if (bad != kNone) {
     if (cause != nullptr) {
@@ -181,112 +191,8 @@ void CpuSystem::BondArrays::Resize(std::size_t n) {
   }
 }
 
-// flatten: the law is inlined whole (so the packs stay in registers); target_clones: an AVX2
-// build of this function is picked at load time where the CPU has it (identical results: the
-// same IEEE operations lane by lane, no FMA), the baseline x86-64 build elsewhere.
-__attribute__((flatten, target_clones("avx2", "default"))) bool CpuSystem::ComputeBondBlock(
-    std::size_t block) {
-  const std::size_t b0 = 4 * block;
-  const std::uint32_t* pi = &bond_pi_[b0];
-  const std::uint32_t* pj = &bond_pj_[b0];
-  auto gather = [&](const std::vector<Vec3>& a, const std::uint32_t* idx) {
-    V3Generic<D4> r;
-    for (int l = 0; l < 4; ++l) {
-      const Vec3& p = a[idx[l]];
-      r.x.v[l] = p.x;
-      r.y.v[l] = p.y;
-      r.z.v[l] = p.z;
-    }
-    return r;
-  };
-  BondArrays& a = bond_;
-  auto load3 = [&](const std::vector<double>& x, const std::vector<double>& y,
-                   const std::vector<double>& z) {
-    return V3Generic<D4>{D4::Load(&x[b0]), D4::Load(&y[b0]), D4::Load(&z[b0])};
-  };
-  BondShapeT<D4> sh;
-  sh.l0 = D4::Load(&a.l0[b0]);
-  sh.inv_l0 = D4::Load(&a.inv_l0[b0]);
-  sh.ea = D4::Load(&a.ea[b0]);
-  sh.k_t = D4::Load(&a.k_t[b0]);
-  sh.k_tw = D4::Load(&a.k_tw[b0]);
-  sh.k_be = D4::Load(&a.k_be[b0]);
-  sh.c_n = D4::Load(&a.c_n[b0]);
-  sh.c_t = D4::Load(&a.c_t[b0]);
-  BondHistoryT<D4> h;
-  h.shear = load3(a.shear_x, a.shear_y, a.shear_z);
-  h.twist = D4::Load(&a.twist[b0]);
-  h.bend = load3(a.bend_x, a.bend_y, a.bend_z);
-  h.axis = load3(a.axis_x, a.axis_y, a.axis_z);
-  const D4 state_before = D4::Load(&a.state[b0]);
-  h.state = state_before;
-  h.plastic = D4::Load(&a.plastic[b0]);
-  const BondLoadsT<D4> l =
-      BeamBondT<D4>(bond_params_, sh, gather(x_, pi), gather(x_, pj), gather(v_, pi),
-                    gather(v_, pj), gather(w_, pi), gather(w_, pj), history_dt_, &h);
-  h.shear.x.Store(&a.shear_x[b0]);
-  h.shear.y.Store(&a.shear_y[b0]);
-  h.shear.z.Store(&a.shear_z[b0]);
-  h.twist.Store(&a.twist[b0]);
-  h.bend.x.Store(&a.bend_x[b0]);
-  h.bend.y.Store(&a.bend_y[b0]);
-  h.bend.z.Store(&a.bend_z[b0]);
-  h.axis.x.Store(&a.axis_x[b0]);
-  h.axis.y.Store(&a.axis_y[b0]);
-  h.axis.z.Store(&a.axis_z[b0]);
-  h.state.Store(&a.state[b0]);
-  h.plastic.Store(&a.plastic[b0]);
-  l.normal_stress.Store(&bond_stress_[b0]);
-  for (int lane = 0; lane < 4; ++lane) {
-    const std::size_t s = 2 * (b0 + lane);
-    const Vec3 f{l.force_i.x.v[lane], l.force_i.y.v[lane], l.force_i.z.v[lane]};
-    slot_f_[s] = f;
-    slot_f_[s + 1] = -f;
-    slot_m_[s] = {l.moment_i.x.v[lane], l.moment_i.y.v[lane], l.moment_i.z.v[lane]};
-    slot_m_[s + 1] = {l.moment_j.x.v[lane], l.moment_j.y.v[lane], l.moment_j.z.v[lane]};
-  }
-  const M4 changed = Not(h.state == state_before);
-  return (changed.v[0] | changed.v[1] | changed.v[2] | changed.v[3]) != 0;
-}
-
 bool CpuSystem::ContactBlocked(std::int32_t bond) const {
   return bond >= 0 && BondBlocksContact(rules_.bonded_contact, static_cast<int>(bond_.state[bond]));
-}
-
-__attribute__((flatten)) void CpuSystem::ComputePair(std::size_t k, OverlapTally* tally) {
-  const Pair& pr = pairs_[k];
-  const std::size_t s = 2 * (bond_slots_ + k);
-  // Pairs whose bond blocks contact are not in the list (Rebuild), and bond states only move
-  // towards less blocking, so a listed pair never needs its bond's state here (which lets the
-  // pair loop run concurrently with the bond loop).
-  const std::uint32_t i = pr.i, j = pr.j;
-  ContactKinematics c;
-  if (!SpherePairOverlap(x_[i], x_[j], radius_[i], radius_[j], &c.n, &c.overlap)) {
-    // Separated: history dropped, slots zero. A pair that was already
-    // inactive has zero slots and spring, so nothing is written (saves stores in the hot loop).
-    if (pair_active_[k]) {
-      pair_active_[k] = 0;
-      pair_spring_[k] = Vec3{};
-      slot_f_[s] = slot_m_[s] = slot_f_[s + 1] = slot_m_[s + 1] = Vec3{};
-    }
-    return;
-  }
-  const double ratio = c.overlap / std::min(radius_[i], radius_[j]);
-  tally->max_ratio = std::max(tally->max_ratio, ratio);
-  std::uint8_t flags = pair_active_[k] | kActive;
-  if (ratio > rules_.overlap_warning_ratio && !(flags & kOverlapCounted)) {
-    flags |= kOverlapCounted;
-    ++tally->contacts;
-  }
-  pair_active_[k] = flags;
-  c = PairKinematics(c.n, c.overlap, radius_[i], radius_[j], mass_[i], mass_[j], v_[i], w_[i],
-                     v_[j], w_[j]);
-  const ContactLoads l = HertzMindlinContact(pp_params_[material_[i] * n_materials_ + material_[j]],
-                                             c, history_dt_, &pair_spring_[k]);
-  slot_f_[s] = l.force_i;
-  slot_m_[s] = l.moment_i;
-  slot_f_[s + 1] = -l.force_i;
-  slot_m_[s + 1] = l.moment_j;
 }
 
 __attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k, OverlapTally* tally) {
@@ -317,17 +223,18 @@ __attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k, OverlapT
 }
 
 void CpuSystem::LoadsInRegion() {
-  const std::int64_t nblocks = static_cast<std::int64_t>(bond_slots_ / 4);
-  const std::int64_t np = static_cast<std::int64_t>(pairs_.size());
+  const std::int64_t nblocks = static_cast<std::int64_t>(bond_slots_ / kBondBlock);
+  const std::int64_t nchunks =
+      static_cast<std::int64_t>((pairs_.size() + kPairChunk - 1) / kPairChunk);
   const std::int64_t nw = static_cast<std::int64_t>(wall_pairs_.size());
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
   // Each thread tallies into its own (cache-line aligned) slot; max and sum are
   // order-independent, so the report does not depend on the thread count.
   OverlapTally* tally = &tally_[omp_get_thread_num()];
 #pragma omp for schedule(static) nowait
-  for (std::int64_t blk = 0; blk < nblocks; ++blk) block_changed_[blk] = ComputeBondBlock(blk);
+  for (std::int64_t blk = 0; blk < nblocks; ++blk) block_changed_[blk] = bond_kernel_(*this, blk);
 #pragma omp for schedule(static) nowait
-  for (std::int64_t k = 0; k < np; ++k) ComputePair(k, tally);
+  for (std::int64_t c = 0; c < nchunks; ++c) pair_kernel_(*this, c, tally);
 #pragma omp for schedule(static)
   for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k, tally);
     // Fixed-order reduction per particle (see the header's determinism note); the enclosing
@@ -374,8 +281,12 @@ OverlapReport CpuSystem::overlap_report() const {
 }
 
 void CpuSystem::ComputeLoads() {
+  if (threads_ == 1) {
+    LoadsInRegion();
+  } else {
 #pragma omp parallel num_threads(threads_)
-  LoadsInRegion();
+    LoadsInRegion();
+  }
   FinishLoads();
 }
 

@@ -40,6 +40,19 @@ namespace bpmcal {
 
 using CpuWall = SpecWall;
 
+// Instruction sets the CPU load kernels are built for (kernels.cc): the bond law and the contact
+// law run on SIMD packs (simd.h) of 4 lanes (kBaseline: SSE2, kAvx2) or 8 lanes (kAvx512). Every
+// lane performs the scalar law's IEEE operations, so all of them give the same bits.
+enum class CpuKernelIsa : std::uint8_t { kAuto = 0, kBaseline = 1, kAvx2 = 2, kAvx512 = 3 };
+// Process-wide choice for the CpuSystems created afterwards (tests and benchmarks force each
+// kernel with it; kAuto, the default: the widest the CPU supports). A request the CPU cannot
+// run falls back to the widest it can. Thread-safe.
+void SetCpuKernelIsa(CpuKernelIsa isa);
+// What a CpuSystem created now uses (kAuto and unsupported requests resolved).
+CpuKernelIsa ResolvedCpuKernelIsa();
+// "baseline", "avx2", "avx512", "auto".
+const char* CpuKernelIsaName(CpuKernelIsa isa);
+
 class CpuSystem {
  public:
   // Builds the state of a resolved scene (SystemSpec's invariants hold; time_step_s, skin_m > 0,
@@ -59,6 +72,7 @@ class CpuSystem {
   double time() const { return time_; }
   double time_step() const { return dt_; }
   int threads() const { return threads_; }
+  CpuKernelIsa kernel_isa() const { return isa_; }
   std::uint32_t rebuilds() const { return rebuilds_; }
   std::size_t particle_count() const { return x_.size(); }
   std::size_t bond_count() const { return bond_i_.size(); }
@@ -109,8 +123,10 @@ class CpuSystem {
   // region must call it. Fills the slots, f_ and m_ (complete at the region's end).
   void LoadsInRegion();
   void FinishLoads();  // serial: wall forces, bond-state-change flag
-  // Bonds 4 block .. 4 block + 3 (SIMD). Returns true if a bond's state changed.
-  bool ComputeBondBlock(std::size_t block);
+  // The drift and the loads of one step, as orphaned worksharing loops (like LoadsInRegion).
+  // *bad: the lowest diverged particle, kNoParticle if none.
+  static constexpr std::int64_t kNoParticle = INT64_MAX;
+  void StepInRegion(double* max_disp2, std::int64_t* bad);
   // True if bond b currently suppresses the contact of its pair (bonded_contact mode).
   bool ContactBlocked(std::int32_t bond) const;
   // `tally` is the calling thread's large-overlap tally.
@@ -118,7 +134,6 @@ class CpuSystem {
     double max_ratio = 0.0;
     std::uint64_t contacts = 0;
   };
-  void ComputePair(std::size_t k, OverlapTally* tally);
   void ComputeWallPair(std::size_t k, OverlapTally* tally);
   double WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const;
 
@@ -130,8 +145,8 @@ class CpuSystem {
   std::vector<Vec3> prescribed_v_, prescribed_w_, external_f_, external_m_;
   // Bonds.
   std::vector<std::uint32_t> bond_i_, bond_j_;
-  // Bond constants and history in structure-of-arrays form, padded to a multiple of 4 with
-  // removed dummy bonds (i = j = 0) so the kernel runs on whole 4-wide packs.
+  // Bond constants and history in structure-of-arrays form, padded to a multiple of
+  // kBondBlock with removed dummy bonds (i = j = 0) so the kernel runs on whole packs.
   struct BondArrays {
     std::vector<double> l0, inv_l0, ea, k_t, k_tw, k_be, c_n, c_t;  // BondShapeT fields
     std::vector<double> shear_x, shear_y, shear_z, twist, bend_x, bend_y, bend_z;
@@ -153,6 +168,10 @@ class CpuSystem {
   };
   std::vector<Pair> pairs_;
   std::vector<Vec3> pair_spring_;
+  // Per-pair constants, set at each build: r* and m* (EffectiveRadius/Mass) and the index of
+  // the pair's ContactParams in pp_params_.
+  std::vector<double> pair_reff_, pair_meff_;
+  std::vector<std::uint32_t> pair_param_;
   // Bit kActive: the pair touched (and wrote loads) last step; bit kOverlapCounted: this contact
   // episode was already counted in the large-overlap tally.
   static constexpr std::uint8_t kActive = 1, kOverlapCounted = 2;
@@ -178,7 +197,7 @@ class CpuSystem {
   std::vector<OverlapTally> tally_;  // one per thread of the team
   double overlap_first_time_ = -1.0;
   bool bond_state_changed_ = false;  // a bond changed state: rebuild (it may unblock a pair)
-  std::vector<std::uint8_t> block_changed_;  // per 4-bond block: a state changed this step
+  std::vector<std::uint8_t> block_changed_;  // per kBondBlock bonds: a state changed this step
   Vec3 gravity_;
   Vec3 domain_min_, domain_max_;
   // Δt used for history increments: 0 during the evaluation at t = 0 (Create), Δt after.
@@ -188,6 +207,14 @@ class CpuSystem {
   std::uint32_t rebuilds_ = 0;
   int threads_ = 1;
   CellGrid grid_;
+  // The SIMD load kernels (kernels.cc), chosen once in Create for isa_.
+  friend struct CpuKernels;
+  static constexpr std::size_t kBondBlock = 8;    // bonds per bond-kernel call (8 = one D8)
+  static constexpr std::size_t kPairChunk = 128;  // listed pairs per pair-kernel call
+  CpuKernelIsa isa_ = CpuKernelIsa::kBaseline;
+  bool (*bond_kernel_)(CpuSystem&, std::size_t block) = nullptr;  // true: a state changed
+  void (*pair_kernel_)(CpuSystem&, std::size_t chunk, OverlapTally*) = nullptr;
+  void SelectKernels();
 };
 
 }  // namespace bpmcal

@@ -1,0 +1,331 @@
+// The SIMD load kernels of the CPU backend: the bond law on packs of bonds and the contact law
+// on packs of touching particle pairs, each built for three instruction sets (SSE2 and AVX2
+// with 4-wide packs, AVX-512 with 8-wide packs; simd.h).
+//
+// Bits. The laws are the shared solver/model/ templates (BeamBondT, HertzMindlinContactT),
+// branch-free, so a lane performs exactly the scalar law's IEEE operations (no FMA:
+// -ffp-contract=off; the correctly rounded vector square root): every instruction set and the
+// scalar law (the CUDA backend) give the same bits. tests/physics/kernel_isa_test.cc runs
+// whole scenes on each and compares them bit for bit.
+//
+// Pairs. A chunk of kPairChunk listed pairs is processed in two passes: a scalar pass tests
+// which pairs touch (SpheresTouchT), clears the slots and spring of pairs that separated, and
+// copies what the law needs of each touching pair (d = x_i − x_j, radii, r*, m*, velocities,
+// spins, spring) into column arrays; the pack pass then loads whole packs from the columns,
+// runs the law and writes each lane's slots and spring. Pairs that do not touch (about 10 %
+// of the list) cost no law evaluation; the tail pack of a chunk is padded with copies of its
+// last pair, whose results are not written.
+//
+// flatten: the law is inlined whole into each instruction set's function, so the packs stay in
+// registers and every inlined helper is compiled for that function's target.
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+
+#include "solver/backend/cpu/simd.h"
+#include "solver/backend/cpu/system.h"
+#include "solver/model/bond.h"
+#include "solver/model/contact.h"
+#include "solver/model/kinematics.h"
+
+namespace bpmcal {
+namespace {
+
+std::atomic<CpuKernelIsa> g_requested_isa{CpuKernelIsa::kAuto};
+
+CpuKernelIsa BestSupported() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl")) {
+    return CpuKernelIsa::kAvx512;
+  }
+  if (__builtin_cpu_supports("avx2")) return CpuKernelIsa::kAvx2;
+  return CpuKernelIsa::kBaseline;
+}
+
+// Columns of the pair pass (kPairChunk touching pairs at most, plus a pack of padding).
+enum PairColumn {
+  kDx,
+  kDy,
+  kDz,
+  kRs,
+  kRi,
+  kRj,
+  kReff,
+  kMeff,
+  kVix,
+  kViy,
+  kViz,
+  kWix,
+  kWiy,
+  kWiz,
+  kVjx,
+  kVjy,
+  kVjz,
+  kWjx,
+  kWjy,
+  kWjz,
+  kSx,
+  kSy,
+  kSz,
+  kColumns
+};
+
+}  // namespace
+
+void SetCpuKernelIsa(CpuKernelIsa isa) { g_requested_isa.store(isa); }
+
+CpuKernelIsa ResolvedCpuKernelIsa() {
+  const CpuKernelIsa best = BestSupported();
+  const CpuKernelIsa want = g_requested_isa.load();
+  if (want == CpuKernelIsa::kAuto) return best;
+  return static_cast<std::uint8_t>(want) <= static_cast<std::uint8_t>(best) ? want : best;
+}
+
+const char* CpuKernelIsaName(CpuKernelIsa isa) {
+  switch (isa) {
+    case CpuKernelIsa::kBaseline:
+      return "baseline";
+    case CpuKernelIsa::kAvx2:
+      return "avx2";
+    case CpuKernelIsa::kAvx512:
+      return "avx512";
+    case CpuKernelIsa::kAuto:
+      break;
+  }
+  return "auto";
+}
+
+struct CpuKernels {
+  static constexpr std::size_t kChunk = CpuSystem::kPairChunk;
+  static constexpr std::size_t kStride = kChunk + 8;  // room for one padded pack of 8
+
+  template <class P>
+  static V3Generic<P> Gather(const std::vector<Vec3>& a, const std::uint32_t* idx) {
+    V3Generic<P> r;
+    for (int l = 0; l < P::kWidth; ++l) {
+      const Vec3& p = a[idx[l]];
+      r.x.v[l] = p.x;
+      r.y.v[l] = p.y;
+      r.z.v[l] = p.z;
+    }
+    return r;
+  }
+
+  // Bonds b0 .. b0 + W − 1. True if a bond's state changed.
+  template <class P>
+  static bool BondPack(CpuSystem& s, std::size_t b0) {
+    const std::uint32_t* pi = &s.bond_pi_[b0];
+    const std::uint32_t* pj = &s.bond_pj_[b0];
+    CpuSystem::BondArrays& a = s.bond_;
+    auto load3 = [&](const std::vector<double>& x, const std::vector<double>& y,
+                     const std::vector<double>& z) {
+      return V3Generic<P>{P::Load(&x[b0]), P::Load(&y[b0]), P::Load(&z[b0])};
+    };
+    BondShapeT<P> sh;
+    sh.l0 = P::Load(&a.l0[b0]);
+    sh.inv_l0 = P::Load(&a.inv_l0[b0]);
+    sh.ea = P::Load(&a.ea[b0]);
+    sh.k_t = P::Load(&a.k_t[b0]);
+    sh.k_tw = P::Load(&a.k_tw[b0]);
+    sh.k_be = P::Load(&a.k_be[b0]);
+    sh.c_n = P::Load(&a.c_n[b0]);
+    sh.c_t = P::Load(&a.c_t[b0]);
+    BondHistoryT<P> h;
+    h.shear = load3(a.shear_x, a.shear_y, a.shear_z);
+    h.twist = P::Load(&a.twist[b0]);
+    h.bend = load3(a.bend_x, a.bend_y, a.bend_z);
+    h.axis = load3(a.axis_x, a.axis_y, a.axis_z);
+    const P state_before = P::Load(&a.state[b0]);
+    h.state = state_before;
+    h.plastic = P::Load(&a.plastic[b0]);
+    const BondLoadsT<P> l = BeamBondT<P>(
+        s.bond_params_, sh, Gather<P>(s.x_, pi), Gather<P>(s.x_, pj), Gather<P>(s.v_, pi),
+        Gather<P>(s.v_, pj), Gather<P>(s.w_, pi), Gather<P>(s.w_, pj), s.history_dt_, &h);
+    h.shear.x.Store(&a.shear_x[b0]);
+    h.shear.y.Store(&a.shear_y[b0]);
+    h.shear.z.Store(&a.shear_z[b0]);
+    h.twist.Store(&a.twist[b0]);
+    h.bend.x.Store(&a.bend_x[b0]);
+    h.bend.y.Store(&a.bend_y[b0]);
+    h.bend.z.Store(&a.bend_z[b0]);
+    h.axis.x.Store(&a.axis_x[b0]);
+    h.axis.y.Store(&a.axis_y[b0]);
+    h.axis.z.Store(&a.axis_z[b0]);
+    h.state.Store(&a.state[b0]);
+    h.plastic.Store(&a.plastic[b0]);
+    l.normal_stress.Store(&s.bond_stress_[b0]);
+    for (int lane = 0; lane < P::kWidth; ++lane) {
+      const std::size_t k = 2 * (b0 + lane);
+      const Vec3 f{l.force_i.x.v[lane], l.force_i.y.v[lane], l.force_i.z.v[lane]};
+      s.slot_f_[k] = f;
+      s.slot_f_[k + 1] = -f;
+      s.slot_m_[k] = {l.moment_i.x.v[lane], l.moment_i.y.v[lane], l.moment_i.z.v[lane]};
+      s.slot_m_[k + 1] = {l.moment_j.x.v[lane], l.moment_j.y.v[lane], l.moment_j.z.v[lane]};
+    }
+    return Not(h.state == state_before).Any();
+  }
+
+  template <class P>
+  static bool BondBlock(CpuSystem& s, std::size_t block) {
+    bool changed = false;
+    for (std::size_t b0 = CpuSystem::kBondBlock * block; b0 < CpuSystem::kBondBlock * (block + 1);
+         b0 += P::kWidth) {
+      changed = BondPack<P>(s, b0) || changed;
+    }
+    return changed;
+  }
+
+  // Listed pairs kChunk chunk .. (see the file comment).
+  template <class P>
+  static void PairChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
+    constexpr int W = P::kWidth;
+    alignas(64) double col[kColumns][kStride];
+    std::uint32_t idx[kStride];
+    const std::size_t k0 = chunk * kChunk;
+    const std::size_t k1 = std::min(k0 + kChunk, s.pairs_.size());
+    std::size_t nt = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const CpuSystem::Pair& pr = s.pairs_[k];
+      const std::uint32_t i = pr.i, j = pr.j;
+      const Vec3 d = s.x_[i] - s.x_[j];
+      const double rs = s.radius_[i] + s.radius_[j];
+      if (!SpheresTouchT<double>(d, rs)) {
+        // Separated: history dropped, slots zero. A pair that was already inactive has zero
+        // slots and spring, so nothing is written.
+        if (s.pair_active_[k]) {
+          const std::size_t slot = 2 * (s.bond_slots_ + k);
+          s.pair_active_[k] = 0;
+          s.pair_spring_[k] = Vec3{};
+          s.slot_f_[slot] = s.slot_m_[slot] = s.slot_f_[slot + 1] = s.slot_m_[slot + 1] = Vec3{};
+        }
+        continue;
+      }
+      const Vec3 vi = s.v_[i], wi = s.w_[i], vj = s.v_[j], wj = s.w_[j], sp = s.pair_spring_[k];
+      const double row[kColumns] = {d.x,
+                                    d.y,
+                                    d.z,
+                                    rs,
+                                    s.radius_[i],
+                                    s.radius_[j],
+                                    s.pair_reff_[k],
+                                    s.pair_meff_[k],
+                                    vi.x,
+                                    vi.y,
+                                    vi.z,
+                                    wi.x,
+                                    wi.y,
+                                    wi.z,
+                                    vj.x,
+                                    vj.y,
+                                    vj.z,
+                                    wj.x,
+                                    wj.y,
+                                    wj.z,
+                                    sp.x,
+                                    sp.y,
+                                    sp.z};
+      for (int c = 0; c < kColumns; ++c) col[c][nt] = row[c];
+      idx[nt++] = static_cast<std::uint32_t>(k);
+    }
+    if (nt == 0) return;
+    const std::size_t packed = (nt + W - 1) / W * W;
+    for (std::size_t t = nt; t < packed; ++t) {  // padding: copies of the last touching pair
+      for (int c = 0; c < kColumns; ++c) col[c][t] = col[c][nt - 1];
+      idx[t] = idx[nt - 1];
+    }
+    const double warn = s.rules_.overlap_warning_ratio;
+    for (std::size_t t0 = 0; t0 < packed; t0 += W) {
+      auto ld = [&](int c) { return P::Load(&col[c][t0]); };
+      auto ld3 = [&](int c) { return V3Generic<P>{ld(c), ld(c + 1), ld(c + 2)}; };
+      ContactKinematicsT<P> c;
+      SphereNormalOverlapT<P>(ld3(kDx), ld(kRs), &c.n, &c.overlap);
+      c.r_i = ld(kRi);
+      c.r_j = ld(kRj);
+      c.r_eff = ld(kReff);
+      c.m_eff = ld(kMeff);
+      c.v_i = ld3(kVix);
+      c.w_i = ld3(kWix);
+      c.v_j = ld3(kVjx);
+      c.w_j = ld3(kWjx);
+      // ξ/r_min, as std::min(r_i, r_j).
+      const P ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);
+      ContactParamsT<P> p;
+      p.tangential_limit = s.rules_.tangential_limit;
+      p.arm = s.rules_.contact_arm;
+      for (int l = 0; l < W; ++l) {
+        const ContactParams& q = s.pp_params_[s.pair_param_[idx[t0 + l]]];
+        p.e_star.v[l] = q.e_star;
+        p.g_star.v[l] = q.g_star;
+        p.alpha.v[l] = q.alpha;
+        p.sqrt_kt_kn.v[l] = q.sqrt_kt_kn;
+        p.mu_s.v[l] = q.mu_s;
+        p.mu_r.v[l] = q.mu_r;
+      }
+      V3Generic<P> spring = ld3(kSx);
+      const ContactLoadsT<P> out = HertzMindlinContactT<P>(p, c, s.history_dt_, &spring);
+      const int lanes = static_cast<int>(std::min<std::size_t>(W, nt - t0));
+      for (int l = 0; l < lanes; ++l) {
+        const std::size_t k = idx[t0 + l];
+        const std::size_t slot = 2 * (s.bond_slots_ + k);
+        tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
+        std::uint8_t flags = s.pair_active_[k] | CpuSystem::kActive;
+        if (ratio.v[l] > warn && !(flags & CpuSystem::kOverlapCounted)) {
+          flags |= CpuSystem::kOverlapCounted;
+          ++tally->contacts;
+        }
+        s.pair_active_[k] = flags;
+        s.pair_spring_[k] = {spring.x.v[l], spring.y.v[l], spring.z.v[l]};
+        const Vec3 f{out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]};
+        s.slot_f_[slot] = f;
+        s.slot_m_[slot] = {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]};
+        s.slot_f_[slot + 1] = -f;
+        s.slot_m_[slot + 1] = {out.moment_j.x.v[l], out.moment_j.y.v[l], out.moment_j.z.v[l]};
+      }
+    }
+  }
+
+  __attribute__((flatten)) static bool BondBaseline(CpuSystem& s, std::size_t b) {
+    return BondBlock<D4>(s, b);
+  }
+  __attribute__((flatten, target("avx2"))) static bool BondAvx2(CpuSystem& s, std::size_t b) {
+    return BondBlock<D4>(s, b);
+  }
+  __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))) static bool BondAvx512(
+      CpuSystem& s, std::size_t b) {
+    return BondBlock<D8>(s, b);
+  }
+  __attribute__((flatten)) static void PairBaseline(CpuSystem& s, std::size_t c,
+                                                    CpuSystem::OverlapTally* t) {
+    PairChunk<D4>(s, c, t);
+  }
+  __attribute__((flatten, target("avx2"))) static void PairAvx2(CpuSystem& s, std::size_t c,
+                                                                CpuSystem::OverlapTally* t) {
+    PairChunk<D4>(s, c, t);
+  }
+  __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))) static void PairAvx512(
+      CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) {
+    PairChunk<D8>(s, c, t);
+  }
+};
+
+void CpuSystem::SelectKernels() {
+  isa_ = ResolvedCpuKernelIsa();
+  switch (isa_) {
+    case CpuKernelIsa::kAvx512:
+      bond_kernel_ = &CpuKernels::BondAvx512;
+      pair_kernel_ = &CpuKernels::PairAvx512;
+      break;
+    case CpuKernelIsa::kAvx2:
+      bond_kernel_ = &CpuKernels::BondAvx2;
+      pair_kernel_ = &CpuKernels::PairAvx2;
+      break;
+    default:
+      isa_ = CpuKernelIsa::kBaseline;
+      bond_kernel_ = &CpuKernels::BondBaseline;
+      pair_kernel_ = &CpuKernels::PairBaseline;
+      break;
+  }
+}
+
+}  // namespace bpmcal
