@@ -6,7 +6,7 @@ add_library(bpmcal_physics_testing STATIC physics_testing.cc)
 target_link_libraries(bpmcal_physics_testing PUBLIC bpmcal_solver GTest::gtest)
 
 set(BPMCAL_PHYSICS_TESTS impact friction momentum bond_oscillation determinism compaction
-    oblique_impact history_start walls law_rules rigid_rotation building_blocks beam bed)
+    oblique_impact history_start walls law_rules rigid_rotation building_blocks beam bed kernel_isa)
 foreach(name ${BPMCAL_PHYSICS_TESTS})
   add_executable(physics_${name}_test ${name}_test.cc)
   target_link_libraries(physics_${name}_test PRIVATE bpmcal_physics_testing GTest::gtest_main)

@@ -48,7 +48,8 @@ class CpuBackend final : public Backend {
   OverlapReport overlap_report() const override { return sys_->overlap_report(); }
   std::string backend_name() const override { return "cpu"; }
   std::string device() const override {
-    return "cpu x" + std::to_string(sys_->threads()) + " threads";
+    return "cpu x" + std::to_string(sys_->threads()) + " threads, " +
+           CpuKernelIsaName(sys_->kernel_isa()) + " kernels";
   }
   int threads() const override { return sys_->threads(); }
   SystemEnergies Energies() const override { return sys_->Energies(); }

@@ -8,13 +8,14 @@
 // scalar law (the CUDA backend) give the same bits. tests/physics/kernel_isa_test.cc runs
 // whole scenes on each and compares them bit for bit.
 //
-// Pairs. A chunk of kPairChunk listed pairs is processed in two passes: a scalar pass tests
-// which pairs touch (SpheresTouchT), clears the slots and spring of pairs that separated, and
-// copies what the law needs of each touching pair (d = x_i − x_j, radii, r*, m*, velocities,
-// spins, spring) into column arrays; the pack pass then loads whole packs from the columns,
-// runs the law and writes each lane's slots and spring. Pairs that do not touch (about 10 %
-// of the list) cost no law evaluation; the tail pack of a chunk is padded with copies of its
-// last pair, whose results are not written.
+// Contacts. A chunk of kPairChunk listed particle pairs (or particle–wall candidates) is
+// processed in two passes: a scalar pass tests which pairs touch (SpheresTouchT; for a wall
+// its overlap, WallOverlap), clears the slots and spring of pairs that separated, and copies
+// what the law needs of each touching pair (d = x_i − x_j or the wall normal and overlap,
+// radii, r*, m*, velocities, spins, spring) into column arrays; the pack pass then loads whole
+// packs from the columns, runs the law and writes each lane's slots and spring. Pairs that do
+// not touch (about 10 % of the list) cost no law evaluation; the tail pack of a chunk is
+// padded with copies of its last pair, whose results are not written.
 //
 // flatten: the law is inlined whole into each instruction set's function, so the packs stay in
 // registers and every inlined helper is compiled for that function's target.
@@ -176,55 +177,70 @@ struct CpuKernels {
     return changed;
   }
 
-  // Listed pairs kChunk chunk .. (see the file comment).
-  template <class P>
-  static void PairChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
+  // Listed particle pairs (kWall false) or particle–wall pairs (kWall true) kChunk chunk ..
+  // kChunk (chunk + 1) − 1 (see the file comment).
+  template <class P, bool kWall>
+  static void ContactChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
     constexpr int W = P::kWidth;
     alignas(64) double col[kColumns][kStride];
     std::uint32_t idx[kStride];
+    const ContactParams* prm[kStride];
     const std::size_t k0 = chunk * kChunk;
-    const std::size_t k1 = std::min(k0 + kChunk, s.pairs_.size());
+    const std::size_t k1 = std::min(k0 + kChunk, kWall ? s.wall_pairs_.size() : s.pairs_.size());
+    const std::size_t slot0 = 2 * (s.bond_slots_ + (kWall ? s.pairs_.size() : 0));
     std::size_t nt = 0;
     for (std::size_t k = k0; k < k1; ++k) {
-      const CpuSystem::Pair& pr = s.pairs_[k];
-      const std::uint32_t i = pr.i, j = pr.j;
-      const Vec3 d = s.x_[i] - s.x_[j];
-      const double rs = s.radius_[i] + s.radius_[j];
-      if (!SpheresTouchT<double>(d, rs)) {
-        // Separated: history dropped, slots zero. A pair that was already inactive has zero
-        // slots and spring, so nothing is written.
-        if (s.pair_active_[k]) {
-          const std::size_t slot = 2 * (s.bond_slots_ + k);
-          s.pair_active_[k] = 0;
-          s.pair_spring_[k] = Vec3{};
-          s.slot_f_[slot] = s.slot_m_[slot] = s.slot_f_[slot + 1] = s.slot_m_[slot + 1] = Vec3{};
+      const std::size_t slot = slot0 + 2 * k;
+      std::uint32_t i, j = 0;
+      // Columns kDx..kRs: d = x_i − x_j and r_i + r_j of a sphere pair, or n and ξ of a wall.
+      Vec3 d, vj, wj, sp;
+      double rs, rj, reff, meff;
+      if constexpr (kWall) {
+        const CpuSystem::WallPair& wp = s.wall_pairs_[k];
+        i = wp.i;
+        rs = s.WallOverlap(wp.wall, i, &d);
+        if (!(rs > 0.0)) {
+          s.wall_spring_[k] = Vec3{};
+          s.wall_counted_[k] = 0;
+          s.slot_f_[slot] = s.slot_m_[slot] = Vec3{};
+          continue;
         }
-        continue;
+        const CpuWall& wall = s.walls_[wp.wall];
+        // WallKinematics: r_j = 0, r* = r_i, m* = m_i, the plane's velocity, no spin.
+        rj = 0.0;
+        reff = s.radius_[i];
+        meff = s.mass_[i];
+        vj = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
+        sp = s.wall_spring_[k];
+        prm[nt] = &s.pw_params_[wp.wall * s.n_materials_ + s.material_[i]];
+      } else {
+        const CpuSystem::Pair& pr = s.pairs_[k];
+        i = pr.i;
+        j = pr.j;
+        d = s.x_[i] - s.x_[j];
+        rs = s.radius_[i] + s.radius_[j];
+        if (!SpheresTouchT<double>(d, rs)) {
+          // Separated: history dropped, slots zero. A pair that was already inactive has
+          // zero slots and spring, so nothing is written.
+          if (s.pair_active_[k]) {
+            s.pair_active_[k] = 0;
+            s.pair_spring_[k] = Vec3{};
+            s.slot_f_[slot] = s.slot_m_[slot] = s.slot_f_[slot + 1] = s.slot_m_[slot + 1] = Vec3{};
+          }
+          continue;
+        }
+        rj = s.radius_[j];
+        reff = s.pair_reff_[k];
+        meff = s.pair_meff_[k];
+        vj = s.v_[j];
+        wj = s.w_[j];
+        sp = s.pair_spring_[k];
+        prm[nt] = &s.pp_params_[s.pair_param_[k]];
       }
-      const Vec3 vi = s.v_[i], wi = s.w_[i], vj = s.v_[j], wj = s.w_[j], sp = s.pair_spring_[k];
-      const double row[kColumns] = {d.x,
-                                    d.y,
-                                    d.z,
-                                    rs,
-                                    s.radius_[i],
-                                    s.radius_[j],
-                                    s.pair_reff_[k],
-                                    s.pair_meff_[k],
-                                    vi.x,
-                                    vi.y,
-                                    vi.z,
-                                    wi.x,
-                                    wi.y,
-                                    wi.z,
-                                    vj.x,
-                                    vj.y,
-                                    vj.z,
-                                    wj.x,
-                                    wj.y,
-                                    wj.z,
-                                    sp.x,
-                                    sp.y,
-                                    sp.z};
+      const Vec3 vi = s.v_[i], wi = s.w_[i];
+      const double row[kColumns] = {d.x,  d.y,  d.z,  rs,   s.radius_[i], rj,   reff, meff,
+                                    vi.x, vi.y, vi.z, wi.x, wi.y,         wi.z, vj.x, vj.y,
+                                    vj.z, wj.x, wj.y, wj.z, sp.x,         sp.y, sp.z};
       for (int c = 0; c < kColumns; ++c) col[c][nt] = row[c];
       idx[nt++] = static_cast<std::uint32_t>(k);
     }
@@ -233,28 +249,35 @@ struct CpuKernels {
     for (std::size_t t = nt; t < packed; ++t) {  // padding: copies of the last touching pair
       for (int c = 0; c < kColumns; ++c) col[c][t] = col[c][nt - 1];
       idx[t] = idx[nt - 1];
+      prm[t] = prm[nt - 1];
     }
     const double warn = s.rules_.overlap_warning_ratio;
     for (std::size_t t0 = 0; t0 < packed; t0 += W) {
       auto ld = [&](int c) { return P::Load(&col[c][t0]); };
       auto ld3 = [&](int c) { return V3Generic<P>{ld(c), ld(c + 1), ld(c + 2)}; };
       ContactKinematicsT<P> c;
-      SphereNormalOverlapT<P>(ld3(kDx), ld(kRs), &c.n, &c.overlap);
+      P ratio;
       c.r_i = ld(kRi);
       c.r_j = ld(kRj);
+      if constexpr (kWall) {
+        c.n = ld3(kDx);
+        c.overlap = ld(kRs);
+        ratio = c.overlap / c.r_i;
+      } else {
+        SphereNormalOverlapT<P>(ld3(kDx), ld(kRs), &c.n, &c.overlap);
+        ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);  // ξ/r_min, as std::min
+      }
       c.r_eff = ld(kReff);
       c.m_eff = ld(kMeff);
       c.v_i = ld3(kVix);
       c.w_i = ld3(kWix);
       c.v_j = ld3(kVjx);
       c.w_j = ld3(kWjx);
-      // ξ/r_min, as std::min(r_i, r_j).
-      const P ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);
       ContactParamsT<P> p;
       p.tangential_limit = s.rules_.tangential_limit;
       p.arm = s.rules_.contact_arm;
       for (int l = 0; l < W; ++l) {
-        const ContactParams& q = s.pp_params_[s.pair_param_[idx[t0 + l]]];
+        const ContactParams& q = *prm[t0 + l];
         p.e_star.v[l] = q.e_star;
         p.g_star.v[l] = q.g_star;
         p.alpha.v[l] = q.alpha;
@@ -267,20 +290,29 @@ struct CpuKernels {
       const int lanes = static_cast<int>(std::min<std::size_t>(W, nt - t0));
       for (int l = 0; l < lanes; ++l) {
         const std::size_t k = idx[t0 + l];
-        const std::size_t slot = 2 * (s.bond_slots_ + k);
+        const std::size_t slot = slot0 + 2 * k;
         tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
-        std::uint8_t flags = s.pair_active_[k] | CpuSystem::kActive;
-        if (ratio.v[l] > warn && !(flags & CpuSystem::kOverlapCounted)) {
-          flags |= CpuSystem::kOverlapCounted;
-          ++tally->contacts;
-        }
-        s.pair_active_[k] = flags;
-        s.pair_spring_[k] = {spring.x.v[l], spring.y.v[l], spring.z.v[l]};
+        const Vec3 sp{spring.x.v[l], spring.y.v[l], spring.z.v[l]};
         const Vec3 f{out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]};
         s.slot_f_[slot] = f;
         s.slot_m_[slot] = {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]};
-        s.slot_f_[slot + 1] = -f;
-        s.slot_m_[slot + 1] = {out.moment_j.x.v[l], out.moment_j.y.v[l], out.moment_j.z.v[l]};
+        if constexpr (kWall) {
+          if (ratio.v[l] > warn && !s.wall_counted_[k]) {
+            s.wall_counted_[k] = CpuSystem::kOverlapCounted;
+            ++tally->contacts;
+          }
+          s.wall_spring_[k] = sp;
+        } else {
+          std::uint8_t flags = s.pair_active_[k] | CpuSystem::kActive;
+          if (ratio.v[l] > warn && !(flags & CpuSystem::kOverlapCounted)) {
+            flags |= CpuSystem::kOverlapCounted;
+            ++tally->contacts;
+          }
+          s.pair_active_[k] = flags;
+          s.pair_spring_[k] = sp;
+          s.slot_f_[slot + 1] = -f;
+          s.slot_m_[slot + 1] = {out.moment_j.x.v[l], out.moment_j.y.v[l], out.moment_j.z.v[l]};
+        }
       }
     }
   }
@@ -295,18 +327,17 @@ struct CpuKernels {
       CpuSystem& s, std::size_t b) {
     return BondBlock<D8>(s, b);
   }
-  __attribute__((flatten)) static void PairBaseline(CpuSystem& s, std::size_t c,
-                                                    CpuSystem::OverlapTally* t) {
-    PairChunk<D4>(s, c, t);
+#define BPMCAL_CONTACT_KERNELS(name, attrs, pack)                                         \
+  attrs static void Pair##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
+    ContactChunk<pack, false>(s, c, t);                                                   \
+  }                                                                                       \
+  attrs static void Wall##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
+    ContactChunk<pack, true>(s, c, t);                                                    \
   }
-  __attribute__((flatten, target("avx2"))) static void PairAvx2(CpuSystem& s, std::size_t c,
-                                                                CpuSystem::OverlapTally* t) {
-    PairChunk<D4>(s, c, t);
-  }
-  __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))) static void PairAvx512(
-      CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) {
-    PairChunk<D8>(s, c, t);
-  }
+  BPMCAL_CONTACT_KERNELS(Baseline, __attribute__((flatten)), D4)
+  BPMCAL_CONTACT_KERNELS(Avx2, __attribute__((flatten, target("avx2"))), D4)
+  BPMCAL_CONTACT_KERNELS(Avx512, __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))), D8)
+#undef BPMCAL_CONTACT_KERNELS
 };
 
 void CpuSystem::SelectKernels() {
@@ -315,15 +346,18 @@ void CpuSystem::SelectKernels() {
     case CpuKernelIsa::kAvx512:
       bond_kernel_ = &CpuKernels::BondAvx512;
       pair_kernel_ = &CpuKernels::PairAvx512;
+      wall_kernel_ = &CpuKernels::WallAvx512;
       break;
     case CpuKernelIsa::kAvx2:
       bond_kernel_ = &CpuKernels::BondAvx2;
       pair_kernel_ = &CpuKernels::PairAvx2;
+      wall_kernel_ = &CpuKernels::WallAvx2;
       break;
     default:
       isa_ = CpuKernelIsa::kBaseline;
       bond_kernel_ = &CpuKernels::BondBaseline;
       pair_kernel_ = &CpuKernels::PairBaseline;
+      wall_kernel_ = &CpuKernels::WallBaseline;
       break;
   }
 }

@@ -6,7 +6,15 @@
 //
 // Sqrt loops over the lanes; with -fno-math-errno (set for solver/backend/cpu) the compiler
 // turns it into one vector square root.
+//
+// Masks. A 4-wide mask is a vector of all-ones/zero lanes. GCC 12 scalarises 8-wide vector
+// masks that are combined with & | ~ (one compare and branch per lane), so the 8-wide mask is
+// AVX-512's own 8-bit mask, made and used by AVX-512 instructions: the D8 compares and Select
+// carry target("avx512f") and can only be used inside functions built for AVX-512 (the
+// kernels.cc AVX-512 kernels; tests check __builtin_cpu_supports first).
 #pragma once
+
+#include <immintrin.h>
 
 #include <cmath>
 #include <cstring>
@@ -54,6 +62,11 @@ struct MPack {
     for (int l = 0; l < W; ++l) a |= v[l];
     return a != 0;
   }
+};
+template <>
+struct MPack<8> {
+  __mmask8 m;
+  bool Any() const { return m != 0; }
 };
 using D4 = DPack<4>;
 using M4 = MPack<4>;
@@ -152,6 +165,29 @@ template <int W>
 inline MPack<W> operator==(DPack<W> a, double b) {
   return {a.v == b};
 }
+
+// 8-wide masks (see the file comment). _CMP_*_OQ: ordered, quiet, as the C++ operators.
+#define BPMCAL_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl")))
+#define BPMCAL_CMP8(op, pred)                                           \
+  BPMCAL_AVX512 inline MPack<8> operator op(DPack<8> a, DPack<8> b) {   \
+    return {_mm512_cmp_pd_mask(__m512d(a.v), __m512d(b.v), pred)};      \
+  }                                                                     \
+  BPMCAL_AVX512 inline MPack<8> operator op(DPack<8> a, double b) {     \
+    return {_mm512_cmp_pd_mask(__m512d(a.v), _mm512_set1_pd(b), pred)}; \
+  }
+BPMCAL_CMP8(<, _CMP_LT_OQ)
+BPMCAL_CMP8(>, _CMP_GT_OQ)
+BPMCAL_CMP8(<=, _CMP_LE_OQ)
+BPMCAL_CMP8(>=, _CMP_GE_OQ)
+BPMCAL_CMP8(==, _CMP_EQ_OQ)
+#undef BPMCAL_CMP8
+BPMCAL_AVX512 inline DPack<8> Select(MPack<8> c, DPack<8> a, DPack<8> b) {
+  return DPack<8>(DPack<8>::Raw(_mm512_mask_blend_pd(c.m, __m512d(b.v), __m512d(a.v))));
+}
+inline MPack<8> And(MPack<8> a, MPack<8> b) { return {static_cast<__mmask8>(a.m & b.m)}; }
+inline MPack<8> Or(MPack<8> a, MPack<8> b) { return {static_cast<__mmask8>(a.m | b.m)}; }
+inline MPack<8> Not(MPack<8> a) { return {static_cast<__mmask8>(~a.m)}; }
+#undef BPMCAL_AVX512
 
 template <int W>
 inline DPack<W> Select(MPack<W> c, DPack<W> a, DPack<W> b) {

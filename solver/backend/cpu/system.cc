@@ -195,38 +195,12 @@ bool CpuSystem::ContactBlocked(std::int32_t bond) const {
   return bond >= 0 && BondBlocksContact(rules_.bonded_contact, static_cast<int>(bond_.state[bond]));
 }
 
-__attribute__((flatten)) void CpuSystem::ComputeWallPair(std::size_t k, OverlapTally* tally) {
-  const WallPair& wp = wall_pairs_[k];
-  const std::size_t s = 2 * (bond_slots_ + pairs_.size() + k);
-  Vec3 normal;
-  const double overlap = WallOverlap(wp.wall, wp.i, &normal);
-  if (!(overlap > 0.0)) {
-    wall_spring_[k] = Vec3{};
-    wall_counted_[k] = 0;
-    slot_f_[s] = slot_m_[s] = Vec3{};
-    return;
-  }
-  const std::uint32_t i = wp.i;
-  const double ratio = overlap / radius_[i];
-  tally->max_ratio = std::max(tally->max_ratio, ratio);
-  if (ratio > rules_.overlap_warning_ratio && !wall_counted_[k]) {
-    wall_counted_[k] = kOverlapCounted;
-    ++tally->contacts;
-  }
-  const CpuWall& wall = walls_[wp.wall];
-  const ContactKinematics c = WallKinematics(normal, overlap, radius_[i], mass_[i], v_[i], w_[i],
-                                             wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{});
-  const ContactLoads l = HertzMindlinContact(pw_params_[wp.wall * n_materials_ + material_[i]], c,
-                                             history_dt_, &wall_spring_[k]);
-  slot_f_[s] = l.force_i;
-  slot_m_[s] = l.moment_i;
-}
-
 void CpuSystem::LoadsInRegion() {
   const std::int64_t nblocks = static_cast<std::int64_t>(bond_slots_ / kBondBlock);
   const std::int64_t nchunks =
       static_cast<std::int64_t>((pairs_.size() + kPairChunk - 1) / kPairChunk);
-  const std::int64_t nw = static_cast<std::int64_t>(wall_pairs_.size());
+  const std::int64_t nwchunks =
+      static_cast<std::int64_t>((wall_pairs_.size() + kPairChunk - 1) / kPairChunk);
   const std::int64_t n = static_cast<std::int64_t>(x_.size());
   // Each thread tallies into its own (cache-line aligned) slot; max and sum are
   // order-independent, so the report does not depend on the thread count.
@@ -236,7 +210,7 @@ void CpuSystem::LoadsInRegion() {
 #pragma omp for schedule(static) nowait
   for (std::int64_t c = 0; c < nchunks; ++c) pair_kernel_(*this, c, tally);
 #pragma omp for schedule(static)
-  for (std::int64_t k = 0; k < nw; ++k) ComputeWallPair(k, tally);
+  for (std::int64_t c = 0; c < nwchunks; ++c) wall_kernel_(*this, c, tally);
     // Fixed-order reduction per particle (see the header's determinism note); the enclosing
     // region's closing barrier ends it.
 #pragma omp for schedule(static) nowait

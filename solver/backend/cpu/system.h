@@ -134,7 +134,6 @@ class CpuSystem {
     double max_ratio = 0.0;
     std::uint64_t contacts = 0;
   };
-  void ComputeWallPair(std::size_t k, OverlapTally* tally);
   double WallOverlap(std::size_t w, std::size_t i, Vec3* normal) const;
 
   // Particles.
@@ -210,10 +209,11 @@ class CpuSystem {
   // The SIMD load kernels (kernels.cc), chosen once in Create for isa_.
   friend struct CpuKernels;
   static constexpr std::size_t kBondBlock = 8;    // bonds per bond-kernel call (8 = one D8)
-  static constexpr std::size_t kPairChunk = 128;  // listed pairs per pair-kernel call
+  static constexpr std::size_t kPairChunk = 128;  // listed (wall) pairs per contact-kernel call
   CpuKernelIsa isa_ = CpuKernelIsa::kBaseline;
   bool (*bond_kernel_)(CpuSystem&, std::size_t block) = nullptr;  // true: a state changed
   void (*pair_kernel_)(CpuSystem&, std::size_t chunk, OverlapTally*) = nullptr;
+  void (*wall_kernel_)(CpuSystem&, std::size_t chunk, OverlapTally*) = nullptr;
   void SelectKernels();
 };
 
