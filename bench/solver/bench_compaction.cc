@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "common/formats/spec_file.h"
+#include "solver/backend/cpu/system.h"
 #include "solver/scenario/run.h"
 
 namespace {
@@ -108,6 +109,13 @@ int main(int argc, char** argv) {
                                             velocity / 10.0);
   sc->mutable_outputs()->set_progress_interval_steps(1000);
 
+  // BPMCAL_CPU_KERNELS=baseline|avx2|avx512 forces the CPU kernels (default: the widest).
+  if (const char* k = std::getenv("BPMCAL_CPU_KERNELS")) {
+    const std::string want = k;
+    bpmcal::SetCpuKernelIsa(want == "baseline" ? bpmcal::CpuKernelIsa::kBaseline
+                            : want == "avx2"   ? bpmcal::CpuKernelIsa::kAvx2
+                                               : bpmcal::CpuKernelIsa::kAvx512);
+  }
   bpmcal::RunOptions opt;
   opt.threads = 1;
   opt.exact_threads = true;
@@ -131,6 +139,7 @@ int main(int argc, char** argv) {
   }
   const auto& f = r->facts();
   std::printf("# %s at %g m/s to %g m, 1 thread\n", path.c_str(), velocity, displacement);
+  std::printf("# device: %s\n", f.device().c_str());
   std::printf("# particles %u, bonds %u, steps %llu, neighbour rebuilds %u, wall %.2f s\n",
               r->structure().particles(), r->structure().bonds(),
               static_cast<unsigned long long>(f.steps()), f.neighbor_rebuilds(), f.wall_time_s());

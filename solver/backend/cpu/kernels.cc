@@ -156,14 +156,19 @@ struct CpuKernels {
     h.state.Store(&a.state[b0]);
     h.plastic.Store(&a.plastic[b0]);
     l.normal_stress.Store(&s.bond_stress_[b0]);
-    for (int lane = 0; lane < P::kWidth; ++lane) {
-      const std::size_t k = 2 * (b0 + lane);
-      const Vec3 f{l.force_i.x.v[lane], l.force_i.y.v[lane], l.force_i.z.v[lane]};
-      s.slot_f_[k] = f;
-      s.slot_f_[k + 1] = -f;
-      s.slot_m_[k] = {l.moment_i.x.v[lane], l.moment_i.y.v[lane], l.moment_i.z.v[lane]};
-      s.slot_m_[k + 1] = {l.moment_j.x.v[lane], l.moment_j.y.v[lane], l.moment_j.z.v[lane]};
-    }
+    const std::size_t bj = s.bond_slots_ + b0;  // the halves on j
+    l.force_i.x.Store(&s.bond_hf_x_[b0]);
+    l.force_i.y.Store(&s.bond_hf_y_[b0]);
+    l.force_i.z.Store(&s.bond_hf_z_[b0]);
+    (-l.force_i.x).Store(&s.bond_hf_x_[bj]);
+    (-l.force_i.y).Store(&s.bond_hf_y_[bj]);
+    (-l.force_i.z).Store(&s.bond_hf_z_[bj]);
+    l.moment_i.x.Store(&s.bond_hm_x_[b0]);
+    l.moment_i.y.Store(&s.bond_hm_y_[b0]);
+    l.moment_i.z.Store(&s.bond_hm_z_[b0]);
+    l.moment_j.x.Store(&s.bond_hm_x_[bj]);
+    l.moment_j.y.Store(&s.bond_hm_y_[bj]);
+    l.moment_j.z.Store(&s.bond_hm_z_[bj]);
     return Not(h.state == state_before).Any();
   }
 
@@ -187,7 +192,7 @@ struct CpuKernels {
     const ContactParams* prm[kStride];
     const std::size_t k0 = chunk * kChunk;
     const std::size_t k1 = std::min(k0 + kChunk, kWall ? s.wall_pairs_.size() : s.pairs_.size());
-    const std::size_t slot0 = 2 * (s.bond_slots_ + (kWall ? s.pairs_.size() : 0));
+    const std::size_t slot0 = kWall ? 2 * s.pairs_.size() : 0;
     std::size_t nt = 0;
     for (std::size_t k = k0; k < k1; ++k) {
       const std::size_t slot = slot0 + 2 * k;

@@ -123,20 +123,18 @@ void CpuSystem::Rebuild() {
   x_build_ = x_;
   wall_point_build_.resize(walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) wall_point_build_[w] = WallPoint(w);
-  const std::size_t slots = 2 * (bond_slots_ + pairs_.size() + wall_pairs_.size());
+  const std::size_t slots = 2 * (pairs_.size() + wall_pairs_.size());
   slot_f_.assign(slots, Vec3{});
   slot_m_.assign(slots, Vec3{});
   BuildIncidence();
 }
 
 void CpuSystem::BuildIncidence() {
+  // Contacts only (the bond incidence is fixed, built in Create); each particle's pairs
+  // ascending, then its walls ascending.
   const std::size_t n = x_.size();
-  const std::size_t nb = bond_i_.size(), nbs = bond_slots_, np = pairs_.size();
+  const std::size_t np = pairs_.size();
   std::vector<std::uint32_t> count(n + 1, 0);
-  for (std::size_t b = 0; b < nb; ++b) {
-    ++count[bond_i_[b] + 1];
-    ++count[bond_j_[b] + 1];
-  }
   for (const Pair& p : pairs_) {
     ++count[p.i + 1];
     ++count[p.j + 1];
@@ -146,17 +144,12 @@ void CpuSystem::BuildIncidence() {
   for (std::size_t i = 0; i < n; ++i) inc_start_[i + 1] = inc_start_[i] + count[i + 1];
   inc_.resize(inc_start_[n]);
   std::vector<std::uint32_t> fill(inc_start_.begin(), inc_start_.end() - 1);
-  // Order of each particle's entries: bonds ascending, pairs ascending, walls ascending.
-  for (std::size_t b = 0; b < nb; ++b) {
-    inc_[fill[bond_i_[b]]++] = static_cast<std::uint32_t>(2 * b);
-    inc_[fill[bond_j_[b]]++] = static_cast<std::uint32_t>(2 * b + 1);
-  }
   for (std::size_t k = 0; k < np; ++k) {
-    inc_[fill[pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nbs + k));
-    inc_[fill[pairs_[k].j]++] = static_cast<std::uint32_t>(2 * (nbs + k) + 1);
+    inc_[fill[pairs_[k].i]++] = static_cast<std::uint32_t>(2 * k);
+    inc_[fill[pairs_[k].j]++] = static_cast<std::uint32_t>(2 * k + 1);
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-    inc_[fill[wall_pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (nbs + np + k));
+    inc_[fill[wall_pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (np + k));
   }
 }
 

@@ -21,9 +21,10 @@ void CpuSystem::ReadBonds(std::vector<BondRecord>* out) const {
     r.i = bond_i_[b];
     r.j = bond_j_[b];
     r.state = bond_state(b);
-    r.force_i = slot_f_[2 * b];
-    r.moment_i = slot_m_[2 * b];
-    r.moment_j = slot_m_[2 * b + 1];
+    const std::size_t j = bond_slots_ + b;  // the half on j
+    r.force_i = {bond_hf_x_[b], bond_hf_y_[b], bond_hf_z_[b]};
+    r.moment_i = {bond_hm_x_[b], bond_hm_y_[b], bond_hm_z_[b]};
+    r.moment_j = {bond_hm_x_[j], bond_hm_y_[j], bond_hm_z_[j]};
     r.normal_strain = (Norm(x_[r.i] - x_[r.j]) - bond_.l0[b]) * bond_.inv_l0[b];
     r.normal_stress_pa = bond_stress_[b];
   }
@@ -51,9 +52,9 @@ void CpuSystem::ReadContacts(std::vector<ContactRecord>* out) const {
     Vec3 n;
     double overlap = 0.0;
     if (!SpherePairOverlap(x_[p.i], x_[p.j], radius_[p.i], radius_[p.j], &n, &overlap)) continue;
-    add(p.i, static_cast<std::int32_t>(p.j), -1, n, overlap, 2 * (bond_slots_ + k));
+    add(p.i, static_cast<std::int32_t>(p.j), -1, n, overlap, 2 * k);
   }
-  const std::size_t base = 2 * (bond_slots_ + pairs_.size());
+  const std::size_t base = 2 * pairs_.size();
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     const WallPair& wp = wall_pairs_[k];
     Vec3 n;

@@ -69,6 +69,10 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   s->bond_pi_.assign(s->bond_slots_, 0);
   s->bond_pj_.assign(s->bond_slots_, 0);
   s->bond_stress_.assign(s->bond_slots_, 0.0);
+  for (std::vector<double>* v : {&s->bond_hf_x_, &s->bond_hf_y_, &s->bond_hf_z_, &s->bond_hm_x_,
+                                 &s->bond_hm_y_, &s->bond_hm_z_}) {
+    v->assign(2 * s->bond_slots_, 0.0);
+  }
   s->block_changed_.assign(s->bond_slots_ / kBondBlock, 0);
   for (std::size_t b = nb; b < s->bond_slots_; ++b) {  // padding: removed, never referenced
     s->bond_.state[b] = kBondRemoved;
@@ -98,6 +102,19 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
     s->bond_pj_[b] = j;
     ++degree[i + 1];
     ++degree[j + 1];
+  }
+  // Bond incidence: particle -> its halves, bonds ascending (fixed for the run).
+  s->bond_inc_start_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    s->bond_inc_start_[i + 1] = s->bond_inc_start_[i] + degree[i + 1];
+  }
+  s->bond_inc_.resize(s->bond_inc_start_[n]);
+  {
+    std::vector<std::uint32_t> at(s->bond_inc_start_.begin(), s->bond_inc_start_.end() - 1);
+    for (std::size_t b = 0; b < nb; ++b) {
+      s->bond_inc_[at[spec.bonds.i[b]]++] = static_cast<std::uint32_t>(b);
+      s->bond_inc_[at[spec.bonds.j[b]]++] = static_cast<std::uint32_t>(s->bond_slots_ + b);
+    }
   }
   s->bond_start_.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) s->bond_start_[i + 1] = s->bond_start_[i] + degree[i + 1];
@@ -216,6 +233,11 @@ void CpuSystem::LoadsInRegion() {
 #pragma omp for schedule(static) nowait
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f, m;
+    for (std::uint32_t e = bond_inc_start_[i]; e < bond_inc_start_[i + 1]; ++e) {
+      const std::uint32_t h = bond_inc_[e];
+      f += Vec3{bond_hf_x_[h], bond_hf_y_[h], bond_hf_z_[h]};
+      m += Vec3{bond_hm_x_[h], bond_hm_y_[h], bond_hm_z_[h]};
+    }
     for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
       f += slot_f_[inc_[e]];
       m += slot_m_[inc_[e]];
@@ -237,7 +259,7 @@ void CpuSystem::FinishLoads() {
     }
   }
   for (Vec3& wf : wall_force_) wf = Vec3{};
-  const std::size_t base = 2 * (bond_slots_ + pairs_.size());
+  const std::size_t base = 2 * pairs_.size();
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     wall_force_[wall_pairs_[k].wall] -= slot_f_[base + 2 * k];
   }

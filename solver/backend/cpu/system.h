@@ -5,8 +5,8 @@
 // grow only at a neighbour rebuild.
 //
 // Determinism: every interaction (bond, particle pair, particle–wall pair) writes its loads
-// into its own slots; each particle then sums its slots in a fixed order (a CSR incidence
-// list: bonds ascending, then pairs ascending (i, j), then walls ascending). No atomics, no
+// into its own slots; each particle then sums its slots in a fixed order (CSR incidence
+// lists: bonds ascending, then pairs ascending (i, j), then walls ascending). No atomics, no
 // thread-order-dependent sums, so any OpenMP thread count gives the same bits.
 //
 // The formulas are the shared solver/model/ functions (the CUDA backend compiles the same ones):
@@ -153,8 +153,14 @@ class CpuSystem {
     void Resize(std::size_t n);
   };
   BondArrays bond_;
-  std::size_t bond_slots_ = 0;  // padded bond count: pair slots start at 2 bond_slots_
+  std::size_t bond_slots_ = 0;                    // padded bond count
   std::vector<std::uint32_t> bond_pi_, bond_pj_;  // padded copies of bond_i_, bond_j_
+  // Bond half-loads, structure of arrays (so the kernel stores whole packs): half h = b on i,
+  // h = bond_slots_ + b on j; force (on j: −F, stored negated so that the particle sums add
+  // exactly the values they did when bonds had Vec3 slots) and moment components.
+  std::vector<double> bond_hf_x_, bond_hf_y_, bond_hf_z_, bond_hm_x_, bond_hm_y_, bond_hm_z_;
+  // Static CSR: particle -> its bond halves h, bonds ascending.
+  std::vector<std::uint32_t> bond_inc_start_, bond_inc_;
   std::vector<double> bond_stress_;
   BondParams bond_params_;
   // bond_of_[bond_start_[i] ..): (partner, bond index) of particle i, partner ascending.
@@ -182,10 +188,10 @@ class CpuSystem {
   std::vector<WallPair> wall_pairs_;
   std::vector<Vec3> wall_spring_;
   std::vector<std::uint8_t> wall_counted_;  // kOverlapCounted per wall pair
-  // Load slots: interaction k owns half-loads 2k (on its i) and 2k + 1 (on its j); bonds
-  // first, then pairs, then wall pairs (whose j half is unused).
+  // Contact load slots: interaction k owns half-loads 2k (on its i) and 2k + 1 (on its j);
+  // pairs first, then wall pairs (whose j half is unused).
   std::vector<Vec3> slot_f_, slot_m_;
-  std::vector<std::uint32_t> inc_start_, inc_;  // CSR: particle -> its half-load slots
+  std::vector<std::uint32_t> inc_start_, inc_;  // CSR: particle -> its contact slots
   // Walls.
   std::vector<CpuWall> walls_;
   std::vector<Vec3> wall_point_build_, wall_force_;
