@@ -112,6 +112,40 @@ struct CpuKernels {
     }
     return r;
   }
+  // GCC 12 warns about the deliberately undefined upper halves inside its own intrinsics
+  // (avx512fintrin.h, a known false positive).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  // 8 lanes: one masked 3-double load per lane and an 8 x 4 transpose (19 instructions
+  // instead of ~70 lane inserts; the masked load never touches memory past the Vec3).
+  __attribute__((target("avx512f,avx512dq,avx512vl"))) static V3Generic<D8> Gather8(
+      const std::vector<Vec3>& a, const std::uint32_t* idx) {
+    static_assert(sizeof(Vec3) == 3 * sizeof(double));
+    const double* base = &a[0].x;
+#define row(l) _mm256_maskz_loadu_pd(0x7, base + 3 * std::size_t{idx[l]})
+    // z0 = [l0 | l2], z1 = [l1 | l3], z2 = [l4 | l6], z3 = [l5 | l7], each lane (x, y, z, 0).
+    const __m512d z0 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(0)), row(2), 1);
+    const __m512d z1 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(1)), row(3), 1);
+    const __m512d z2 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(4)), row(6), 1);
+    const __m512d z3 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(5)), row(7), 1);
+#undef row
+    const __m512d t0 = _mm512_unpacklo_pd(z0, z1);  // x0 x1 z0 z1 x2 x3 z2 z3
+    const __m512d t1 = _mm512_unpackhi_pd(z0, z1);  // y0 y1 0 0 y2 y3 0 0
+    const __m512d t2 = _mm512_unpacklo_pd(z2, z3);  // x4 x5 z4 z5 x6 x7 z6 z7
+    const __m512d t3 = _mm512_unpackhi_pd(z2, z3);  // y4 y5 0 0 y6 y7 0 0
+    return {D8(D8::Raw(_mm512_shuffle_f64x2(t0, t2, 0x88))),
+            D8(D8::Raw(_mm512_shuffle_f64x2(t1, t3, 0x88))),
+            D8(D8::Raw(_mm512_shuffle_f64x2(t0, t2, 0xDD)))};
+  }
+#pragma GCC diagnostic pop
+  template <class P>
+  static V3Generic<P> GatherPack(const std::vector<Vec3>& a, const std::uint32_t* idx) {
+    if constexpr (P::kWidth == 8) {
+      return Gather8(a, idx);
+    } else {
+      return Gather<P>(a, idx);
+    }
+  }
 
   // Bonds b0 .. b0 + W − 1. True if a bond's state changed.
   template <class P>
@@ -140,9 +174,10 @@ struct CpuKernels {
     const P state_before = P::Load(&a.state[b0]);
     h.state = state_before;
     h.plastic = P::Load(&a.plastic[b0]);
-    const BondLoadsT<P> l = BeamBondT<P>(
-        s.bond_params_, sh, Gather<P>(s.x_, pi), Gather<P>(s.x_, pj), Gather<P>(s.v_, pi),
-        Gather<P>(s.v_, pj), Gather<P>(s.w_, pi), Gather<P>(s.w_, pj), s.history_dt_, &h);
+    const BondLoadsT<P> l =
+        BeamBondT<P>(s.bond_params_, sh, GatherPack<P>(s.x_, pi), GatherPack<P>(s.x_, pj),
+                     GatherPack<P>(s.v_, pi), GatherPack<P>(s.v_, pj), GatherPack<P>(s.w_, pi),
+                     GatherPack<P>(s.w_, pj), s.history_dt_, &h);
     h.shear.x.Store(&a.shear_x[b0]);
     h.shear.y.Store(&a.shear_y[b0]);
     h.shear.z.Store(&a.shear_z[b0]);
