@@ -1,0 +1,405 @@
+// The SIMD load kernels of the CPU backend: the bond law on packs of bonds and the contact law
+// on packs of touching particle pairs, each built for three instruction sets (SSE2 and AVX2
+// with 4-wide packs, AVX-512 with 8-wide packs; simd.h).
+//
+// Bits. The laws are the shared solver/model/ templates (BeamBondT, HertzMindlinContactT),
+// branch-free, so a lane performs exactly the scalar law's IEEE operations (no FMA:
+// -ffp-contract=off; the correctly rounded vector square root): every instruction set and the
+// scalar law (the CUDA backend) give the same bits. tests/physics/kernel_isa_test.cc runs
+// whole scenes on each and compares them bit for bit.
+//
+// Contacts. A chunk of kPairChunk listed particle pairs (or particle–wall candidates) is
+// processed in two passes: a scalar pass tests which pairs touch (SpheresTouchT; for a wall
+// its overlap, WallOverlap), clears the slots and spring of pairs that separated, and copies
+// what the law needs of each touching pair (d = x_i − x_j or the wall normal and overlap,
+// radii, r*, m*, velocities, spins, spring) into column arrays; the pack pass then loads whole
+// packs from the columns, runs the law and writes each lane's slots and spring. Pairs that do
+// not touch (about 10 % of the list) cost no law evaluation; the tail pack of a chunk is
+// padded with copies of its last pair, whose results are not written.
+//
+// flatten: the law is inlined whole into each instruction set's function, so the packs stay in
+// registers and every inlined helper is compiled for that function's target.
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+
+#include "solver/backend/cpu/simd.h"
+#include "solver/backend/cpu/system.h"
+#include "solver/model/bond.h"
+#include "solver/model/contact.h"
+#include "solver/model/kinematics.h"
+
+namespace bpmcal {
+namespace {
+
+std::atomic<CpuKernelIsa> g_requested_isa{CpuKernelIsa::kAuto};
+
+CpuKernelIsa BestSupported() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl")) {
+    return CpuKernelIsa::kAvx512;
+  }
+  if (__builtin_cpu_supports("avx2")) return CpuKernelIsa::kAvx2;
+  return CpuKernelIsa::kBaseline;
+}
+
+// Columns of the pair pass (kPairChunk touching pairs at most, plus a pack of padding).
+enum PairColumn {
+  kDx,
+  kDy,
+  kDz,
+  kRs,
+  kRi,
+  kRj,
+  kReff,
+  kMeff,
+  kVix,
+  kViy,
+  kViz,
+  kWix,
+  kWiy,
+  kWiz,
+  kVjx,
+  kVjy,
+  kVjz,
+  kWjx,
+  kWjy,
+  kWjz,
+  kSx,
+  kSy,
+  kSz,
+  kColumns
+};
+
+}  // namespace
+
+void SetCpuKernelIsa(CpuKernelIsa isa) { g_requested_isa.store(isa); }
+
+CpuKernelIsa ResolvedCpuKernelIsa() {
+  const CpuKernelIsa best = BestSupported();
+  const CpuKernelIsa want = g_requested_isa.load();
+  if (want == CpuKernelIsa::kAuto) return best;
+  return static_cast<std::uint8_t>(want) <= static_cast<std::uint8_t>(best) ? want : best;
+}
+
+const char* CpuKernelIsaName(CpuKernelIsa isa) {
+  switch (isa) {
+    case CpuKernelIsa::kBaseline:
+      return "baseline";
+    case CpuKernelIsa::kAvx2:
+      return "avx2";
+    case CpuKernelIsa::kAvx512:
+      return "avx512";
+    case CpuKernelIsa::kAuto:
+      break;
+  }
+  return "auto";
+}
+
+struct CpuKernels {
+  static constexpr std::size_t kChunk = CpuSystem::kPairChunk;
+  static constexpr std::size_t kStride = kChunk + 8;  // room for one padded pack of 8
+
+  template <class P>
+  static V3Generic<P> Gather(const std::vector<Vec3>& a, const std::uint32_t* idx) {
+    V3Generic<P> r;
+    for (int l = 0; l < P::kWidth; ++l) {
+      const Vec3& p = a[idx[l]];
+      r.x.v[l] = p.x;
+      r.y.v[l] = p.y;
+      r.z.v[l] = p.z;
+    }
+    return r;
+  }
+  // GCC 12 warns about the deliberately undefined upper halves inside its own intrinsics
+  // (avx512fintrin.h, a known false positive).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  // 8 lanes: one masked 3-double load per lane and an 8 x 4 transpose (19 instructions
+  // instead of ~70 lane inserts; the masked load never touches memory past the Vec3).
+  __attribute__((target("avx512f,avx512dq,avx512vl"))) static V3Generic<D8> Gather8(
+      const std::vector<Vec3>& a, const std::uint32_t* idx) {
+    static_assert(sizeof(Vec3) == 3 * sizeof(double));
+    const double* base = &a[0].x;
+#define row(l) _mm256_maskz_loadu_pd(0x7, base + 3 * std::size_t{idx[l]})
+    // z0 = [l0 | l2], z1 = [l1 | l3], z2 = [l4 | l6], z3 = [l5 | l7], each lane (x, y, z, 0).
+    const __m512d z0 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(0)), row(2), 1);
+    const __m512d z1 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(1)), row(3), 1);
+    const __m512d z2 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(4)), row(6), 1);
+    const __m512d z3 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(5)), row(7), 1);
+#undef row
+    const __m512d t0 = _mm512_unpacklo_pd(z0, z1);  // x0 x1 z0 z1 x2 x3 z2 z3
+    const __m512d t1 = _mm512_unpackhi_pd(z0, z1);  // y0 y1 0 0 y2 y3 0 0
+    const __m512d t2 = _mm512_unpacklo_pd(z2, z3);  // x4 x5 z4 z5 x6 x7 z6 z7
+    const __m512d t3 = _mm512_unpackhi_pd(z2, z3);  // y4 y5 0 0 y6 y7 0 0
+    return {D8(D8::Raw(_mm512_shuffle_f64x2(t0, t2, 0x88))),
+            D8(D8::Raw(_mm512_shuffle_f64x2(t1, t3, 0x88))),
+            D8(D8::Raw(_mm512_shuffle_f64x2(t0, t2, 0xDD)))};
+  }
+#pragma GCC diagnostic pop
+  template <class P>
+  static V3Generic<P> GatherPack(const std::vector<Vec3>& a, const std::uint32_t* idx) {
+    if constexpr (P::kWidth == 8) {
+      return Gather8(a, idx);
+    } else {
+      return Gather<P>(a, idx);
+    }
+  }
+
+  // Bonds b0 .. b0 + W − 1. True if a bond's state changed.
+  template <class P>
+  static bool BondPack(CpuSystem& s, std::size_t b0) {
+    const std::uint32_t* pi = &s.bond_pi_[b0];
+    const std::uint32_t* pj = &s.bond_pj_[b0];
+    CpuSystem::BondArrays& a = s.bond_;
+    auto load3 = [&](const std::vector<double>& x, const std::vector<double>& y,
+                     const std::vector<double>& z) {
+      return V3Generic<P>{P::Load(&x[b0]), P::Load(&y[b0]), P::Load(&z[b0])};
+    };
+    BondShapeT<P> sh;
+    sh.l0 = P::Load(&a.l0[b0]);
+    sh.inv_l0 = P::Load(&a.inv_l0[b0]);
+    sh.ea = P::Load(&a.ea[b0]);
+    sh.k_t = P::Load(&a.k_t[b0]);
+    sh.k_tw = P::Load(&a.k_tw[b0]);
+    sh.k_be = P::Load(&a.k_be[b0]);
+    sh.c_n = P::Load(&a.c_n[b0]);
+    sh.c_t = P::Load(&a.c_t[b0]);
+    BondHistoryT<P> h;
+    h.shear = load3(a.shear_x, a.shear_y, a.shear_z);
+    h.twist = P::Load(&a.twist[b0]);
+    h.bend = load3(a.bend_x, a.bend_y, a.bend_z);
+    h.axis = load3(a.axis_x, a.axis_y, a.axis_z);
+    const P state_before = P::Load(&a.state[b0]);
+    h.state = state_before;
+    h.plastic = P::Load(&a.plastic[b0]);
+    const BondLoadsT<P> l =
+        BeamBondT<P>(s.bond_params_, sh, GatherPack<P>(s.x_, pi), GatherPack<P>(s.x_, pj),
+                     GatherPack<P>(s.v_, pi), GatherPack<P>(s.v_, pj), GatherPack<P>(s.w_, pi),
+                     GatherPack<P>(s.w_, pj), s.history_dt_, &h);
+    h.shear.x.Store(&a.shear_x[b0]);
+    h.shear.y.Store(&a.shear_y[b0]);
+    h.shear.z.Store(&a.shear_z[b0]);
+    h.twist.Store(&a.twist[b0]);
+    h.bend.x.Store(&a.bend_x[b0]);
+    h.bend.y.Store(&a.bend_y[b0]);
+    h.bend.z.Store(&a.bend_z[b0]);
+    h.axis.x.Store(&a.axis_x[b0]);
+    h.axis.y.Store(&a.axis_y[b0]);
+    h.axis.z.Store(&a.axis_z[b0]);
+    h.state.Store(&a.state[b0]);
+    h.plastic.Store(&a.plastic[b0]);
+    l.normal_stress.Store(&s.bond_stress_[b0]);
+    const std::size_t bj = s.bond_slots_ + b0;  // the halves on j
+    l.force_i.x.Store(&s.bond_hf_x_[b0]);
+    l.force_i.y.Store(&s.bond_hf_y_[b0]);
+    l.force_i.z.Store(&s.bond_hf_z_[b0]);
+    (-l.force_i.x).Store(&s.bond_hf_x_[bj]);
+    (-l.force_i.y).Store(&s.bond_hf_y_[bj]);
+    (-l.force_i.z).Store(&s.bond_hf_z_[bj]);
+    l.moment_i.x.Store(&s.bond_hm_x_[b0]);
+    l.moment_i.y.Store(&s.bond_hm_y_[b0]);
+    l.moment_i.z.Store(&s.bond_hm_z_[b0]);
+    l.moment_j.x.Store(&s.bond_hm_x_[bj]);
+    l.moment_j.y.Store(&s.bond_hm_y_[bj]);
+    l.moment_j.z.Store(&s.bond_hm_z_[bj]);
+    return Not(h.state == state_before).Any();
+  }
+
+  template <class P>
+  static bool BondBlock(CpuSystem& s, std::size_t block) {
+    bool changed = false;
+    for (std::size_t b0 = CpuSystem::kBondBlock * block; b0 < CpuSystem::kBondBlock * (block + 1);
+         b0 += P::kWidth) {
+      changed = BondPack<P>(s, b0) || changed;
+    }
+    return changed;
+  }
+
+  // Listed particle pairs (kWall false) or particle–wall pairs (kWall true) kChunk chunk ..
+  // kChunk (chunk + 1) − 1 (see the file comment).
+  template <class P, bool kWall>
+  static void ContactChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
+    constexpr int W = P::kWidth;
+    alignas(64) double col[kColumns][kStride];
+    std::uint32_t idx[kStride];
+    const ContactParams* prm[kStride];
+    const std::size_t k0 = chunk * kChunk;
+    const std::size_t k1 = std::min(k0 + kChunk, kWall ? s.wall_pairs_.size() : s.pairs_.size());
+    const std::size_t slot0 = kWall ? 2 * s.pairs_.size() : 0;
+    std::size_t nt = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::size_t slot = slot0 + 2 * k;
+      std::uint32_t i, j = 0;
+      // Columns kDx..kRs: d = x_i − x_j and r_i + r_j of a sphere pair, or n and ξ of a wall.
+      Vec3 d, vj, wj, sp;
+      double rs, rj, reff, meff;
+      if constexpr (kWall) {
+        const CpuSystem::WallPair& wp = s.wall_pairs_[k];
+        i = wp.i;
+        rs = s.WallOverlap(wp.wall, i, &d);
+        if (!(rs > 0.0)) {
+          s.wall_spring_[k] = Vec3{};
+          s.wall_counted_[k] = 0;
+          s.slot_f_[slot] = s.slot_m_[slot] = Vec3{};
+          continue;
+        }
+        const CpuWall& wall = s.walls_[wp.wall];
+        // WallKinematics: r_j = 0, r* = r_i, m* = m_i, the plane's velocity, no spin.
+        rj = 0.0;
+        reff = s.radius_[i];
+        meff = s.mass_[i];
+        vj = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
+        sp = s.wall_spring_[k];
+        prm[nt] = &s.pw_params_[wp.wall * s.n_materials_ + s.material_[i]];
+      } else {
+        const CpuSystem::Pair& pr = s.pairs_[k];
+        i = pr.i;
+        j = pr.j;
+        d = s.x_[i] - s.x_[j];
+        rs = s.radius_[i] + s.radius_[j];
+        if (!SpheresTouchT<double>(d, rs)) {
+          // Separated: history dropped, slots zero. A pair that was already inactive has
+          // zero slots and spring, so nothing is written.
+          if (s.pair_active_[k]) {
+            s.pair_active_[k] = 0;
+            s.pair_spring_[k] = Vec3{};
+            s.slot_f_[slot] = s.slot_m_[slot] = s.slot_f_[slot + 1] = s.slot_m_[slot + 1] = Vec3{};
+          }
+          continue;
+        }
+        rj = s.radius_[j];
+        reff = s.pair_reff_[k];
+        meff = s.pair_meff_[k];
+        vj = s.v_[j];
+        wj = s.w_[j];
+        sp = s.pair_spring_[k];
+        prm[nt] = &s.pp_params_[s.pair_param_[k]];
+      }
+      const Vec3 vi = s.v_[i], wi = s.w_[i];
+      const double row[kColumns] = {d.x,  d.y,  d.z,  rs,   s.radius_[i], rj,   reff, meff,
+                                    vi.x, vi.y, vi.z, wi.x, wi.y,         wi.z, vj.x, vj.y,
+                                    vj.z, wj.x, wj.y, wj.z, sp.x,         sp.y, sp.z};
+      for (int c = 0; c < kColumns; ++c) col[c][nt] = row[c];
+      idx[nt++] = static_cast<std::uint32_t>(k);
+    }
+    if (nt == 0) return;
+    const std::size_t packed = (nt + W - 1) / W * W;
+    for (std::size_t t = nt; t < packed; ++t) {  // padding: copies of the last touching pair
+      for (int c = 0; c < kColumns; ++c) col[c][t] = col[c][nt - 1];
+      idx[t] = idx[nt - 1];
+      prm[t] = prm[nt - 1];
+    }
+    const double warn = s.rules_.overlap_warning_ratio;
+    for (std::size_t t0 = 0; t0 < packed; t0 += W) {
+      auto ld = [&](int c) { return P::Load(&col[c][t0]); };
+      auto ld3 = [&](int c) { return V3Generic<P>{ld(c), ld(c + 1), ld(c + 2)}; };
+      ContactKinematicsT<P> c;
+      P ratio;
+      c.r_i = ld(kRi);
+      c.r_j = ld(kRj);
+      if constexpr (kWall) {
+        c.n = ld3(kDx);
+        c.overlap = ld(kRs);
+        ratio = c.overlap / c.r_i;
+      } else {
+        SphereNormalOverlapT<P>(ld3(kDx), ld(kRs), &c.n, &c.overlap);
+        ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);  // ξ/r_min, as std::min
+      }
+      c.r_eff = ld(kReff);
+      c.m_eff = ld(kMeff);
+      c.v_i = ld3(kVix);
+      c.w_i = ld3(kWix);
+      c.v_j = ld3(kVjx);
+      c.w_j = ld3(kWjx);
+      ContactParamsT<P> p;
+      p.tangential_limit = s.rules_.tangential_limit;
+      p.arm = s.rules_.contact_arm;
+      for (int l = 0; l < W; ++l) {
+        const ContactParams& q = *prm[t0 + l];
+        p.e_star.v[l] = q.e_star;
+        p.g_star.v[l] = q.g_star;
+        p.alpha.v[l] = q.alpha;
+        p.sqrt_kt_kn.v[l] = q.sqrt_kt_kn;
+        p.mu_s.v[l] = q.mu_s;
+        p.mu_r.v[l] = q.mu_r;
+      }
+      V3Generic<P> spring = ld3(kSx);
+      const ContactLoadsT<P> out = HertzMindlinContactT<P>(p, c, s.history_dt_, &spring);
+      const int lanes = static_cast<int>(std::min<std::size_t>(W, nt - t0));
+      for (int l = 0; l < lanes; ++l) {
+        const std::size_t k = idx[t0 + l];
+        const std::size_t slot = slot0 + 2 * k;
+        tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
+        const Vec3 sp{spring.x.v[l], spring.y.v[l], spring.z.v[l]};
+        const Vec3 f{out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]};
+        s.slot_f_[slot] = f;
+        s.slot_m_[slot] = {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]};
+        if constexpr (kWall) {
+          if (ratio.v[l] > warn && !s.wall_counted_[k]) {
+            s.wall_counted_[k] = CpuSystem::kOverlapCounted;
+            ++tally->contacts;
+          }
+          s.wall_spring_[k] = sp;
+        } else {
+          std::uint8_t flags = s.pair_active_[k] | CpuSystem::kActive;
+          if (ratio.v[l] > warn && !(flags & CpuSystem::kOverlapCounted)) {
+            flags |= CpuSystem::kOverlapCounted;
+            ++tally->contacts;
+          }
+          s.pair_active_[k] = flags;
+          s.pair_spring_[k] = sp;
+          s.slot_f_[slot + 1] = -f;
+          s.slot_m_[slot + 1] = {out.moment_j.x.v[l], out.moment_j.y.v[l], out.moment_j.z.v[l]};
+        }
+      }
+    }
+  }
+
+  __attribute__((flatten)) static bool BondBaseline(CpuSystem& s, std::size_t b) {
+    return BondBlock<D4>(s, b);
+  }
+  __attribute__((flatten, target("avx2"))) static bool BondAvx2(CpuSystem& s, std::size_t b) {
+    return BondBlock<D4>(s, b);
+  }
+  __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))) static bool BondAvx512(
+      CpuSystem& s, std::size_t b) {
+    return BondBlock<D8>(s, b);
+  }
+#define BPMCAL_CONTACT_KERNELS(name, attrs, pack)                                         \
+  attrs static void Pair##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
+    ContactChunk<pack, false>(s, c, t);                                                   \
+  }                                                                                       \
+  attrs static void Wall##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
+    ContactChunk<pack, true>(s, c, t);                                                    \
+  }
+  BPMCAL_CONTACT_KERNELS(Baseline, __attribute__((flatten)), D4)
+  BPMCAL_CONTACT_KERNELS(Avx2, __attribute__((flatten, target("avx2"))), D4)
+  BPMCAL_CONTACT_KERNELS(Avx512, __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))), D8)
+#undef BPMCAL_CONTACT_KERNELS
+};
+
+void CpuSystem::SelectKernels() {
+  isa_ = ResolvedCpuKernelIsa();
+  switch (isa_) {
+    case CpuKernelIsa::kAvx512:
+      bond_kernel_ = &CpuKernels::BondAvx512;
+      pair_kernel_ = &CpuKernels::PairAvx512;
+      wall_kernel_ = &CpuKernels::WallAvx512;
+      break;
+    case CpuKernelIsa::kAvx2:
+      bond_kernel_ = &CpuKernels::BondAvx2;
+      pair_kernel_ = &CpuKernels::PairAvx2;
+      wall_kernel_ = &CpuKernels::WallAvx2;
+      break;
+    default:
+      isa_ = CpuKernelIsa::kBaseline;
+      bond_kernel_ = &CpuKernels::BondBaseline;
+      pair_kernel_ = &CpuKernels::PairBaseline;
+      wall_kernel_ = &CpuKernels::WallBaseline;
+      break;
+  }
+}
+
+}  // namespace bpmcal
