@@ -24,7 +24,7 @@ target_link_libraries(bpmcal_server_queue PUBLIC bpmcal_server_store)
 find_package(NLopt REQUIRED)
 file(GLOB CAMPAIGN_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/campaign/*.cc)
 add_library(bpmcal_server_campaign STATIC ${CAMPAIGN_SRCS})
-target_link_libraries(bpmcal_server_campaign PUBLIC bpmcal_server_queue NLopt::nlopt
+target_link_libraries(bpmcal_server_campaign PUBLIC bpmcal_server_queue bpmcal_formats NLopt::nlopt
                       OpenSSL::Crypto)
 
 file(GLOB SERVICE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cc

@@ -306,7 +306,11 @@ void Worker::RunLease(const v1::Lease& lease, LeaseState& state) {
       Fail(lease, upload.ToString(), /*retryable=*/false);  // the same spec gives the same bits
       return;
     }
-    if (!files.empty()) UploadFiles(lease, files);
+    if (!files.empty() && !UploadFiles(lease, files) && !result->bed_sha256().empty()) {
+      // A bed preparation's product is its file: without it the job has not succeeded.
+      Fail(lease, "the bed file could not be stored in the coordinator", /*retryable=*/true);
+      return;
+    }
     Complete(lease, *std::move(result));
     return;
   }

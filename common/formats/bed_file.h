@@ -25,6 +25,8 @@ namespace bpmcal {
 
 inline constexpr std::uint32_t kBedFileVersion = 1;
 inline constexpr char kBedArtifactKind[] = "packed-bed";
+// The job file (PutJobArtifact name) of a bed preparation job (SimulationSpec.bed_prepare).
+inline constexpr char kBedJobFileName[] = "bed/bed.bpmbed";
 
 // Hex SHA-256 of the deterministic serialization of `spec`: two equal recipes (seed included)
 // have the same hash, so a campaign prepares each (spec, seed) once. Thread-safe.

@@ -310,6 +310,16 @@ absl::Status ValidateScene(const v1::Scene& s, bool needs_wall_law) {
 
 absl::Status ValidateSpec(const v1::SimulationSpec& spec) {
   if (auto st = CheckKnownEnums(spec); !st.ok()) return st;
+  if (spec.has_bed_prepare()) {
+    if (spec.has_scene() || spec.has_scenario() || !spec.bed_sha256().empty()) {
+      return Bad("bed_prepare", "a bed preparation has no scene, scenario or bed_sha256");
+    }
+    absl::Status st = ValidateBedSpec(spec.bed_prepare());
+    if (st.ok()) return st;
+    std::string msg(st.message());
+    if (absl::StartsWith(msg, "bed.")) msg = "bed_prepare." + msg.substr(4);
+    return absl::Status(st.code(), msg);
+  }
   // Before anything proportional to the counts is checked or built (issue 7 item 2).
   if (auto st = CheckResourceLimits(spec); !st.ok()) return st;
   const bool compaction = spec.scenario().protocol_case() == v1::Scenario::kCompaction;
@@ -358,6 +368,26 @@ absl::Status ValidateBedSpec(const v1::BedSpec& spec) {
     return absl::InvalidArgumentError(absl::StrCat("bed.base.", st.message().substr(6)));
   }
   return absl::OkStatus();
+}
+
+absl::Status ValidateBedCompactionTemplate(const v1::SimulationSpec& spec) {
+  if (auto st = CheckKnownEnums(spec); !st.ok()) return st;
+  const v1::Scene& scene = spec.scene();
+  if (scene.particles_size() > 0 || scene.bonds_size() > 0 || scene.walls_size() > 0 ||
+      scene.has_agglomerate()) {
+    return Bad("scene",
+               "must hold only materials and laws (the bed gives particles, bonds, walls)");
+  }
+  if (spec.has_bed_prepare()) return Bad("bed_prepare", "must be unset in a compaction");
+  if (spec.scenario().protocol_case() != v1::Scenario::kCompaction) {
+    return Bad("scenario.compaction", "a bed is compacted: the scenario must be a compaction");
+  }
+  if (auto st = internal::ValidateScene(scene, /*needs_wall_law=*/true); !st.ok()) return st;
+  if (spec.scenario().compaction().piston_material() >=
+      static_cast<std::uint32_t>(scene.materials_size())) {
+    return Bad("scenario.compaction.piston_material", "no such material");
+  }
+  return CheckScenario(spec.scenario(), -1);
 }
 
 }  // namespace bpmcal

@@ -30,6 +30,18 @@ absl::Status ValidateSpec(const v1::SimulationSpec& spec);
 // bead). Cost O(1). Thread-safe.
 absl::Status ValidateBedSpec(const v1::BedSpec& spec);
 
+// A bed preparation job (spec.bed_prepare set) is decided by ValidateSpec too: its scene,
+// scenario and bed_sha256 must be unset and the recipe passes ValidateBedSpec, whose messages
+// then start with "bed_prepare." instead of "bed.".
+
+// The rules a compaction of a prepared bed can be held to before the bed exists (a campaign's
+// bed experiment, docs/campaigns.md "Bed experiments"): the scene holds only materials and laws
+// (no particles, bonds, walls, agglomerate), which pass ValidateScene; the scenario is a
+// compaction whose settings pass the scenario checks. Δt against the stability limit needs the
+// bed's particles: ValidateSpec checks it on the merged spec when the job runs. OK or
+// INVALID_ARGUMENT "<field path>: <reason>". O(materials). Thread-safe.
+absl::Status ValidateBedCompactionTemplate(const v1::SimulationSpec& spec);
+
 // INVALID_ARGUMENT naming the first enum field of `message` (recursively, in field-number
 // order, path relative to `message`) whose value the schema does not define: proto3 enums are
 // open, so JSON with a number and the wire accept any value. Thread-safe.

@@ -137,6 +137,10 @@ absl::StatusOr<PruneReport> PruneDatabase(const std::string& db_path, int retain
       absl::StrCat("SELECT sha256 FROM artifacts a WHERE created_ms < ", report.cutoff_ms,
                    " AND NOT EXISTS (SELECT 1 FROM jobs j WHERE j.state IN ", kLiveStates,
                    " AND instr(j.spec, CAST(a.sha256 AS BLOB)) > 0)"
+                   // A bed of a campaign that may still compact it (migrations/0009).
+                   " AND NOT EXISTS (SELECT 1 FROM campaign_beds b JOIN campaigns c ON c.id ="
+                   " b.campaign_id WHERE b.bed_sha256 = a.sha256 AND c.status IN"
+                   " ('running', 'paused'))"
                    // A file of a job that stays (links of pruned jobs go with them).
                    " AND NOT EXISTS (SELECT 1 FROM job_artifacts l WHERE l.sha256 = a.sha256"
                    " AND l.job_id NOT IN (",

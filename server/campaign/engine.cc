@@ -9,6 +9,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/formats/bed_file.h"
+#include "server/campaign/bed_configs.h"
 #include "server/campaign/objective.h"
 #include "server/campaign/optimizer.h"
 #include "server/campaign/parameter_space.h"
@@ -45,6 +47,9 @@ struct CampaignEngine::Run {
   double running_s = 0;
   std::string stop_reason;
   absl::Status error;
+  // Bed experiments: the bed file hash of each configuration, by experiment index (empty for
+  // other experiments). Filled by PrepareBeds before the optimizer starts.
+  std::vector<std::vector<std::string>> beds;
   // Guarded by the engine's mu_.
   bool paused = false;
   bool cancelled = false;
@@ -61,7 +66,12 @@ bool Terminal(v1::JobState s) {
 
 CampaignEngine::CampaignEngine(JobQueue* queue, SqliteStore* store, const Clock* clock,
                                EngineOptions options)
-    : queue_(queue), store_(store), campaigns_(store), clock_(clock), options_(options) {}
+    : queue_(queue),
+      store_(store),
+      campaigns_(store),
+      beds_(store),
+      clock_(clock),
+      options_(options) {}
 
 CampaignEngine::~CampaignEngine() { Shutdown(); }
 
@@ -183,10 +193,14 @@ void CampaignEngine::RunLoop(Run* run) {
     }
     run->started = static_cast<uint32_t>(run->finished.size() + run->running.size());
     const Box box{run->space->start(), run->space->lower(), run->space->upper()};
-    reason = RunOptimizer(run->rec.spec.optimizer(), box,
-                          [this, run](const std::vector<std::vector<double>>& points) {
-                            return EvaluateBatch(run, points);
-                          });
+    if (PrepareBeds(run)) {
+      reason = RunOptimizer(run->rec.spec.optimizer(), box,
+                            [this, run](const std::vector<std::vector<double>>& points) {
+                              return EvaluateBatch(run, points);
+                            });
+    } else {
+      reason = std::string();  // shutdown, cancel or run->error decide below
+    }
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -325,7 +339,8 @@ bool CampaignEngine::Dispatch(Run* run, Pending* p) {
   for (int e = 0; e < spec.experiments_size(); ++e) {
     const v1::CampaignExperiment& ce = spec.experiments(e);
     for (int r = 0; r < ReplicateCount(ce); ++r) {
-      absl::StatusOr<v1::SimulationSpec> sim = BuildScenario(ce, *run->space, p->values, r);
+      const std::string bed = ce.has_beds() ? run->beds[e][r] : std::string();
+      absl::StatusOr<v1::SimulationSpec> sim = BuildScenario(ce, *run->space, p->values, r, bed);
       if (!sim.ok()) {
         run->error = sim.status();
         return false;
@@ -349,6 +364,162 @@ bool CampaignEngine::Dispatch(Run* run, Pending* p) {
   if (absl::Status s = campaigns_.LinkJobs(p->t.trial.id(), links); !s.ok()) {
     run->error = s;
     return false;
+  }
+  return true;
+}
+
+bool CampaignEngine::PrepareBeds(Run* run) {
+  const v1::CampaignSpec& spec = run->rec.spec;
+  const std::string& id = run->rec.id;
+  run->beds.assign(spec.experiments_size(), {});
+  absl::StatusOr<std::vector<CampaignBedRecord>> rows = beds_.List(id);
+  if (!rows.ok()) {
+    run->error = rows.status();
+    return false;
+  }
+  std::map<std::pair<std::string, uint32_t>, CampaignBedRecord> known;
+  for (CampaignBedRecord& r : *rows) known[{r.experiment_id, r.replicate}] = std::move(r);
+  struct Slot {
+    int experiment;
+    CampaignBedRecord rec;
+  };
+  std::vector<Slot> slots;
+  std::map<std::string, size_t> first_of_recipe;  // spec hash -> the slot that prepares it
+  Pending prep;                                   // the preparation jobs, waited for as a trial's
+  for (int e = 0; e < spec.experiments_size(); ++e) {
+    const v1::CampaignExperiment& ce = spec.experiments(e);
+    if (!ce.has_beds()) continue;
+    const int n = ReplicateCount(ce);
+    run->beds[e].resize(n);
+    for (int r = 0; r < n; ++r) {
+      const v1::BedSpec recipe = BedRecipe(ce.beds(), r);
+      CampaignBedRecord rec;
+      if (auto it = known.find({ce.experiment().id(), static_cast<uint32_t>(r)});
+          it != known.end()) {
+        rec = it->second;
+      } else {
+        rec.campaign_id = id;
+        rec.experiment_id = ce.experiment().id();
+        rec.replicate = static_cast<uint32_t>(r);
+        rec.seed = recipe.seed();
+        rec.spec_sha256 = BedSpecHash(recipe);
+      }
+      auto same = first_of_recipe.find(rec.spec_sha256);
+      if (rec.bed_sha256.empty() && same != first_of_recipe.end()) {
+        // The same recipe twice in this campaign (e.g. two probe speeds on one set of beds):
+        // it shares the first slot's job or bed.
+        const CampaignBedRecord& f = slots[same->second].rec;
+        rec.job_id = f.job_id;
+        rec.bed_sha256 = f.bed_sha256;
+        rec.height_m = f.height_m;
+      } else if (rec.bed_sha256.empty() && rec.job_id.empty()) {
+        absl::StatusOr<std::optional<CampaignBedRecord>> stored = beds_.FindStored(rec.spec_sha256);
+        if (!stored.ok()) {
+          run->error = stored.status();
+          return false;
+        }
+        if (stored->has_value()) {  // prepared before (another campaign): never again
+          rec.bed_sha256 = (*stored)->bed_sha256;
+          rec.height_m = (*stored)->height_m;
+        } else {
+          NewJob job;
+          job.name = absl::StrCat(id, "/bed/", ce.experiment().id(), "/", r);
+          job.campaign_id = id;
+          job.requirements = run->rec.requirements;
+          job.max_attempts = spec.max_attempts();
+          job.idempotency_key = job.name;  // a replay finds the job it submitted
+          v1::SimulationSpec sim;
+          *sim.mutable_bed_prepare() = recipe;
+          job.spec_blob = sim.SerializeAsString();
+          absl::StatusOr<JobRecord> submitted = queue_->Submit(std::move(job));
+          if (!submitted.ok()) {
+            run->error = submitted.status();
+            return false;
+          }
+          rec.job_id = submitted->id;
+          spdlog::info("campaign {}: preparing bed {}/{} (seed {}) as job {}", id,
+                       rec.experiment_id, r, rec.seed, rec.job_id);
+        }
+      }
+      if (same == first_of_recipe.end()) {
+        first_of_recipe.emplace(rec.spec_sha256, slots.size());
+        if (rec.bed_sha256.empty()) prep.jobs.push_back(Pending::JobRef{e, rec.job_id});
+      }
+      auto row = known.find({rec.experiment_id, rec.replicate});
+      const bool changed = row == known.end() || row->second.job_id != rec.job_id ||
+                           row->second.bed_sha256 != rec.bed_sha256;
+      if (changed) {
+        if (absl::Status st = beds_.Put(rec, clock_->NowMs()); !st.ok()) {
+          run->error = st;
+          return false;
+        }
+      }
+      slots.push_back(Slot{e, std::move(rec)});
+    }
+  }
+  if (!prep.jobs.empty()) {
+    std::vector<Pending> waiting(1);
+    waiting[0] = std::move(prep);
+    if (!WaitJobs(run, &waiting)) return false;
+    prep = std::move(waiting[0]);
+  }
+  // Each preparation job's outcome: its bed's hash and height, or why it failed.
+  std::map<std::string, std::pair<std::string, double>> bed_of_job;
+  for (const Pending::JobRef& j : prep.jobs) {
+    absl::StatusOr<std::optional<JobRecord>> job = store_->FindJob(j.id);
+    std::string why;
+    if (!job.ok() || !job->has_value()) {
+      why = job.ok() ? "the job is missing" : std::string(job.status().message());
+    } else if ((*job)->state != v1::JOB_STATE_SUCCEEDED) {
+      why = absl::StrCat(v1::JobState_Name((*job)->state), ": ", (*job)->error);
+    } else {
+      absl::StatusOr<StoredResult> stored = store_->GetResult(j.id);
+      v1::SimulationResult result;
+      if (!stored.ok() || !result.ParseFromString(stored->result_blob)) {
+        why = "its result cannot be read";
+      } else if (result.bed_sha256().empty()) {
+        why = "its result names no bed file";
+      } else {
+        absl::StatusOr<bool> file =
+            beds_.JobFileRecorded(j.id, kBedJobFileName, result.bed_sha256());
+        if (!file.ok()) {
+          run->error = file.status();
+          return false;
+        }
+        if (*file) {
+          bed_of_job[j.id] = {result.bed_sha256(), result.bed().height_max_m()};
+        } else {
+          why = absl::StrCat("its bed file ", result.bed_sha256(), " is not stored");
+        }
+      }
+    }
+    if (!why.empty()) {
+      for (const Slot& sl : slots) {
+        if (sl.rec.job_id != j.id) continue;
+        run->error = absl::FailedPreconditionError(absl::StrCat(
+            "spec.experiments[", sl.experiment, "].beds: preparation of configuration ",
+            sl.rec.replicate, " (seed ", sl.rec.seed, ") failed for good: job ", j.id, " ", why));
+        break;
+      }
+      return false;
+    }
+  }
+  for (Slot& sl : slots) {
+    if (sl.rec.bed_sha256.empty()) {
+      auto done = bed_of_job.find(sl.rec.job_id);
+      if (done == bed_of_job.end()) {  // not reachable: every slot without a bed has a job
+        run->error = absl::InternalError(absl::StrCat("bed ", sl.rec.experiment_id, "/",
+                                                      sl.rec.replicate, ": no preparation job"));
+        return false;
+      }
+      sl.rec.bed_sha256 = done->second.first;
+      sl.rec.height_m = done->second.second;
+      if (absl::Status st = beds_.Put(sl.rec, clock_->NowMs()); !st.ok()) {
+        run->error = st;
+        return false;
+      }
+    }
+    run->beds[sl.experiment][sl.rec.replicate] = sl.rec.bed_sha256;
   }
   return true;
 }

@@ -8,6 +8,11 @@
 // (objective.h) and records the trial in one transaction. A point already recorded is answered from
 // memory (memoization by the hash of the point's bits).
 //
+// Bed experiments: before its optimizer starts, a campaign prepares each bed configuration once
+// (a job whose spec is bed_prepare, idempotency key "<campaign>/bed/<experiment>/<r>"), records
+// the bed file's hash in campaign_beds, and every trial's compaction jobs of that experiment
+// name those hashes; a preparation that fails for good fails the campaign.
+//
 // Resume by replay (architecture.md principle 5): on start-up every unfinished campaign's
 // optimizer runs again from the start; calls at recorded points are answered from the store
 // without dispatch, a trial that was running when the coordinator died is re-attached to its
@@ -34,6 +39,7 @@
 #include "bpmcal/v1/campaign.pb.h"
 #include "server/queue/clock.h"
 #include "server/queue/job_queue.h"
+#include "server/store/campaign_beds.h"
 #include "server/store/campaign_store.h"
 
 namespace bpmcal::server::campaign {
@@ -91,6 +97,11 @@ class CampaignEngine {
   struct Pending;
   void StartLocked(CampaignRecord record);
   void RunLoop(Run* run);
+  // Bed experiments (docs/campaigns.md "Bed experiments"): every configuration's bed prepared
+  // once (a bed-prepare job, or a bed already stored for the same recipe) and recorded in
+  // campaign_beds; fills run->beds. False: shutdown or cancel, or run->error (a preparation
+  // that failed for good).
+  bool PrepareBeds(Run* run);
   // One round of the optimizer (optimizer.h): the trials of its new points run at once.
   std::vector<std::optional<double>> EvaluateBatch(Run* run,
                                                    const std::vector<std::vector<double>>& points);
@@ -107,6 +118,7 @@ class CampaignEngine {
   JobQueue* const queue_;
   SqliteStore* const store_;
   CampaignStore campaigns_;
+  CampaignBedStore beds_;
   const Clock* const clock_;
   const EngineOptions options_;
 

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "server/campaign/bed_configs.h"
 #include "server/campaign/field_path.h"
 #include "server/campaign/optimizer.h"
 
@@ -49,6 +50,7 @@ absl::Status CheckCurve(const v1::ExperimentCurve& c, const std::string& at) {
 }  // namespace
 
 int ReplicateCount(const v1::CampaignExperiment& experiment) {
+  if (experiment.has_beds()) return static_cast<int>(BedSeeds(experiment.beds()).size());
   return experiment.replicates().seed_path().empty()
              ? 1
              : std::max(1, experiment.replicates().seeds_size());
@@ -80,7 +82,9 @@ absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec) {
       return Bad(at + "scenario.scenario.compaction", "a campaign's scenario must be a compaction");
     }
     const v1::Replicates& r = ce.replicates();
-    if (!r.seed_path().empty()) {
+    if (ce.has_beds()) {
+      if (absl::Status s = BedExperimentCheck(ce, at); !s.ok()) return s;
+    } else if (!r.seed_path().empty()) {
       if (r.seeds_size() == 0)
         return Bad(at + "replicates.seeds", "at least one seed for seed_path");
       absl::Status s = CheckFieldPath(ce.scenario(), r.seed_path(), FieldKind::kInteger);
@@ -122,9 +126,14 @@ absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec) {
 
 absl::StatusOr<v1::SimulationSpec> BuildScenario(const v1::CampaignExperiment& experiment,
                                                  const ParameterSpace& space,
-                                                 const std::vector<double>& values, int replicate) {
+                                                 const std::vector<double>& values, int replicate,
+                                                 const std::string& bed_sha256) {
   v1::SimulationSpec spec = experiment.scenario();
   if (absl::Status s = space.Apply(values, &spec); !s.ok()) return s;
+  if (experiment.has_beds()) {
+    spec.set_bed_sha256(bed_sha256);
+    return spec;
+  }
   const v1::Replicates& r = experiment.replicates();
   if (!r.seed_path().empty() && replicate < r.seeds_size()) {
     if (absl::Status s = SetIntegerField(&spec, r.seed_path(), r.seeds(replicate)); !s.ok())

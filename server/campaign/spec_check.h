@@ -4,6 +4,7 @@
 // Thread safety: pure functions.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -19,14 +20,19 @@ namespace bpmcal::server::campaign {
 // caller (server/service: the solver's ValidateSpec on BuildScenario's output).
 absl::Status ValidateCampaignSpec(const v1::CampaignSpec& spec);
 
-// The number of replicates of an experiment (seeds, or 1 without seed_path).
+// The number of replicates of an experiment (seeds, or 1 without seed_path; for a bed
+// experiment its configurations, bed_configs.h).
 int ReplicateCount(const v1::CampaignExperiment& experiment);
 
 // The SimulationSpec of replicate `replicate` of `experiment` at parameter values `values`
-// (ParameterSpace::Values order). Errors only for a spec that ValidateCampaignSpec refused.
+// (ParameterSpace::Values order). A bed experiment's replicate compacts the prepared bed
+// `bed_sha256` (the spec names it; the worker merges it), which the caller passes; "" leaves it
+// unset (validation before the beds exist). Errors only for a spec that ValidateCampaignSpec
+// refused.
 absl::StatusOr<v1::SimulationSpec> BuildScenario(const v1::CampaignExperiment& experiment,
                                                  const ParameterSpace& space,
-                                                 const std::vector<double>& values, int replicate);
+                                                 const std::vector<double>& values, int replicate,
+                                                 const std::string& bed_sha256 = "");
 
 // The evaluation budget: stop.max_evaluations, or 200 x free parameters when 0 (fminsearch's
 // default MaxFunEvals).

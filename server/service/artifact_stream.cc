@@ -35,12 +35,17 @@ grpc::Status StreamArtifact(ReadStore* reads, const std::string& sha256,
 }
 
 absl::Status CheckJobArtifactName(const std::string& name) {
-  constexpr char kPrefix[] = "vtk/";
-  if (!absl::StartsWith(name, kPrefix)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("name: must start with \"", kPrefix, "\", got \"", name.substr(0, 64), "\""));
+  // "vtk/": snapshots (worker/vtk_series.h); "bed/": a bed preparation's file
+  // (worker/solver_job.h kBedJobFileName).
+  std::string prefix;
+  for (const char* p : {"vtk/", "bed/"}) {
+    if (absl::StartsWith(name, p)) prefix = p;
   }
-  const std::string file = name.substr(sizeof(kPrefix) - 1);
+  if (prefix.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "name: must start with \"vtk/\" or \"bed/\", got \"", name.substr(0, 64), "\""));
+  }
+  const std::string file = name.substr(prefix.size());
   if (file.empty() || file.size() > 128 || file[0] == '.') {
     return absl::InvalidArgumentError(
         "name: the file name must have 1-128 characters, no leading '.'");
@@ -48,7 +53,10 @@ absl::Status CheckJobArtifactName(const std::string& name) {
   for (char c : file) {
     const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
                     c == '.' || c == '_' || c == '-';
-    if (!ok) return absl::InvalidArgumentError("name: only [A-Za-z0-9._-] after \"vtk/\"");
+    if (!ok) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("name: only [A-Za-z0-9._-] after \"", prefix, "\""));
+    }
   }
   return absl::OkStatus();
 }

@@ -24,7 +24,8 @@ inline constexpr size_t kArtifactChunkBytes = 1u << 20;
 grpc::Status StreamArtifact(ReadStore* reads, const std::string& sha256,
                             grpc::ServerWriter<v1::ArtifactChunk>* writer);
 
-// A job file's name: "vtk/" followed by 1-128 of [A-Za-z0-9._-], not starting with '.', so
+// A job file's name: "vtk/" (snapshots) or "bed/" (a bed preparation's bed file) followed by
+// 1-128 of [A-Za-z0-9._-], not starting with '.', so
 // that a client can write it under its output folder without leaving it. INVALID_ARGUMENT
 // "name: ..." otherwise.
 absl::Status CheckJobArtifactName(const std::string& name);

@@ -3,6 +3,8 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "common/formats/validate.h"
+#include "server/campaign/bed_configs.h"
 #include "server/campaign/parameter_space.h"
 #include "server/campaign/spec_check.h"
 #include "server/service/admission.h"
@@ -30,8 +32,15 @@ absl::Status ValidateScenarios(const v1::CampaignSpec& spec) {
         absl::StatusOr<v1::SimulationSpec> sim =
             campaign::BuildScenario(spec.experiments(e), *space, values, r);
         if (!sim.ok()) return sim.status();
-        absl::Status s =
-            ValidateSimulationSpec(*sim, absl::StrCat("spec.experiments[", e, "].scenario."));
+        const std::string at = absl::StrCat("spec.experiments[", e, "].scenario.");
+        // A bed experiment's compaction is held to what can be known before its beds exist;
+        // each job's merged spec passes ValidateSpec when it runs.
+        if (spec.experiments(e).has_beds()) {
+          absl::Status s = ValidateBedCompactionTemplate(*sim);
+          if (!s.ok()) return absl::Status(s.code(), absl::StrCat(at, s.message()));
+          break;  // the configurations differ only in their beds
+        }
+        absl::Status s = ValidateSimulationSpec(*sim, at);
         if (!s.ok()) return s;
       }
     }
@@ -55,9 +64,11 @@ grpc::Status CalibrationServiceImpl::CreateCampaign(grpc::ServerContext* ctx,
   BPMCAL_CAMPAIGN_PREAMBLE();
   BPMCAL_RETURN_IF_ERROR(CheckKnownEnums(*req));
   if (!req->has_spec()) return ToGrpcStatus(absl::InvalidArgumentError("spec: required"));
-  BPMCAL_RETURN_IF_ERROR(campaign::ValidateCampaignSpec(req->spec()));
-  BPMCAL_RETURN_IF_ERROR(ValidateScenarios(req->spec()));
-  absl::StatusOr<std::string> id = campaigns_->Create(req->spec(), req->requirements());
+  v1::CampaignSpec spec = req->spec();
+  campaign::FillBedScenes(&spec);  // stored as filled: the engine and replay see one spec
+  BPMCAL_RETURN_IF_ERROR(campaign::ValidateCampaignSpec(spec));
+  BPMCAL_RETURN_IF_ERROR(ValidateScenarios(spec));
+  absl::StatusOr<std::string> id = campaigns_->Create(spec, req->requirements());
   BPMCAL_RETURN_IF_ERROR(id.status());
   absl::StatusOr<v1::Campaign> c = campaigns_->Get(*id, true);
   BPMCAL_RETURN_IF_ERROR(c.status());

@@ -24,6 +24,10 @@ absl::StatusOr<v1::SimulationResult> RunSimulation(const v1::SimulationSpec& spe
                                                    const RunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   if (auto st = ValidateSpec(spec); !st.ok()) return st;
+  if (spec.has_bed_prepare()) {
+    return absl::InvalidArgumentError(
+        "bed_prepare: a bed preparation runs with PrepareBed (bed.h; bpmcal-sim bed prepare)");
+  }
   if (spec.scenario().has_speed_up()) return internal::RunWithSpeedUp(spec, options);
   // Generation is polled for cancel and reports progress (fraction 0, packing sweeps).
   ExpandControl expand;

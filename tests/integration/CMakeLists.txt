@@ -12,7 +12,8 @@ endif()
 set(BPMCAL_ITEST_LONG_STEPS 600000 CACHE STRING "steps of the integration tests' long job")
 
 add_executable(bpmcal_integration_test harness.cc jobs_test.cc edge_test.cc cli_test.cc
-                                       campaign_test.cc job_artifacts_test.cc)
+                                       campaign_test.cc bed_campaign_test.cc
+                                       job_artifacts_test.cc)
 target_include_directories(bpmcal_integration_test PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(bpmcal_integration_test PRIVATE bpmcal_grpc SQLite::SQLite3
                       absl::strings absl::status absl::statusor GTest::gtest_main)

@@ -12,6 +12,7 @@
 #include "absl/strings/str_split.h"
 #include "bpmcal/v1/campaign.pb.h"
 #include "google/protobuf/util/json_util.h"
+#include "tests/integration/campaign_site.h"
 #include "tests/integration/fixture.h"
 
 namespace bpmcal::itest {
@@ -98,71 +99,6 @@ v1::CampaignSpec Campaign(const v1::ExperimentCurve& curve, uint32_t max_evaluat
   spec.mutable_stop()->set_max_evaluations(max_evaluations);
   return spec;
 }
-
-std::string WriteJson(const std::string& path, const google::protobuf::Message& m) {
-  std::string json;
-  EXPECT_TRUE(google::protobuf::util::MessageToJsonString(m, &json).ok());
-  std::ofstream(path) << json;
-  return path;
-}
-
-// One coordinator (with its folder and database) and the calls the tests make on it.
-struct Site {
-  TempDir dir;
-  std::unique_ptr<Coordinator> coordinator;
-  std::unique_ptr<Clients> clients;
-  std::string db() const { return dir.File("bpmcal.db"); }
-  void Start(int port = 0) {
-    coordinator = std::make_unique<Coordinator>(db(), dir.path(), kFastLeases, port);
-    std::string why;
-    ASSERT_TRUE(coordinator->WaitReady(&why)) << why;
-    clients = std::make_unique<Clients>(coordinator->address());
-  }
-  void Kill9() {
-    coordinator->process().Signal(SIGKILL);
-    ASSERT_EQ(coordinator->process().Wait(seconds(5)), 128 + SIGKILL);
-  }
-  int Cli(const std::vector<std::string>& args, std::string* out, std::string* err = nullptr) {
-    std::vector<std::string> full = {"--server", coordinator->address()};
-    full.insert(full.end(), args.begin(), args.end());
-    std::string e;
-    return RunCli(full, dir.path(), out, err ? err : &e, seconds(120));
-  }
-  int64_t Count(const std::string& sql) {
-    auto n = QueryInt(db(), sql);
-    EXPECT_TRUE(n.ok()) << n.status() << " " << sql;
-    return n.ok() ? *n : -1;
-  }
-  std::string Text(const std::string& sql) {
-    auto t = QueryText(db(), sql);
-    return t.ok() ? *t : "";
-  }
-  int64_t FinishedTrials() {
-    return Count("SELECT count(*) FROM trials WHERE status <> 'running'");
-  }
-  bool Ended() {
-    const std::string s = Text("SELECT status FROM campaigns WHERE id = 'campaign-1'");
-    return s == "succeeded" || s == "failed" || s == "cancelled";
-  }
-  void PrintLogsOnFailure() {
-    if (!::testing::Test::HasFailure()) return;
-    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
-      if (entry.path().extension() != ".log") continue;
-      std::string text = ReadFile(entry.path());
-      if (text.size() > 4000) text = "..." + text.substr(text.size() - 4000);
-      std::cerr << "==== " << entry.path().filename() << " ====\n" << text << "\n";
-    }
-  }
-  // The trial sequence in full precision (seq, state, objective, E_p bits, R²) and the point
-  // hashes in seq order.
-  std::string Sequence() {
-    std::string csv;
-    EXPECT_EQ(Cli({"campaign", "trials", "campaign-1", "--csv"}, &csv), 0);
-    return csv + Text(
-                     "SELECT group_concat(params_hash, ' ') FROM "
-                     "(SELECT params_hash FROM trials ORDER BY seq)");
-  }
-};
 
 class CampaignTest : public ::testing::Test {
  protected:
@@ -443,16 +379,19 @@ TEST_F(CampaignTest, BadCampaignFilesAreRefusedWithTheFieldAndNothingIsWritten) 
 // The shipped campaign files are accepted as they are (their CSV sources imported by the CLI,
 // every scenario checked at the start and at the corners of the box): submitted to a
 // coordinator without workers, each one's first trial is the start point with one queued job
-// per experiment and replicate. Then cancelled; nothing runs.
+// per experiment and replicate; a bed campaign (examples/bed-100) instead queues one bed
+// preparation per configuration and no trial yet. Then cancelled; nothing runs.
 TEST_F(CampaignTest, ShippedExampleCampaignsAreAccepted) {
   struct Example {
     std::string dir;
-    int jobs;  // experiments x replicates
+    int jobs;  // experiments x replicates; for bed experiments the preparations come first
     std::string start_param;
     double start;
+    int trials = 1;  // 0: a bed campaign waits for its beds before its first trial
   };
   const std::vector<Example> examples = {{"examples/demo", 2, "E_b", 2e6},
-                                         {"examples/paper-single-bead", 6, "E_b", 1e5}};
+                                         {"examples/paper-single-bead", 6, "E_b", 1e5},
+                                         {"examples/bed-100", 10, "", 0, 0}};
   Site s;
   ASSERT_NO_FATAL_FAILURE(s.Start());
   int number = 0;
@@ -471,12 +410,20 @@ TEST_F(CampaignTest, ShippedExampleCampaignsAreAccepted) {
         },
         seconds(60)))
         << x.dir;
-    EXPECT_EQ(s.Count("SELECT count(*) FROM trials WHERE campaign_id = '" + id + "'"), 1);
-    double v = 0;
-    EXPECT_TRUE(absl::SimpleAtod(s.Text("SELECT json_extract(params, '$." + x.start_param +
-                                        "') FROM trials WHERE campaign_id = '" + id + "'"),
-                                 &v));
-    EXPECT_DOUBLE_EQ(v, x.start) << x.dir;
+    EXPECT_EQ(s.Count("SELECT count(*) FROM trials WHERE campaign_id = '" + id + "'"), x.trials);
+    if (x.trials == 0) {  // the 10 bed preparations, one per configuration (seeds 1..10)
+      EXPECT_EQ(s.Count("SELECT count(*) FROM jobs WHERE campaign_id = '" + id +
+                        "' AND name LIKE '" + id + "/bed/%'"),
+                x.jobs);
+      EXPECT_EQ(s.Count("SELECT sum(seed) FROM campaign_beds WHERE campaign_id = '" + id + "'"),
+                55);
+    } else {
+      double v = 0;
+      EXPECT_TRUE(absl::SimpleAtod(s.Text("SELECT json_extract(params, '$." + x.start_param +
+                                          "') FROM trials WHERE campaign_id = '" + id + "'"),
+                                   &v));
+      EXPECT_DOUBLE_EQ(v, x.start) << x.dir;
+    }
     ASSERT_EQ(s.Cli({"campaign", "cancel", id}, &out), 0);
   }
   s.PrintLogsOnFailure();

@@ -4,6 +4,7 @@
 foreach(name validate run threads limits)
   add_executable(scenario_${name}_test ${name}_test.cc)
   target_link_libraries(scenario_${name}_test PRIVATE bpmcal_solver GTest::gtest_main)
+  target_compile_definitions(scenario_${name}_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(scenario_${name}_test TEST_PREFIX "scenario." PROPERTIES LABELS unit
                        TIMEOUT 120 ENVIRONMENT "OMP_WAIT_POLICY=passive"
                        DISCOVERY_MODE PRE_TEST)

@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
+#include "common/formats/validate.h"
+#include "google/protobuf/util/json_util.h"
 #include "solver/scenario/run.h"
 #include "tests/scenario/scenario_testing.h"
 
@@ -172,6 +176,51 @@ TEST(RecommendedTimeStep, StiffBondSetsTheLimitAndUnstableDtIsRefused) {
   // Just below the limit it runs.
   spec.mutable_scenario()->set_time_step_s(0.5 * limit);
   EXPECT_TRUE(RunSimulation(spec).ok());
+}
+
+// A bed preparation job's spec (scenario.proto bed_prepare): the recipe alone, checked as
+// ValidateBedSpec checks it with the field path under "bed_prepare."; RunSimulation refuses it
+// (PrepareBed runs it).
+TEST(ValidateSpec, ABedPreparationIsTheRecipeAlone) {
+  std::ifstream in(std::string(BPMCAL_SOURCE_DIR) + "/tests/fixtures/beds/bed8.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  v1::SimulationSpec spec;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(text.str(), spec.mutable_bed_prepare()).ok());
+  EXPECT_TRUE(ValidateSpec(spec).ok()) << ValidateSpec(spec);
+  EXPECT_EQ(RunSimulation(spec).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(RunSimulation(spec).status().message().find("bed_prepare: "), std::string::npos);
+  v1::SimulationSpec bad = spec;
+  bad.mutable_bed_prepare()->set_bead_count(0);
+  EXPECT_EQ(ValidateSpec(bad).message().substr(0, 24), "bed_prepare.bead_count: ");
+  bad = spec;
+  bad.mutable_scenario()->set_time_step_s(1e-6);
+  EXPECT_EQ(ValidateSpec(bad).message(),
+            "bed_prepare: a bed preparation has no scene, scenario or bed_sha256");
+}
+
+// The compaction template of a bed experiment: materials and laws only, a compaction scenario.
+TEST(ValidateBedCompactionTemplate, MaterialsAndLawsAndACompaction) {
+  v1::SimulationSpec spec;
+  *spec.mutable_scene() = BaseScene();
+  spec.mutable_scenario()->set_time_step_s(1e-7);
+  spec.mutable_scenario()->mutable_compaction()->set_piston_velocity_m_s(0.05);
+  spec.mutable_scenario()->mutable_stop()->set_max_strain(0.5);
+  EXPECT_TRUE(ValidateBedCompactionTemplate(spec).ok()) << ValidateBedCompactionTemplate(spec);
+  v1::SimulationSpec bad = spec;
+  AddParticle(bad.mutable_scene(), 0, 0, 0, 1e-3);
+  EXPECT_EQ(ValidateBedCompactionTemplate(bad).message().substr(0, 7), "scene: ");
+  bad = spec;
+  bad.mutable_scenario()->mutable_dynamic()->set_end_time_s(1);
+  EXPECT_EQ(ValidateBedCompactionTemplate(bad).message().substr(0, 21), "scenario.compaction: ");
+  bad = spec;
+  bad.mutable_scenario()->mutable_compaction()->set_piston_material(9);
+  EXPECT_EQ(ValidateBedCompactionTemplate(bad).message(),
+            "scenario.compaction.piston_material: no such material");
+  bad = spec;
+  bad.mutable_scenario()->set_time_step_s(0);
+  EXPECT_EQ(ValidateBedCompactionTemplate(bad).message(), "scenario.time_step_s: must be > 0");
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ const std::map<std::string, std::string> kReleased = {
      "a5473a5a6002e377bf165f2c4b5db7b902d848f7ae052ae51ad0912d3f5d1975"},
     {"0004_campaigns.sql", "f5363bcfbbbd13ecf4820c41a8c509bcee40e00c542fb60c64d676ca8ecee66d"},
     {"0008_job_artifacts.sql", "bc2e0b3921bbd91126e6d9a6f819ebcfd5ef16f03408698ba25ddb58171765cf"},
+    {"0009_campaign_beds.sql", "59a3d2928cf4a43c2cfb5914f00e36643ec94f874d6430de45baea9777dbc479"},
 };
 
 std::string Sha256Hex(const std::string& bytes) {
