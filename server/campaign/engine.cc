@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/formats/bed_file.h"
+#include "common/formats/validate.h"
 #include "server/campaign/bed_configs.h"
 #include "server/campaign/objective.h"
 #include "server/campaign/optimizer.h"
@@ -193,7 +194,7 @@ void CampaignEngine::RunLoop(Run* run) {
     }
     run->started = static_cast<uint32_t>(run->finished.size() + run->running.size());
     const Box box{run->space->start(), run->space->lower(), run->space->upper()};
-    if (PrepareBeds(run)) {
+    if (PrepareBeds(run) && CheckBedScenarios(run)) {
       reason = RunOptimizer(run->rec.spec.optimizer(), box,
                             [this, run](const std::vector<std::vector<double>>& points) {
                               return EvaluateBatch(run, points);
@@ -520,6 +521,49 @@ bool CampaignEngine::PrepareBeds(Run* run) {
       }
     }
     run->beds[sl.experiment][sl.rec.replicate] = sl.rec.bed_sha256;
+  }
+  return true;
+}
+
+bool CampaignEngine::CheckBedScenarios(Run* run) {
+  const v1::CampaignSpec& spec = run->rec.spec;
+  const std::pair<const char*, const std::vector<double>*> corners[] = {
+      {"start", &run->space->start()},
+      {"lower corner", &run->space->lower()},
+      {"upper corner", &run->space->upper()}};
+  for (int e = 0; e < spec.experiments_size(); ++e) {
+    const v1::CampaignExperiment& ce = spec.experiments(e);
+    if (!ce.has_beds()) continue;
+    for (size_t r = 0; r < run->beds[e].size(); ++r) {
+      const std::string& sha = run->beds[e][r];
+      absl::StatusOr<std::optional<Artifact>> art = store_->GetArtifact(sha);
+      if (!art.ok() || !art->has_value()) {
+        run->error = art.ok() ? absl::NotFoundError(absl::StrCat("bed ", sha, " is not stored"))
+                              : art.status();
+        return false;
+      }
+      absl::StatusOr<v1::Bed> bed = ParseBedFile((*art)->bytes, absl::StrCat("bed ", sha));
+      if (!bed.ok()) {
+        run->error = bed.status();
+        return false;
+      }
+      for (const auto& [where, u] : corners) {
+        absl::StatusOr<v1::SimulationSpec> sim =
+            BuildScenario(ce, *run->space, run->space->Values(*u), static_cast<int>(r), sha);
+        absl::Status st = sim.status();
+        if (st.ok()) {
+          absl::StatusOr<v1::SimulationSpec> merged = MergeBed(*sim, *bed, sha);
+          st = merged.ok() ? ValidateSpec(*merged) : merged.status();
+        }
+        if (!st.ok()) {
+          run->error =
+              absl::Status(st.code(), absl::StrCat("spec.experiments[", e, "].scenario.",
+                                                   st.message(), " (compacting bed configuration ",
+                                                   r, " at the ", where, " of the parameters)"));
+          return false;
+        }
+      }
+    }
   }
   return true;
 }

@@ -102,6 +102,11 @@ class CampaignEngine {
   // campaign_beds; fills run->beds. False: shutdown or cancel, or run->error (a preparation
   // that failed for good).
   bool PrepareBeds(Run* run);
+  // The compaction of every prepared bed, merged with it, checked by the solver's rules
+  // (ValidateSpec: Δt against the bed's stability limit included) at the start and at both
+  // corners of the box, as the service checks other scenarios at submission. False with
+  // run->error naming the field, the configuration and the corner.
+  bool CheckBedScenarios(Run* run);
   // One round of the optimizer (optimizer.h): the trials of its new points run at once.
   std::vector<std::optional<double>> EvaluateBatch(Run* run,
                                                    const std::vector<std::vector<double>>& points);

@@ -1,7 +1,7 @@
 // Bed campaigns end to end (docs/campaigns.md "Bed experiments"): real coordinator, CPU workers
 // and CLI over loopback. The bed is tests/fixtures/beds/bed8.json (8 coarse beads of 14
 // particles, ~0.8 s of CPU to settle) in 2 configurations (seeds 7 and 8); each trial compacts
-// both beds at 50 mm/s to 8 % strain (~12,000 steps, ~0.2 s of CPU each) with one free
+// both beds at 50 mm/s to 8 % strain (~26,000 steps, ~0.4 s of CPU each) with one free
 // parameter, the bond modulus E_b.
 #include <signal.h>
 
@@ -47,7 +47,7 @@ v1::CampaignSpec BedCampaign() {
   p->set_name("E_b");
   p->set_path("scene.bond_law.youngs_modulus_pa");
   p->set_lower(1e6);
-  p->set_upper(2e7);
+  p->set_upper(1e7);
   p->set_start(4e6);
   p->set_scale(v1::PARAMETER_SCALE_LOG);
   v1::CampaignExperiment* x = spec.add_experiments();
@@ -61,6 +61,8 @@ v1::CampaignSpec BedCampaign() {
   x->mutable_beds()->set_count(kConfigurations);  // seeds 7 and 8 (bed8.json's seed is 7)
   v1::SimulationSpec compact = ReadJson<v1::SimulationSpec>(kFixtures + "compact8.json");
   compact.mutable_scenario()->mutable_stop()->set_max_strain(0.08);
+  // Below the stability limit at E_b = 1e7 Pa (compact8.json's 8e-7 s is for 4 MPa only).
+  compact.mutable_scenario()->set_time_step_s(4e-7);
   compact.mutable_scenario()->mutable_outputs()->set_progress_interval_steps(1000);
   *x->mutable_scenario() = compact;
   spec.mutable_stop()->set_max_evaluations(kTrials);
@@ -116,7 +118,7 @@ class BedCampaignTest : public ::testing::Test {
     }
     return res / tot;  // 1 - R²
   }
-  void ExpectBedsPreparedOnceAndUsed(Site& s) {
+  void ExpectBedsPreparedOnceAndUsed(Site& s, int64_t trials) {
     // Exactly one prepare job per configuration, both succeeded; each bed stored and recorded.
     EXPECT_EQ(s.Count("SELECT count(*) FROM jobs WHERE name LIKE 'campaign-1/bed/%'"),
               kConfigurations);
@@ -134,7 +136,7 @@ class BedCampaignTest : public ::testing::Test {
     // Every compaction job of every trial names its configuration's bed (the hash is in the
     // job's spec) and no other.
     const int64_t links = s.Count("SELECT count(*) FROM trial_jobs");
-    EXPECT_EQ(links, int64_t{kTrials} * kConfigurations);
+    EXPECT_EQ(links, trials * kConfigurations);
     EXPECT_EQ(s.Count("SELECT count(*) FROM trial_jobs tj JOIN jobs j ON j.id = tj.job_id JOIN "
                       "campaign_beds b ON b.replicate = tj.replicate AND "
                       "instr(j.spec, CAST(b.bed_sha256 AS BLOB)) > 0"),
@@ -143,8 +145,7 @@ class BedCampaignTest : public ::testing::Test {
                       "campaign_beds b ON b.replicate <> tj.replicate AND "
                       "instr(j.spec, CAST(b.bed_sha256 AS BLOB)) > 0"),
               0);
-    EXPECT_EQ(s.Count("SELECT count(*) FROM jobs"),
-              int64_t{kTrials} * kConfigurations + kConfigurations);
+    EXPECT_EQ(s.Count("SELECT count(*) FROM jobs"), trials * kConfigurations + kConfigurations);
   }
 };
 
@@ -159,11 +160,15 @@ TEST_F(BedCampaignTest, PreparesEachBedOnceAndAveragesTheReplicateCurves) {
             0)
       << out << err;
   EXPECT_EQ(s.Text("SELECT status FROM campaigns"), "succeeded");
-  EXPECT_EQ(s.FinishedTrials(), kTrials);
-  ExpectBedsPreparedOnceAndUsed(s);
+  // Nelder–Mead may stop before the budget (a step clipped at a bound repeats a point, which is
+  // answered from memory); at least the start and two more points run.
+  const int64_t trials = s.FinishedTrials();
+  EXPECT_GE(trials, 3) << s.Text("SELECT stop_reason FROM campaigns");
+  EXPECT_LE(trials, kTrials);
+  ExpectBedsPreparedOnceAndUsed(s, trials);
   // The engine's objective equals 1 - R² of the configurations' mean curve recomputed here
   // from curve_points. Tolerance 1e-12 relative: the same formula summed in another order.
-  for (int seq = 1; seq <= int{kTrials}; ++seq) {
+  for (int seq = 1; seq <= trials; ++seq) {
     double stored = 0;
     ASSERT_TRUE(absl::SimpleAtod(
         s.Text(absl::StrCat("SELECT printf('%.17g', objective) FROM trials WHERE seq = ", seq)),
@@ -194,7 +199,7 @@ TEST_F(BedCampaignTest, KillNineCoordinatorDuringPreparationAndTrialsKeepsTheSeq
     reference = ref.Sequence();
     ref.PrintLogsOnFailure();
   }
-  ASSERT_NE(reference.find("\n4,"), std::string::npos) << reference;
+  ASSERT_NE(reference.find("\n3,"), std::string::npos) << reference;  // a third trial ran
 
   Site s;
   ASSERT_NO_FATAL_FAILURE(s.Start());
@@ -226,13 +231,13 @@ TEST_F(BedCampaignTest, KillNineCoordinatorDuringPreparationAndTrialsKeepsTheSeq
   ASSERT_NO_FATAL_FAILURE(s.Start(port));
   ASSERT_TRUE(Eventually([&] { return s.Ended(); }, seconds(180)));
   EXPECT_EQ(s.Sequence(), reference);
-  ExpectBedsPreparedOnceAndUsed(s);
+  const int64_t trials = s.FinishedTrials();
+  ExpectBedsPreparedOnceAndUsed(s, trials);
   // Configuration 1's job ran twice (the killed worker's lease expired), configuration 0's once.
   EXPECT_EQ(s.Count("SELECT attempts FROM jobs WHERE name = 'campaign-1/bed/bed8/0'"), 1);
   EXPECT_EQ(s.Count("SELECT attempts FROM jobs WHERE name = 'campaign-1/bed/bed8/1'"), 2);
-  EXPECT_EQ(s.Count("SELECT count(*) FROM trials"), kTrials);
-  EXPECT_EQ(s.Count("SELECT count(*) FROM results"),
-            int64_t{kTrials} * kConfigurations + kConfigurations);
+  EXPECT_EQ(s.Count("SELECT count(*) FROM trials"), trials);
+  EXPECT_EQ(s.Count("SELECT count(*) FROM results"), trials * kConfigurations + kConfigurations);
   EXPECT_EQ(s.Text("PRAGMA integrity_check"), "ok");
   s.PrintLogsOnFailure();
 }
@@ -259,6 +264,32 @@ TEST_F(BedCampaignTest, AFailedPreparationFailsTheCampaignWithAClearMessage) {
       << error;
   EXPECT_NE(error.find("time_step"), std::string::npos) << error;
   EXPECT_EQ(s.Count("SELECT count(*) FROM trials"), 0);
+  s.PrintLogsOnFailure();
+}
+
+// Once the beds exist, the compaction of each, merged with it, is checked at the start and at
+// both corners of the box: a Δt the stiffest corner cannot take fails the campaign before its
+// first trial, with the field, the configuration and the corner named.
+TEST_F(BedCampaignTest, ATimeStepTheUpperCornerCannotTakeFailsTheCampaignBeforeAnyTrial) {
+  v1::CampaignSpec spec = BedCampaign();
+  spec.mutable_parameters(0)->set_upper(2e7);
+  spec.mutable_experiments(0)->mutable_scenario()->mutable_scenario()->set_time_step_s(8e-7);
+  Site s;
+  ASSERT_NO_FATAL_FAILURE(s.Start());
+  auto w = StartWorker(s.coordinator->address(), s.dir.path(), "w1");
+  std::string out, err;
+  EXPECT_EQ(
+      s.Cli({"campaign", "submit", WriteJson(s.dir.File("c.json"), spec), "--wait"}, &out, &err), 4)
+      << out << err;
+  const std::string error = s.Text("SELECT error FROM campaigns");
+  EXPECT_NE(error.find("spec.experiments[0].scenario.scenario.time_step_s: dt = 8e-07 s exceeds"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("(compacting bed configuration 0 at the upper corner"), std::string::npos)
+      << error;
+  EXPECT_EQ(s.Count("SELECT count(*) FROM trials"), 0);
+  EXPECT_EQ(s.Count("SELECT count(*) FROM campaign_beds WHERE bed_sha256 IS NOT NULL"),
+            kConfigurations);
   s.PrintLogsOnFailure();
 }
 
