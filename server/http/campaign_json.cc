@@ -7,6 +7,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "server/campaign/spec_check.h"
 #include "server/http/json_writer.h"
 
 namespace bpmcal::server::http {
@@ -145,7 +146,7 @@ std::string EnumWord(const std::string& value_name, const std::string& prefix) {
 int JobsPerTrial(const v1::CampaignSpec& spec) {
   int n = 0;
   for (const v1::CampaignExperiment& e : spec.experiments()) {
-    n += std::max(1, e.replicates().seeds_size());
+    n += campaign::ReplicateCount(e);  // seeds, or a bed experiment's configurations
   }
   return n;
 }

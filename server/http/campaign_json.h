@@ -17,7 +17,8 @@ namespace bpmcal::server::http {
 // case (the words the CLI and the database use). Pure.
 std::string EnumWord(const std::string& value_name, const std::string& prefix);
 
-// Jobs one trial of `spec` submits: one per experiment and replicate seed (at least one each).
+// Jobs one trial of `spec` submits: one per experiment and replicate (ReplicateCount,
+// server/campaign/spec_check.h: seeds, or a bed experiment's configurations).
 int JobsPerTrial(const v1::CampaignSpec& spec);
 
 // Trials the campaign will make at most: the design's size for ALGORITHM_GRID (grid_points to

@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -177,6 +179,11 @@ TEST_F(BedCampaignTest, PreparesEachBedOnceAndAveragesTheReplicateCurves) {
     const double by_hand = ObjectiveByHand(s, seq);
     EXPECT_NEAR(stored, by_hand, 1e-12 * std::abs(by_hand)) << "trial " << seq;
   }
+  // Configuration 0 has bed8.json's own seed (7): the worker's preparation gave the very bytes
+  // of tests/fixtures/beds/bed8.bpmbed, which `bpmcal-sim bed prepare bed8.json` made.
+  EXPECT_EQ(s.Text("SELECT hex(a.bytes) FROM artifacts a JOIN campaign_beds b ON b.bed_sha256 = "
+                   "a.sha256 WHERE b.replicate = 0"),
+            absl::AsciiStrToUpper(absl::BytesToHexString(ReadFile(kFixtures + "bed8.bpmbed"))));
   // The two configurations are different beds: their curves differ.
   EXPECT_NE(StoredCurve(s, 1, 0), StoredCurve(s, 1, 1));
   s.PrintLogsOnFailure();
