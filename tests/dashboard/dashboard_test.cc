@@ -130,10 +130,14 @@ TEST(CampaignJson, EtaIsTrialsLeftTimesRoundsTimesJobWallTimeAndPlannedTrials) {
   c.set_state(v1::CAMPAIGN_STATE_PAUSED);
   EXPECT_LT(server::http::EtaSeconds(c, 10, 3, 2), 0);
   v1::CampaignSpec spec = GridSpec();
+  spec.mutable_experiments(0)->mutable_replicates()->set_seed_path("scene.agglomerate.seed");
   spec.mutable_experiments(0)->mutable_replicates()->add_seeds(1);
   spec.mutable_experiments(0)->mutable_replicates()->add_seeds(2);
   *spec.add_experiments() = GridSpec().experiments(0);
   EXPECT_EQ(server::http::JobsPerTrial(spec), 3);  // 2 replicates + 1
+  // A bed experiment: one job per bed configuration.
+  spec.mutable_experiments(1)->mutable_beds()->set_count(4);
+  EXPECT_EQ(server::http::JobsPerTrial(spec), 6);  // 2 replicates + 4 configurations
   // Planned: grid of 3 points on one free parameter; two free at 3 points = 9, capped by 5.
   EXPECT_EQ(server::http::PlannedTrials(GridSpec(), 200), 3u);
   v1::CampaignSpec two = GridSpec();
