@@ -1,14 +1,67 @@
 #include "worker/solver_job.h"
 
 #include <exception>
+#include <functional>
 #include <memory>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/base/version.h"
+#include "common/formats/bed_file.h"
+#include "common/formats/sha256.h"
+#include "solver/scenario/bed.h"
 #include "spdlog/spdlog.h"
 #include "worker/vtk_series.h"
 
 namespace bpmcal::worker {
+
+namespace {
+
+// The solver's progress as the job's (null when the control takes none); `control` must
+// outlive the returned function.
+std::function<void(const RunProgress&)> ProgressOf(const RunControl& control) {
+  if (!control.on_progress) return nullptr;
+  return [&control](const RunProgress& p) {
+    v1::JobProgress progress;
+    progress.set_fraction(p.fraction);
+    progress.set_model_time_s(p.model_time_s);
+    progress.set_steps_per_s(p.steps_per_s);
+    progress.set_steps(p.steps);
+    control.on_progress(progress);
+  };
+}
+
+// A bed preparation settles on the worker's backend (a GPU worker settles the paper's 69,000-
+// particle bed on its GPU). The bed's bits are those of that backend; it is prepared once and
+// stored, so every trial and every replay of a campaign starts from the same bits
+// (docs/campaigns.md "Bed experiments"). No VTK of the settling.
+absl::StatusOr<v1::SimulationResult> PrepareBedJob(const v1::BedSpec& recipe,
+                                                   const RunControl& control, RunOptions options) {
+  options.on_snapshot = nullptr;
+  options.on_progress = ProgressOf(control);
+  options.cancelled = control.cancelled;
+  try {
+    absl::StatusOr<PreparedBed> prepared = PrepareBed(recipe, options);
+    if (!prepared.ok()) return prepared.status();
+    std::string bytes = SerializeBedFile(prepared->bed);
+    v1::SimulationResult result;
+    result.set_bed_sha256(Sha256Hex(bytes));
+    *result.mutable_bed() = prepared->bed.facts();
+    *result.mutable_facts() = prepared->settling;
+    result.mutable_facts()->set_wall_time_s(prepared->wall_time_s);
+    result.mutable_facts()->set_seed(recipe.seed());
+    result.mutable_facts()->set_code_version(CodeVersion());
+    if (control.on_file)
+      control.on_file(JobFile{kBedJobFileName, kBedArtifactKind, std::move(bytes)});
+    return result;
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrCat("bed preparation threw: ", e.what()));
+  } catch (...) {
+    return absl::InternalError("bed preparation threw an unknown exception");
+  }
+}
+
+}  // namespace
 
 std::vector<absl::StatusOr<v1::SimulationResult>> RunSolverJobs(
     const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls,
@@ -19,20 +72,34 @@ std::vector<absl::StatusOr<v1::SimulationResult>> RunSolverJobs(
         n, absl::InvalidArgumentError(
                absl::StrCat("RunSolverJobs: ", controls.size(), " controls for ", n, " specs")));
   }
+  // Bed preparations run alone, first; the other members go on as one batch.
+  std::vector<absl::StatusOr<v1::SimulationResult>> out(n, absl::UnknownError("not run"));
+  std::vector<std::size_t> batched;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (specs[k].has_bed_prepare()) {
+      out[k] = PrepareBedJob(specs[k].bed_prepare(), controls[k], options);
+    } else {
+      batched.push_back(k);
+    }
+  }
+  if (batched.size() < n) {
+    std::vector<v1::SimulationSpec> rest_specs;
+    std::vector<RunControl> rest_controls;
+    for (std::size_t k : batched) {
+      rest_specs.push_back(specs[k]);
+      rest_controls.push_back(controls[k]);
+    }
+    std::vector<absl::StatusOr<v1::SimulationResult>> rest =
+        rest_specs.empty() ? std::vector<absl::StatusOr<v1::SimulationResult>>{}
+                           : RunSolverJobs(rest_specs, rest_controls, options, make_batch);
+    for (std::size_t i = 0; i < batched.size(); ++i) out[batched[i]] = std::move(rest[i]);
+    return out;
+  }
   std::vector<MemberCallbacks> members(n);
   std::vector<std::unique_ptr<VtkSeries>> vtk(n);  // a member's series, when it asks for one
   for (std::size_t k = 0; k < n; ++k) {
     const RunControl& control = controls[k];
-    if (control.on_progress) {
-      members[k].on_progress = [&control](const RunProgress& p) {
-        v1::JobProgress progress;
-        progress.set_fraction(p.fraction);
-        progress.set_model_time_s(p.model_time_s);
-        progress.set_steps_per_s(p.steps_per_s);
-        progress.set_steps(p.steps);
-        control.on_progress(progress);
-      };
-    }
+    members[k].on_progress = ProgressOf(control);
     members[k].cancelled = control.cancelled;
     if (control.on_file && control.file_budget_bytes > 0 &&
         specs[k].scenario().outputs().vtk_interval_s() > 0.0) {

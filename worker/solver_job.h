@@ -23,6 +23,11 @@ namespace bpmcal::worker {
 // over only when that member succeeded. Entry k: member k's result or RunSimulation's error; an
 // exception from the solver (e.g. std::bad_alloc) becomes INTERNAL for every member, never
 // escapes. Runs on the calling thread; `controls` must outlive the call.
+// A spec with bed_prepare is a bed preparation instead, run alone before the batch: PrepareBed
+// (solver/scenario/bed.h) with `options` (the worker's backend and threads; no snapshots), its
+// bed file handed to control.on_file as kBedJobFileName (bed_file.h; kind "packed-bed", whatever
+// file_budget_bytes says: it is the job's product), and a result with bed_sha256 (SHA-256 of
+// those bytes), bed (the facts) and facts (the settling run's, with the preparation's wall time).
 std::vector<absl::StatusOr<v1::SimulationResult>> RunSolverJobs(
     const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls,
     const RunOptions& options, const BatchFactory& make_batch = nullptr);
