@@ -73,7 +73,7 @@ for bin in bpmcal-worker bpmcal-coordinator bpmcal bpmcal-sim; do
 done
 # 4. the service inside the image: a coordinator and a CPU worker, each in its own container
 #    (host network, loopback TCP with role tokens), and the image's CLI submitting the
-#    bonded-pair example; the job must succeed and its result must be on the mounted volume.
+#    bonded-pair example; the job must succeed and its summary.json must be on the mounted volume.
 data="$work/data"; mkdir -p "$data"; chmod 0777 "$data"
 cp examples/bonded-pair/spec.json "$data/spec.json"; chmod 0644 "$data/spec.json"
 port=$((20000 + RANDOM % 20000))
@@ -87,12 +87,12 @@ status=0
 podman "${runtime[@]}" run --rm --network host -v "$data:/data" "$tag" \
   bpmcal --server "127.0.0.1:$port" --token "$ct" simulate /data/spec.json --out /data/out \
   || status=$?
-if ((status != 0)) || [[ ! -s "$data/out/curve.csv" ]]; then
+if ((status != 0)) || ! grep -q '"stop_reason"' "$data/out/summary.json" 2>/dev/null; then
   echo "build-container: the job in the image did not succeed (exit $status)" >&2
   podman logs "$coord" >&2 || true
   podman logs "$worker" >&2 || true
   exit 1
 fi
-echo "service in $tag: coordinator + worker containers ran the bonded-pair job," \
-  "$(wc -l <"$data/out/curve.csv") curve lines"
+echo "service in $tag: coordinator + worker containers ran the bonded-pair job:" \
+  "$(grep -m1 -o '"stop_reason": *"[A-Z_]*"' "$data/out/summary.json")"
 podman image inspect "$tag" --format 'image {{.Id}} {{.Size}} bytes' 2>/dev/null || true
