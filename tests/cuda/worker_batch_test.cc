@@ -5,10 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "google/protobuf/io/coded_stream.h"
-#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "gtest/gtest.h"
 #include "tests/cuda/cuda_scenes.h"
+#include "tests/physics/physics_testing.h"
 #include "worker/job_runner.h"
 
 namespace bpmcal::worker {
@@ -30,21 +29,10 @@ v1::SimulationSpec CoarseBead(std::uint64_t seed) {
   return spec;
 }
 
-// Deterministic bytes of a result without the machine facts.
+// Deterministic bytes of a result without the machine facts (physics_testing.h).
 std::string Bytes(v1::SimulationResult r) {
-  v1::RunFacts* f = r.mutable_facts();
-  f->clear_wall_time_s();
-  f->clear_steps_per_s();
-  f->clear_device();
-  f->clear_threads();
-  std::string s;
-  {
-    google::protobuf::io::StringOutputStream out(&s);
-    google::protobuf::io::CodedOutputStream coded(&out);
-    coded.SetSerializationDeterministic(true);
-    r.SerializeToCodedStream(&coded);
-  }
-  return s;
+  physics_testing::ClearNondeterministicFacts(&r);
+  return physics_testing::DeterministicBytes(r);
 }
 
 TEST(CudaWorkerBatchTest, MembersEqualLoneJobsAndCancelStopsOnlyItsMember) {

@@ -26,7 +26,8 @@ gtest_discover_tests(scenario_seam_bits_test TEST_PREFIX "scenario." PROPERTIES 
 
 # RunSimulationBatch: members equal to lone runs (solver/scenario/batch.h).
 add_executable(scenario_batch_test batch_test.cc)
-target_link_libraries(scenario_batch_test PRIVATE bpmcal_solver GTest::gtest_main)
+target_link_libraries(scenario_batch_test PRIVATE bpmcal_solver bpmcal_physics_testing
+                      GTest::gtest_main)
 target_compile_definitions(scenario_batch_test PRIVATE BPMCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(scenario_batch_test TEST_PREFIX "scenario." PROPERTIES LABELS unit
                      TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_MODE PRE_TEST)

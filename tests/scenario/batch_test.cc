@@ -6,10 +6,9 @@
 #include <vector>
 
 #include "common/formats/spec_file.h"
-#include "google/protobuf/io/coded_stream.h"
-#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "gtest/gtest.h"
 #include "solver/scenario/run.h"
+#include "tests/physics/physics_testing.h"
 
 namespace bpmcal {
 namespace {
@@ -21,20 +20,10 @@ v1::SimulationSpec Example(const std::string& name) {
   return spec.ok() ? *spec : v1::SimulationSpec{};
 }
 
-// Deterministic bytes of a result without the machine facts (wall time, speed, device).
+// Deterministic bytes of a result without the machine facts (physics_testing.h).
 std::string Bytes(v1::SimulationResult r) {
-  v1::RunFacts* f = r.mutable_facts();
-  f->clear_wall_time_s();
-  f->clear_steps_per_s();
-  f->clear_device();
-  f->clear_threads();
-  std::string s;
-  google::protobuf::io::StringOutputStream out(&s);
-  google::protobuf::io::CodedOutputStream coded(&out);
-  coded.SetSerializationDeterministic(true);
-  r.SerializeToCodedStream(&coded);
-  coded.Trim();
-  return s;
+  physics_testing::ClearNondeterministicFacts(&r);
+  return physics_testing::DeterministicBytes(r);
 }
 
 TEST(BatchTest, MembersAreBitIdenticalToLoneRunsAndFailAlone) {
