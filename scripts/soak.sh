@@ -6,7 +6,7 @@
 # reference job run before the kills start), and PRAGMA integrity_check = ok at the end.
 #   scripts/soak.sh N [SECONDS]     default N = 20, SECONDS = 300 (then it fails: not done)
 # Uses the binaries in ${BPMCAL_BUILD_DIR:-build}; each job is examples/bonded-pair run for
-# 100k steps. Everything lives in a temporary folder that is removed on success. Seeded by
+# 20M steps. Everything lives in a temporary folder that is removed on success. Seeded by
 # ${BPMCAL_SOAK_SEED:-$$} (printed) so a failing schedule can be repeated.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,12 +18,13 @@ RANDOM=$seed
 dir=$(mktemp -d /tmp/bpmcal-soak.XXXXXX)
 addr="unix:$dir/run/bpmcal.sock"
 db="$dir/soak.db"
-# examples/bonded-pair run 25 times longer (100k steps, ~1 s): long enough to be killed mid-run.
+# examples/bonded-pair run 5000 times longer (20M steps, ~2-4 s since the SIMD CPU kernels; 25
+# times gave ~0.15 s jobs that ended before the first kill): long enough to be killed mid-run.
 spec="$dir/spec.json"
 python3 - examples/bonded-pair/spec.json "$spec" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-d["scenario"]["dynamic"]["end_time_s"] *= 25
+d["scenario"]["dynamic"]["end_time_s"] *= 5000
 d["scenario"]["dynamic"]["output_times_s"] = [0, d["scenario"]["dynamic"]["end_time_s"]]
 json.dump(d, open(sys.argv[2], "w"))
 PY

@@ -412,6 +412,14 @@ TEST_F(CampaignTest, ShippedExampleCampaignsAreAccepted) {
         << x.dir;
     EXPECT_EQ(s.Count("SELECT count(*) FROM trials WHERE campaign_id = '" + id + "'"), x.trials);
     if (x.trials == 0) {  // the 10 bed preparations, one per configuration (seeds 1..10)
+      // The configurations' rows are written beside their jobs, not with them: wait for all.
+      ASSERT_TRUE(Eventually(
+          [&] {
+            return s.Count("SELECT count(*) FROM campaign_beds WHERE campaign_id = '" + id + "'") ==
+                   x.jobs;
+          },
+          seconds(60)))
+          << x.dir;
       EXPECT_EQ(s.Count("SELECT count(*) FROM jobs WHERE campaign_id = '" + id +
                         "' AND name LIKE '" + id + "/bed/%'"),
                 x.jobs);
