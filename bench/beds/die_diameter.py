@@ -6,13 +6,16 @@ seed given, and prints H0 (highest particle top) and its 95th percentile per bed
 standard deviation per (size, diameter), and per size the diameter at which the mean H0 meets
 the paper's height (13.77, 15.87, 17.97 mm), interpolated linearly in 1/D^2 (H0 ~ V / (phi A)).
 
-usage: bench/beds/die_diameter.py --sim build/solver/bpmcal-sim --bead coarse14|coarse82
+usage: bench/beds/die_diameter.py --sim build/solver/bpmcal-sim --bead coarse14|coarse82|paper
            --diameters 17,19,21 --seeds 1,2 [--sizes 100,125,150] [--out DIR] [--threads N]
+           [--jobs N] [--backend cpu|cuda]
 The bead: coarse14 = 0.5 mm primary particles (14 per 3.28 mm bead), coarse82 = the
-coarse-aerogel example's 0.3 mm particles (82 per bead); the paper's own bead (690 particles)
-is the same recipe with particle_radius_m 152.5e-6 and solid_fraction 0.555.
+coarse-aerogel example's 0.3 mm particles (82 per bead), paper = the paper's own bead
+(152.5 um particles, solid fraction 0.555: ~690 per bead; examples/bed-100/bed.json).
+--jobs N prepares N beds at once (separate processes; give each --threads 1 on a CPU).
 """
 import argparse
+import concurrent.futures
 import json
 import os
 import statistics
@@ -26,6 +29,9 @@ BEADS = {
                  "bond_radius_m": 0.0004, "time_step_s": 1.6e-6},
     "coarse82": {"particle_radius_m": 0.0003, "solid_fraction": 0.5, "bond_gap_max_m": 0.0001,
                  "bond_radius_m": 0.00024, "time_step_s": 8e-7},
+    # The bed examples' bead and step (examples/bed-100/bed.json); bonds from the recipe's
+    # defaults, as there.
+    "paper": {"particle_radius_m": 0.0001525, "solid_fraction": 0.555, "time_step_s": 5e-8},
 }
 
 
@@ -62,32 +68,38 @@ def main():
     ap.add_argument("--sizes", default="100,125,150")
     ap.add_argument("--out", default="out/die-diameter")
     ap.add_argument("--threads", default="0")
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--backend", default="cpu", choices=["cpu", "cuda"])
     a = ap.parse_args()
     diameters = [float(x) for x in a.diameters.split(",")]
     seeds = [int(x) for x in a.seeds.split(",")]
     sizes = [int(x) for x in a.sizes.split(",")]
     os.makedirs(a.out, exist_ok=True)
-    rows = []
-    for n in sizes:
-        for d in diameters:
-            for s in seeds:
-                tag = f"{a.bead}-n{n}-d{d:g}-s{s}"
-                spec_path = os.path.join(a.out, tag + ".json")
-                with open(spec_path, "w") as f:
-                    json.dump(bed_spec(n, d, s, a.bead), f, indent=1)
-                bed_dir = os.path.join(a.out, tag)
-                t0 = time.time()
-                subprocess.run([a.sim, "bed", "prepare", spec_path, "--out", bed_dir,
-                                "--overwrite", "--quiet", "--threads", a.threads], check=True,
-                               stdout=subprocess.DEVNULL)
-                with open(os.path.join(bed_dir, "bed.json")) as f:
-                    info = json.load(f)
-                fa = info["facts"]
-                row = (n, d, s, 1e3 * fa["height_max_m"], 1e3 * fa["height_p95_m"],
-                       fa.get("settled", False), fa["settling_time_s"], info["wall_time_s"])
-                rows.append(row)
-                print("bed n=%d D=%g mm seed=%d: H0 %.3f mm, p95 %.3f mm, settled %s after "
-                      "%.3f s model time, wall %.1f s" % row, flush=True)
+    beds = [(n, d, s) for n in sizes for d in diameters for s in seeds]
+
+    def prepare(bed):
+        n, d, s = bed
+        tag = f"{a.bead}-n{n}-d{d:g}-s{s}"
+        spec_path = os.path.join(a.out, tag + ".json")
+        with open(spec_path, "w") as f:
+            json.dump(bed_spec(n, d, s, a.bead), f, indent=1)
+        bed_dir = os.path.join(a.out, tag)
+        cmd = [a.sim, "bed", "prepare", spec_path, "--out", bed_dir, "--overwrite", "--quiet",
+               "--threads", a.threads]
+        if a.backend != "cpu":
+            cmd += ["--backend", a.backend]
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        with open(os.path.join(bed_dir, "bed.json")) as f:
+            info = json.load(f)
+        fa = info["facts"]
+        row = (n, d, s, 1e3 * fa["height_max_m"], 1e3 * fa["height_p95_m"],
+               fa.get("settled", False), fa["settling_time_s"], info["wall_time_s"])
+        print("bed n=%d D=%g mm seed=%d: H0 %.3f mm, p95 %.3f mm, settled %s after "
+              "%.3f s model time, wall %.1f s" % row, flush=True)
+        return row
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
+        rows = list(pool.map(prepare, beds))
     print("\nsize  D [mm]  seeds  H0 mean ± std [mm]  p95 mean ± std [mm]  paper [mm]")
     fit = {}
     for n in sizes:

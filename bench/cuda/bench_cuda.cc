@@ -42,13 +42,7 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> sizes;
   for (int k = 2; k < argc; ++k) sizes.push_back(std::strtoull(argv[k], nullptr, 10));
   if (sizes.empty()) sizes = {1, 132, 528, 1056};
-  auto info = bpmcal::cuda::QueryDevice(0);
-  if (!info.ok()) {
-    std::fprintf(stderr, "%s\n", std::string(info.status().message()).c_str());
-    return 2;
-  }
-  std::printf("device: %s, %d SMs, %.1f GiB\n", info->name.c_str(), info->multiprocessors,
-              info->total_bytes / 1073741824.0);
+  if (!bpmcal::cuda_testing::PrintDevice0()) return 2;
   std::vector<bpmcal::SystemSpec> beads;
   std::size_t particles_total = 0;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {

@@ -158,13 +158,7 @@ int main(int argc, char** argv) {
         t0.named / 1e6, t0.compulsory / 1e6, 1e6 * t0.compulsory / kCopyBandwidth,
         kCopyBandwidth / 1e12);
   }
-  auto info = bpmcal::cuda::QueryDevice(0);
-  if (!info.ok()) {
-    std::fprintf(stderr, "%s\n", std::string(info.status().message()).c_str());
-    return 2;
-  }
-  std::printf("device: %s, %d SMs, %.1f GiB\n", info->name.c_str(), info->multiprocessors,
-              info->total_bytes / 1073741824.0);
+  if (!bpmcal::cuda_testing::PrintDevice0()) return 2;
   struct Row {
     int bps = 0, blocks = 0;
     double us = 0.0, psps = 0.0, mb_device = 0.0;

@@ -26,11 +26,7 @@ namespace {
 using cuda_testing::CoarseBead;
 using cuda_testing::MakeCompaction;
 using cuda_testing::PaperBead;
-
-template <class T>
-bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(T) * a.size()) == 0;
-}
+using cuda_testing::SameBits;
 
 TEST(CudaBatch, RefusesBadMemberBeforeTouchingTheDevice) {
   SystemSpec empty;

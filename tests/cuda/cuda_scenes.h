@@ -7,15 +7,40 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
 
 #include "bpmcal/v1/scene.pb.h"
 #include "common/formats/system_resolve.h"
 #include "common/formats/validate.h"
+#include "solver/backend/cuda/batch.h"
 #include "solver/model/system_spec.h"
 #include "solver/scenario/run.h"
 #include "tests/physics/physics_testing.h"
 
 namespace bpmcal::cuda_testing {
+
+// True when `a` and `b` have the same length and the same bytes (bit equality, so that −0 ≠ +0
+// and NaN payloads count).
+template <class T>
+bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(T) * a.size()) == 0;
+}
+
+// Prints "device: NAME, N SMs, X GiB" for CUDA device 0 on stdout and returns true; without a
+// usable device prints the reason on stderr and returns false (the benchmarks then exit 2).
+inline bool PrintDevice0() {
+  auto info = cuda::QueryDevice(0);
+  if (!info.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(info.status().message()).c_str());
+    return false;
+  }
+  std::printf("device: %s, %d SMs, %.1f GiB\n", info->name.c_str(), info->multiprocessors,
+              info->total_bytes / 1073741824.0);
+  return true;
+}
 
 // The coarse bead (56 particles, r = 328 µm; compaction_test.cc's structure), seed `seed`.
 inline v1::Scene CoarseBead(std::uint64_t seed) {

@@ -25,11 +25,7 @@ namespace {
 using cuda_testing::CoarseBead;
 using cuda_testing::MakeCompaction;
 using cuda_testing::ReplicateBead;
-
-template <class T>
-bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(T) * a.size()) == 0;
-}
+using cuda_testing::SameBits;
 
 // 2 × 2 × 2 coarse beads (448 particles) pressed 0.1 r into each other, between the plates,
 // piston at 0.5 m/s starting 1e-12 m above the top layer.
