@@ -1,6 +1,6 @@
 # bpmcal-worker: register, acquire, run the solver, heartbeat, report.
 add_library(bpmcal_worker_lib STATIC backoff.cc heartbeat.cc worker.cc flags.cc metrics.cc
-            preflight.cc artifact_cache.cc)
+            preflight.cc artifact_cache.cc serial_thread.cc)
 target_include_directories(bpmcal_worker_lib PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(bpmcal_worker_lib PUBLIC bpmcal_grpc bpmcal_net bpmcal_metrics bpmcal_formats
                       spdlog::spdlog absl::status absl::statusor absl::strings absl::str_format)

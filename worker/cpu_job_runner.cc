@@ -40,12 +40,13 @@ class CpuJobRunner final : public JobRunner {
     return caps;
   }
 
-  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
-      const std::vector<v1::SimulationSpec>& specs,
-      const std::vector<RunControl>& controls) override {
+  using JobRunner::RunBatch;
+  void RunBatch(const std::vector<v1::SimulationSpec>& specs,
+                const std::vector<RunControl>& controls,
+                const MemberOutcomeSink& on_outcome) override {
     RunOptions options;
     options.threads = threads_;
-    return RunSolverJobs(specs, controls, options);  // null factory: CreateCpuBatch
+    RunSolverJobs(specs, controls, options, /*make_batch=*/nullptr, on_outcome);  // CreateCpuBatch
   }
 
  private:

@@ -35,9 +35,10 @@ class CudaJobRunner final : public JobRunner {
     return caps;
   }
 
-  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
-      const std::vector<v1::SimulationSpec>& specs,
-      const std::vector<RunControl>& controls) override {
+  using JobRunner::RunBatch;
+  void RunBatch(const std::vector<v1::SimulationSpec>& specs,
+                const std::vector<RunControl>& controls,
+                const MemberOutcomeSink& on_outcome) override {
     RunOptions options;
     options.threads = 1;
     const int device = device_;
@@ -52,7 +53,7 @@ class CudaJobRunner final : public JobRunner {
       o.device = device;
       return CreateCudaBatchBackend(members, o);
     };
-    return RunSolverJobs(specs, controls, options, batch);
+    RunSolverJobs(specs, controls, options, batch, on_outcome);
   }
 
  private:

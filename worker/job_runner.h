@@ -8,8 +8,10 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
@@ -44,6 +46,11 @@ struct RunControl {
   std::string log_context;
 };
 
+// Receives member k's outcome of a JobRunner::RunBatch as soon as member k has ended (see
+// RunBatch). Must not throw.
+using MemberOutcomeSink =
+    std::function<void(std::size_t k, absl::StatusOr<v1::SimulationResult> outcome)>;
+
 class JobRunner {
  public:
   virtual ~JobRunner() = default;
@@ -53,15 +60,32 @@ class JobRunner {
   // Thread-safe; cheap.
   virtual v1::Capabilities Capabilities() const = 0;
 
-  // Runs specs[k] with controls[k] (controls.size() == specs.size(), else every entry is
-  // INVALID_ARGUMENT) to their ends, as one batch where the backend can: entry k is member k's
-  // result or its solver status: INVALID_ARGUMENT / FAILED_PRECONDITION (bad spec), ABORTED
-  // (divergence), CANCELLED (controls[k].cancelled() returned true), anything else = an
-  // internal/resource failure. A member's outcome and bits do not depend on the others (a
-  // diverging or cancelled member fails alone). Must not throw. One call at a time per runner
-  // (the CPU backend uses all its threads; a GPU runner the whole device).
-  virtual std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
-      const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls) = 0;
+  // Runs specs[k] with controls[k] (controls.size() == specs.size(), else every member's
+  // outcome is INVALID_ARGUMENT), as one batch where the backend can, and hands member k's
+  // outcome to on_outcome(k, ...) the moment member k has ended, while the others go on:
+  // exactly once per member, on the calling thread, never concurrently with any callback of
+  // the batch (the members wait meanwhile: hand the outcome on, do not block), member k's files
+  // (controls[k].on_file) before it; returns when every member was handed over. An outcome is
+  // the member's result or its solver status: INVALID_ARGUMENT / FAILED_PRECONDITION (bad
+  // spec), ABORTED (divergence), CANCELLED (controls[k].cancelled() returned true), anything
+  // else = an internal/resource failure. A member's outcome and bits do not depend on the
+  // others nor on when it is handed over (a diverging or cancelled member fails alone). Must
+  // not throw. One call at a time per runner (the CPU backend uses all its threads; a GPU
+  // runner the whole device).
+  virtual void RunBatch(const std::vector<v1::SimulationSpec>& specs,
+                        const std::vector<RunControl>& controls,
+                        const MemberOutcomeSink& on_outcome) = 0;
+
+  // The same, collecting the outcomes to the end of the batch: entry k is member k's.
+  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
+      const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls) {
+    std::vector<absl::StatusOr<v1::SimulationResult>> out(specs.size(),
+                                                          absl::UnknownError("not handed over"));
+    RunBatch(specs, controls, [&out](std::size_t k, absl::StatusOr<v1::SimulationResult> r) {
+      if (k < out.size()) out[k] = std::move(r);
+    });
+    return out;
+  }
 };
 
 // The CPU backend (RunSimulationBatch over CreateCpuBatch, OpenMP). threads = 0 -> all OpenMP

@@ -1,6 +1,7 @@
 #include "worker/metrics.h"
 
 #include <chrono>
+#include <utility>
 
 #include "common/metrics/metrics.h"
 
@@ -18,9 +19,10 @@ class MeteredJobRunner final : public JobRunner {
 
   v1::Capabilities Capabilities() const override { return inner_->Capabilities(); }
 
-  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
-      const std::vector<v1::SimulationSpec>& specs,
-      const std::vector<RunControl>& controls) override {
+  using JobRunner::RunBatch;
+  void RunBatch(const std::vector<v1::SimulationSpec>& specs,
+                const std::vector<RunControl>& controls,
+                const MemberOutcomeSink& on_outcome) override {
     std::vector<RunControl> metered = controls;
     for (std::size_t k = 0; k < metered.size() && k < controls.size(); ++k) {
       metered[k].on_progress = [this, &control = controls[k]](const v1::JobProgress& p) {
@@ -38,25 +40,29 @@ class MeteredJobRunner final : public JobRunner {
       stats_->s_.batch_members = specs.size();
     }
     const auto start = std::chrono::steady_clock::now();
-    std::vector<absl::StatusOr<v1::SimulationResult>> results = inner_->RunBatch(specs, metered);
+    // Each member is counted as it is handed over, before the worker reports it.
+    inner_->RunBatch(specs, metered,
+                     [&](std::size_t k, absl::StatusOr<v1::SimulationResult> outcome) {
+                       {
+                         std::lock_guard<std::mutex> lock(stats_->mu_);
+                         RunStats::Snapshot& s = stats_->s_;
+                         if (outcome.ok()) {
+                           ++s.runs_succeeded;
+                           s.steps += outcome->facts().steps();
+                           s.steps_per_second = outcome->facts().steps_per_s();
+                         } else if (outcome.status().code() == absl::StatusCode::kCancelled) {
+                           ++s.runs_cancelled;
+                         } else {
+                           ++s.runs_failed;
+                         }
+                       }
+                       on_outcome(k, std::move(outcome));
+                     });
     const double busy =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::lock_guard<std::mutex> lock(stats_->mu_);
-    RunStats::Snapshot& s = stats_->s_;
-    s.running = false;
-    s.busy_seconds += busy;
-    for (const absl::StatusOr<v1::SimulationResult>& result : results) {
-      if (result.ok()) {
-        ++s.runs_succeeded;
-        s.steps += result->facts().steps();
-        s.steps_per_second = result->facts().steps_per_s();
-      } else if (result.status().code() == absl::StatusCode::kCancelled) {
-        ++s.runs_cancelled;
-      } else {
-        ++s.runs_failed;
-      }
-    }
-    return results;
+    stats_->s_.running = false;
+    stats_->s_.busy_seconds += busy;
   }
 
  private:

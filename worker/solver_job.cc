@@ -63,77 +63,82 @@ absl::StatusOr<v1::SimulationResult> PrepareBedJob(const v1::BedSpec& recipe,
 
 }  // namespace
 
-std::vector<absl::StatusOr<v1::SimulationResult>> RunSolverJobs(
-    const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls,
-    const RunOptions& options, const BatchFactory& make_batch) {
+void RunSolverJobs(const std::vector<v1::SimulationSpec>& specs,
+                   const std::vector<RunControl>& controls, const RunOptions& options,
+                   const BatchFactory& make_batch, const MemberResultSink& on_outcome) {
   const std::size_t n = specs.size();
   if (controls.size() != n) {
-    return std::vector<absl::StatusOr<v1::SimulationResult>>(
-        n, absl::InvalidArgumentError(
-               absl::StrCat("RunSolverJobs: ", controls.size(), " controls for ", n, " specs")));
-  }
-  // Bed preparations run alone, first; the other members go on as one batch.
-  std::vector<absl::StatusOr<v1::SimulationResult>> out(n, absl::UnknownError("not run"));
-  std::vector<std::size_t> batched;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (specs[k].has_bed_prepare()) {
-      out[k] = PrepareBedJob(specs[k].bed_prepare(), controls[k], options);
-    } else {
-      batched.push_back(k);
+    for (std::size_t k = 0; k < n; ++k) {
+      on_outcome(k, absl::InvalidArgumentError(absl::StrCat("RunSolverJobs: ", controls.size(),
+                                                            " controls for ", n, " specs")));
     }
+    return;
   }
-  if (batched.size() < n) {
-    std::vector<v1::SimulationSpec> rest_specs;
-    std::vector<RunControl> rest_controls;
-    for (std::size_t k : batched) {
-      rest_specs.push_back(specs[k]);
-      rest_controls.push_back(controls[k]);
-    }
-    std::vector<absl::StatusOr<v1::SimulationResult>> rest =
-        rest_specs.empty() ? std::vector<absl::StatusOr<v1::SimulationResult>>{}
-                           : RunSolverJobs(rest_specs, rest_controls, options, make_batch);
-    for (std::size_t i = 0; i < batched.size(); ++i) out[batched[i]] = std::move(rest[i]);
-    return out;
-  }
-  std::vector<MemberCallbacks> members(n);
-  std::vector<std::unique_ptr<VtkSeries>> vtk(n);  // a member's series, when it asks for one
-  for (std::size_t k = 0; k < n; ++k) {
-    const RunControl& control = controls[k];
-    members[k].on_progress = ProgressOf(control);
-    members[k].cancelled = control.cancelled;
-    if (control.on_file && control.file_budget_bytes > 0 &&
-        specs[k].scenario().outputs().vtk_interval_s() > 0.0) {
-      vtk[k] = std::make_unique<VtkSeries>(control.file_budget_bytes);
-      members[k].on_snapshot = [series = vtk[k].get()](const Snapshot& s) { series->Add(s); };
-    }
-  }
-  RunOptions shared = options;  // threads and backend; the callbacks are the members'
-  shared.on_progress = nullptr;
-  shared.cancelled = nullptr;
-  shared.on_snapshot = nullptr;
+  std::vector<bool> handed(n, false);
+  const auto hand_over = [&](std::size_t k, absl::StatusOr<v1::SimulationResult> outcome) {
+    handed[k] = true;
+    on_outcome(k, std::move(outcome));
+  };
   // run.h promises no exception escapes; guard anyway (e.g. std::bad_alloc in a huge
   // scene) so that the jobs fail instead of the worker.
   try {
-    std::vector<absl::StatusOr<v1::SimulationResult>> results =
-        RunSimulationBatch(specs, shared, make_batch, members);
+    // Bed preparations run alone, first; the other members go on as one batch.
+    std::vector<std::size_t> batched;  // batch member -> k
     for (std::size_t k = 0; k < n; ++k) {
-      if (!results[k].ok() || !vtk[k]) continue;
-      if (vtk[k]->dropped() > 0) {
-        spdlog::warn(
-            "event=vtk_over_budget {} kept={} dropped={} budget_bytes={} (the first snapshots "
-            "and the last state are kept; raise --vtk-mib or outputs.vtk_interval_s)",
-            controls[k].log_context, vtk[k]->kept(), vtk[k]->dropped(),
-            controls[k].file_budget_bytes);
+      if (specs[k].has_bed_prepare()) {
+        hand_over(k, PrepareBedJob(specs[k].bed_prepare(), controls[k], options));
+      } else {
+        batched.push_back(k);
       }
-      for (JobFile& f : vtk[k]->Finish()) controls[k].on_file(std::move(f));
     }
-    return results;
+    if (batched.empty()) return;
+    std::vector<v1::SimulationSpec> subset;  // only when some specs were bed preparations
+    if (batched.size() < n) {
+      for (std::size_t k : batched) subset.push_back(specs[k]);
+    }
+    const std::vector<v1::SimulationSpec>& members_specs = batched.size() < n ? subset : specs;
+    std::vector<MemberCallbacks> members(batched.size());
+    std::vector<std::unique_ptr<VtkSeries>> vtk(batched.size());  // a member's series, if asked
+    for (std::size_t i = 0; i < batched.size(); ++i) {
+      const RunControl& control = controls[batched[i]];
+      members[i].on_progress = ProgressOf(control);
+      members[i].cancelled = control.cancelled;
+      if (control.on_file && control.file_budget_bytes > 0 &&
+          members_specs[i].scenario().outputs().vtk_interval_s() > 0.0) {
+        vtk[i] = std::make_unique<VtkSeries>(control.file_budget_bytes);
+        members[i].on_snapshot = [series = vtk[i].get()](const Snapshot& s) { series->Add(s); };
+      }
+    }
+    RunOptions shared = options;  // threads and backend; the callbacks are the members'
+    shared.on_progress = nullptr;
+    shared.cancelled = nullptr;
+    shared.on_snapshot = nullptr;
+    RunSimulationBatch(
+        members_specs, shared, make_batch, members,
+        [&](std::size_t i, absl::StatusOr<v1::SimulationResult> outcome) {
+          const std::size_t k = batched[i];
+          if (outcome.ok() && vtk[i]) {
+            if (vtk[i]->dropped() > 0) {
+              spdlog::warn(
+                  "event=vtk_over_budget {} kept={} dropped={} budget_bytes={} (the first "
+                  "snapshots and the last state are kept; raise --vtk-mib or "
+                  "outputs.vtk_interval_s)",
+                  controls[k].log_context, vtk[i]->kept(), vtk[i]->dropped(),
+                  controls[k].file_budget_bytes);
+            }
+            for (JobFile& f : vtk[i]->Finish()) controls[k].on_file(std::move(f));
+          }
+          vtk[i].reset();  // its snapshots are no longer needed, whatever the outcome
+          hand_over(k, std::move(outcome));
+        });
   } catch (const std::exception& e) {
-    return std::vector<absl::StatusOr<v1::SimulationResult>>(
-        n, absl::InternalError(absl::StrCat("solver threw: ", e.what())));
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!handed[k]) on_outcome(k, absl::InternalError(absl::StrCat("solver threw: ", e.what())));
+    }
   } catch (...) {
-    return std::vector<absl::StatusOr<v1::SimulationResult>>(
-        n, absl::InternalError("solver threw an unknown exception"));
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!handed[k]) on_outcome(k, absl::InternalError("solver threw an unknown exception"));
+    }
   }
 }
 

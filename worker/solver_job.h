@@ -15,21 +15,24 @@
 
 namespace bpmcal::worker {
 
-// Runs specs[k] under controls[k] (sizes must match, else every entry is INVALID_ARGUMENT) as
-// one RunSimulationBatch with `options` (threads, and the backend of the members that run alone;
-// its callbacks are ignored: each member's come from its control) and `make_batch` (null: the
-// CPU batch). Snapshots of a member whose spec sets outputs.vtk_interval_s go to its
-// control.on_file as a VTK series within its control.file_budget_bytes (vtk_series.h), handed
-// over only when that member succeeded. Entry k: member k's result or RunSimulation's error; an
-// exception from the solver (e.g. std::bad_alloc) becomes INTERNAL for every member, never
-// escapes. Runs on the calling thread; `controls` must outlive the call.
+// Runs specs[k] under controls[k] (sizes must match, else every member's outcome is
+// INVALID_ARGUMENT) as one RunSimulationBatch with `options` (threads, and the backend of the
+// members that run alone; its callbacks are ignored: each member's come from its control) and
+// `make_batch` (null: the CPU batch), handing member k's outcome to on_outcome(k, ...) as soon
+// as member k has ended (batch.h's MemberResultSink: once per member, on the calling thread,
+// between two block advances; it must not throw). Snapshots of a member whose spec sets
+// outputs.vtk_interval_s go to its control.on_file as a VTK series within its
+// control.file_budget_bytes (vtk_series.h), handed over only when that member succeeded and
+// before its outcome. An outcome is member k's result or RunSimulation's error; an exception
+// from the solver (e.g. std::bad_alloc) becomes INTERNAL for every member not yet handed over,
+// never escapes. Runs on the calling thread; `controls` must outlive the call.
 // A spec with bed_prepare is a bed preparation instead, run alone before the batch: PrepareBed
 // (solver/scenario/bed.h) with `options` (the worker's backend and threads; no snapshots), its
 // bed file handed to control.on_file as kBedJobFileName (bed_file.h; kind "packed-bed", whatever
 // file_budget_bytes says: it is the job's product), and a result with bed_sha256 (SHA-256 of
 // those bytes), bed (the facts) and facts (the settling run's, with the preparation's wall time).
-std::vector<absl::StatusOr<v1::SimulationResult>> RunSolverJobs(
-    const std::vector<v1::SimulationSpec>& specs, const std::vector<RunControl>& controls,
-    const RunOptions& options, const BatchFactory& make_batch = nullptr);
+void RunSolverJobs(const std::vector<v1::SimulationSpec>& specs,
+                   const std::vector<RunControl>& controls, const RunOptions& options,
+                   const BatchFactory& make_batch, const MemberResultSink& on_outcome);
 
 }  // namespace bpmcal::worker

@@ -12,6 +12,7 @@
 #include "common/net/connection.h"
 #include "spdlog/spdlog.h"
 #include "worker/preflight.h"
+#include "worker/serial_thread.h"
 
 namespace bpmcal::worker {
 namespace {
@@ -206,13 +207,15 @@ void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
   for (const v1::Lease& lease : batch.leases())
     states.push_back(heartbeater.Track(lease.lease_id()));
   // Every lease is prepared (artifacts, preflight); the runnable ones run as one batch on the
-  // runner, each with its own progress, cancel and files; then each is reported on its own.
-  // `files` is sized once: the controls keep pointers to its entries.
+  // runner, each with its own progress, cancel and files, and each is reported on its own as
+  // soon as it ends. `files` is sized once: the controls keep pointers to its entries.
   std::vector<std::vector<JobFile>> files(n);
   std::vector<v1::SimulationSpec> specs;
   std::vector<RunControl> controls;
-  std::vector<int> member_lease;  // member -> lease index
-  uint64_t batch_bytes = 0;       // memory estimate of the members so far (preflight.h)
+  std::vector<int> member_lease;       // member -> lease index
+  std::vector<bool> stall_named;       // member -> its name is --fault-stall-on-job-name's
+  std::atomic<int> others_running{0};  // members not stall_named and not yet ended
+  uint64_t batch_bytes = 0;            // memory estimate of the members so far (preflight.h)
   for (int i = 0; i < n; ++i) {
     const v1::Lease& lease = batch.leases(i);
     if (ShutdownRequested()) {
@@ -224,11 +227,14 @@ void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
     try {
       RunControl control;
       std::optional<v1::SimulationSpec> spec =
-          PrepareLease(lease, *states[i], &files[i], &batch_bytes, &control);
+          PrepareLease(lease, *states[i], &files[i], &batch_bytes, others_running, &control);
       if (spec) {
         specs.push_back(*std::move(spec));
         controls.push_back(std::move(control));
         member_lease.push_back(i);
+        stall_named.push_back(!config_.fault_stall_on_job_name.empty() &&
+                              JobName(lease) == config_.fault_stall_on_job_name);
+        if (!stall_named.back()) ++others_running;
       }
     } catch (const std::bad_alloc&) {
       Fail(lease, "worker out of memory while preparing the job", false);
@@ -238,37 +244,77 @@ void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
   }
   if (!specs.empty()) {
     spdlog::info("event=batch_started worker={} members={} leases={}", worker_id_, specs.size(), n);
-    std::vector<absl::StatusOr<v1::SimulationResult>> results;
     const auto start = std::chrono::steady_clock::now();
-    std::string thrown;  // RunBatch must not throw; if it does, no member has a result
-    try {
-      results = runner_->RunBatch(specs, controls);
-      if (results.size() != specs.size()) thrown = "the runner did not return one result per job";
-    } catch (const std::bad_alloc&) {
-      thrown = "worker out of memory while running the job";
-    } catch (const std::exception& e) {
-      thrown = absl::StrCat("worker error: ", e.what());
-    }
-    if (!thrown.empty()) {
-      // A lone job would fail the same way again; in a batch the culprit is unknown and
-      // alone (or in a smaller batch) each member may fit: hand them back.
-      const bool retryable = specs.size() > 1;
-      for (int i : member_lease) Fail(batch.leases(i), thrown, retryable);
-      results.clear();
-    }
-    const double wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    spdlog::info("event=batch_finished worker={} members={} wall_s={:.3f}", worker_id_,
-                 specs.size(), wall_s);
-    for (std::size_t m = 0; m < results.size(); ++m) {
-      const int i = member_lease[m];
+    std::vector<bool> handed(specs.size(), false);  // the runner thread's only
+    std::string thrown;  // RunBatch must not throw; if it does, no unreported member has a result
+    {
+      // A member's report (uploads, CompleteJob/FailJob, their retries) runs on `reporter`,
+      // not in the runner's callback: the runner thread only queues the outcome and goes on
+      // stepping the other members, which never wait for the network. Reports run in the order
+      // the members ended; the reporter is joined (every report done) before this block ends.
+      SerialThread reporter;
+      const auto report = [this, &batch, &states, &heartbeater](
+                              int i, absl::StatusOr<v1::SimulationResult> outcome,
+                              const std::vector<JobFile>& member_files, double wall_s) {
+        const v1::Lease& lease = batch.leases(i);
+        try {
+          ReportOutcome(lease, *states[i], std::move(outcome), member_files, wall_s);
+        } catch (const std::bad_alloc&) {
+          Fail(lease, "worker out of memory while running or uploading the job", false);
+        } catch (const std::exception& e) {
+          Fail(lease, absl::StrCat("worker error: ", e.what()), false);
+        }
+        // Reported: its lease needs no more heartbeats (the others' go on).
+        heartbeater.Untrack(lease.lease_id());
+      };
+      const MemberOutcomeSink on_outcome = [&](std::size_t m,
+                                               absl::StatusOr<v1::SimulationResult> outcome) {
+        if (m >= specs.size() || handed[m]) return;  // not a member, or handed over twice
+        handed[m] = true;
+        if (!stall_named[m]) --others_running;
+        const int i = member_lease[m];
+        const double wall_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        struct Handed {
+          absl::StatusOr<v1::SimulationResult> outcome;
+          std::vector<JobFile> files;
+        };
+        std::shared_ptr<Handed> item;
+        try {
+          item = std::make_shared<Handed>();  // allocated before anything is moved into it
+          item->outcome = std::move(outcome);
+          item->files = std::move(files[i]);
+          reporter.Post([report, item, i, wall_s] {
+            report(i, std::move(item->outcome), item->files, wall_s);
+          });
+        } catch (...) {
+          // Out of memory queueing it: report it here instead (the others wait meanwhile).
+          if (item)
+            report(i, std::move(item->outcome), item->files, wall_s);
+          else
+            report(i, std::move(outcome), files[i], wall_s);
+        }
+      };
       try {
-        ReportOutcome(batch.leases(i), *states[i], std::move(results[m]), files[i], wall_s);
+        runner_->RunBatch(specs, controls, on_outcome);
       } catch (const std::bad_alloc&) {
-        Fail(batch.leases(i), "worker out of memory while running or uploading the job", false);
+        thrown = "worker out of memory while running the job";
       } catch (const std::exception& e) {
-        Fail(batch.leases(i), absl::StrCat("worker error: ", e.what()), false);
+        thrown = absl::StrCat("worker error: ", e.what());
       }
+      const double wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      spdlog::info("event=batch_finished worker={} members={} wall_s={:.3f}", worker_id_,
+                   specs.size(), wall_s);
+    }
+    if (thrown.empty() && std::find(handed.begin(), handed.end(), false) != handed.end()) {
+      thrown = "the runner did not return one result per job";
+    }
+    // A lone job would fail the same way again; in a batch the culprit is unknown and alone
+    // (or in a smaller batch) each member may fit: hand them back.
+    const bool retryable = specs.size() > 1;
+    for (std::size_t m = 0; m < specs.size(); ++m) {
+      if (!handed[m]) Fail(batch.leases(member_lease[m]), thrown, retryable);
     }
   }
   for (const v1::Lease& lease : batch.leases()) heartbeater.Untrack(lease.lease_id());
@@ -276,7 +322,9 @@ void Worker::RunBatch(const v1::AcquireJobResponse& batch) {
 
 std::optional<v1::SimulationSpec> Worker::PrepareLease(const v1::Lease& lease, LeaseState& state,
                                                        std::vector<JobFile>* files,
-                                                       uint64_t* batch_bytes, RunControl* control) {
+                                                       uint64_t* batch_bytes,
+                                                       const std::atomic<int>& others_running,
+                                                       RunControl* control) {
   const std::string& name = JobName(lease);
   if (!config_.fault_crash_on_job_name.empty() && name == config_.fault_crash_on_job_name) {
     spdlog::critical("event=fault_injection_abort worker={} job={} name={}", worker_id_,
@@ -314,11 +362,13 @@ std::optional<v1::SimulationSpec> Worker::PrepareLease(const v1::Lease& lease, L
   if (!config_.fault_stall_on_job_name.empty() && name == config_.fault_stall_on_job_name) {
     spdlog::warn("event=fault_injection_stall worker={} job={} name={}", worker_id_, lease.job_id(),
                  name);
-    // In a batch the stall holds every member (they advance on this one thread); the others'
-    // heartbeats go on, so their leases stay valid.
-    control->on_progress = [report = control->on_progress,
-                            stop = control->cancelled](const v1::JobProgress& p) {
+    // In a batch it holds only once the members without that name have ended (they run on
+    // and are reported meanwhile); holding, it holds every member still running (they advance
+    // on this one thread) while their heartbeats go on, so their leases stay valid.
+    control->on_progress = [report = control->on_progress, stop = control->cancelled,
+                            &others_running](const v1::JobProgress& p) {
       report(p);
+      if (others_running.load() > 0) return;
       while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     };
   }

@@ -1,6 +1,7 @@
 // bpmcal-worker's main loop: register, long-poll AcquireJob for up to max_batch jobs, run the
 // leased jobs as one batch through a JobRunner while heartbeating each lease, report each
-// one's CompleteJob/FailJob with retries keyed by its lease id (docs/service.md "Batches").
+// one's CompleteJob/FailJob with retries keyed by its lease id as soon as that job ends, while
+// the rest of the batch runs on (docs/service.md "Batches").
 // Everything below holds per job, for each member of a batch alike.
 //
 // Failure handling (docs/service.md "Worker"):
@@ -73,7 +74,10 @@ struct WorkerConfig {
   std::string fault_crash_on_job_name;
   // TEST-ONLY fault injection: a job with this name stops at its first progress report and
   // waits there (polling RunControl::cancelled every 20 ms) until it is cancelled, drained or
-  // its lease is lost. Makes "kill / drain / cancel mid-job" tests independent of speed.
+  // its lease is lost. Makes "kill / drain / cancel mid-job" tests independent of speed. In a
+  // batch it stops at its first progress report at which no member without that name is still
+  // running (those run to their ends and are reported first); a batch of such jobs only stops
+  // at the first report of any of them.
   std::string fault_stall_on_job_name;
   // Where fetched artifacts (bed files) are cached by hash; empty = "<$TMPDIR or /tmp>/
   // bpmcal-artifacts-<worker_id>" (artifact_cache.h).
@@ -111,19 +115,29 @@ class Worker {
   // Tells the coordinator of a clean exit (UnregisterWorker), so it shows this worker stopped.
   void Unregister();
   absl::StatusOr<v1::AcquireJobResponse> Acquire();
-  // The leases of one acquire: prepared one by one, run as one JobRunner::RunBatch, reported
-  // one by one (each on its own lease).
+  // The leases of one acquire: prepared one by one, run as one JobRunner::RunBatch, each
+  // member reported on its own lease as soon as it ends, while the others run on. Threads: the
+  // calling (Run's) thread prepares and runs the batch; the runner hands each member's outcome
+  // over on that thread, which only queues it; one reporting thread per batch (SerialThread)
+  // uploads and reports the members in the order they ended and then stops heartbeating their
+  // leases; the Heartbeater's thread beats the leases not yet reported. Returns once every
+  // lease is reported, handed back or abandoned.
   void RunBatch(const v1::AcquireJobResponse& batch);
   // Before the batch runs: the crash fault, a lease already cancelled or lost, the bed
   // artifacts and the preflight (against the worker's memory less *batch_bytes, the estimate
   // of the members prepared before; raised by this one when it fits). Returns the spec to run
   // and fills *control (progress to `state`, cancel from it, files into *files); nullopt when
-  // the lease was already reported or abandoned.
+  // the lease was already reported or abandoned. others_running: the batch's members not named
+  // for the stall fault that are still running (read by that fault; outlives the run).
   std::optional<v1::SimulationSpec> PrepareLease(const v1::Lease& lease, LeaseState& state,
                                                  std::vector<JobFile>* files, uint64_t* batch_bytes,
+                                                 const std::atomic<int>& others_running,
                                                  RunControl* control);
-  // After the batch: what one member's outcome means for its lease (CompleteJob with its files,
-  // FailJob retryable or not, or nothing for a lost lease). wall_s: the batch's wall time.
+  // One member's outcome for its lease (CompleteJob with its files, FailJob retryable or not,
+  // or nothing for a lost lease), on the batch's reporting thread (or the calling thread when
+  // queueing failed): it touches only `lease`, `state`, thread-safe members (stub_, counters_,
+  // the atomics) and worker_id_, which Run's thread does not change while a batch runs.
+  // wall_s: from the batch's start to this member's end.
   void ReportOutcome(const v1::Lease& lease, const LeaseState& state,
                      absl::StatusOr<v1::SimulationResult> result, const std::vector<JobFile>& files,
                      double wall_s);

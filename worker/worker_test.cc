@@ -140,16 +140,15 @@ class FakeRunner final : public JobRunner {
     caps.set_max_batch(suggested_batch);
     return caps;
   }
-  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
-      const std::vector<v1::SimulationSpec>& specs,
-      const std::vector<RunControl>& controls) override {
+  using JobRunner::RunBatch;
+  void RunBatch(const std::vector<v1::SimulationSpec>& specs,
+                const std::vector<RunControl>& controls,
+                const MemberOutcomeSink& on_outcome) override {
     {
       std::lock_guard<std::mutex> lock(mu);
       batch_sizes.push_back(specs.size());
     }
-    std::vector<absl::StatusOr<v1::SimulationResult>> out;
-    for (std::size_t k = 0; k < specs.size(); ++k) out.push_back(RunOne(specs[k], controls[k]));
-    return out;
+    for (std::size_t k = 0; k < specs.size(); ++k) on_outcome(k, RunOne(specs[k], controls[k]));
   }
   absl::StatusOr<v1::SimulationResult> RunOne(const v1::SimulationSpec& spec,
                                               const RunControl& control) {
@@ -159,6 +158,12 @@ class FakeRunner final : public JobRunner {
       return absl::AbortedError("diverged at step 3: non-finite position of particle 1");
     }
     if (name == "oom") throw std::bad_alloc();
+    if (name == "waits") {  // runs until waits_until() holds (polled every 5 ms, at most 10 s)
+      for (int i = 0; i < 2000 && !waited; ++i) {
+        waited = waits_until && waits_until();
+        if (!waited) std::this_thread::sleep_for(milliseconds(5));
+      }
+    }
     const int steps = name == "long" ? 1000 : 5;
     for (int i = 1; i <= steps; ++i) {
       std::this_thread::sleep_for(milliseconds(20));
@@ -200,8 +205,10 @@ class FakeRunner final : public JobRunner {
   std::mutex mu;
   std::vector<std::size_t> batch_sizes;  // guarded by mu
   std::atomic<int> started{0};
-  uint64_t memory_bytes = 0;     // Capabilities.device_memory_bytes; 0 = unknown
-  uint32_t suggested_batch = 0;  // Capabilities.max_batch (the backend's default batch)
+  uint64_t memory_bytes = 0;          // Capabilities.device_memory_bytes; 0 = unknown
+  uint32_t suggested_batch = 0;       // Capabilities.max_batch (the backend's default batch)
+  std::function<bool()> waits_until;  // what a "waits" job waits for (on the runner thread)
+  std::atomic<bool> waited{false};    // a "waits" job saw waits_until() hold
 };
 
 class WorkerTest : public ::testing::Test {
@@ -230,6 +237,7 @@ class WorkerTest : public ::testing::Test {
     auto runner = std::make_unique<FakeRunner>();
     runner->memory_bytes = runner_memory_bytes;
     runner->suggested_batch = runner_batch_;
+    runner->waits_until = waits_until_;
     runner_ = runner.get();
     auto channel = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
     worker_ =
@@ -256,7 +264,8 @@ class WorkerTest : public ::testing::Test {
   std::unique_ptr<grpc::Server> server_;
   std::string address_;
   FakeRunner* runner_ = nullptr;
-  uint32_t runner_batch_ = 0;  // the fake runner's suggested batch (Capabilities.max_batch)
+  uint32_t runner_batch_ = 0;          // the fake runner's suggested batch (Capabilities.max_batch)
+  std::function<bool()> waits_until_;  // the fake runner's waits_until
   std::unique_ptr<Worker> worker_;
   std::thread thread_;
   absl::Status run_status_;
@@ -383,11 +392,31 @@ TEST_F(WorkerTest, BatchIsOneRunnerCallAndEachLeaseIsReportedInOrder) {
   EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L2", "L3"}));
   EXPECT_EQ(fake_.max_batch_seen, 3u);  // advertised in the capabilities
   EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{3});
-  // Every lease was heartbeated while the batch ran (>= 300 ms at a 20 ms period), and L1's
-  // member, done before the other two ran their >= 200 ms, reported its own final fraction 1
-  // on its own lease.
-  for (const char* lease : {"L1", "L2", "L3"}) EXPECT_GE(fake_.heartbeats[lease], 1) << lease;
-  EXPECT_DOUBLE_EQ(fake_.last_progress["L1"].fraction(), 1.0);
+  // The last member's lease was heartbeated while the batch ran (>= 300 ms at a 20 ms period).
+  // (A member's lease is beaten only until it is reported: see
+  // AMemberIsCompletedWhileTheRestOfItsBatchRuns.)
+  EXPECT_GE(fake_.heartbeats["L3"], 1);
+}
+
+// A member is reported the moment it ends: member 2 ("waits") runs until the coordinator has
+// member 1's CompleteJob, which the worker sends from its reporting thread while the runner
+// thread is still inside member 2's run. Before early reporting it would wait its full 10 s and
+// L1 would be completed only after it.
+TEST_F(WorkerTest, AMemberIsCompletedWhileTheRestOfItsBatchRuns) {
+  WorkerConfig config;
+  config.max_batch = 2;
+  fake_.AddBatch({"ok", "waits"});
+  waits_until_ = [this] {
+    std::lock_guard<std::mutex> lock(fake_.mu);
+    return !fake_.completed_steps.empty();
+  };
+  Start(config);
+  ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 2; }));
+  StopAndJoin();
+  EXPECT_TRUE(runner_->waited.load());
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{2});  // one batch of both
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L2"}));
+  EXPECT_TRUE(fake_.fails.empty());
 }
 
 // Without --batch the worker takes the backend's suggestion (a GPU runner: its SM count), and

@@ -46,18 +46,18 @@ bool RunsInBatch(const v1::SimulationSpec& spec) {
   return !spec.scenario().has_speed_up() && spec.bed_sha256().empty();
 }
 
-std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
-    const std::vector<v1::SimulationSpec>& specs, const RunOptions& options,
-    const BatchFactory& make_batch, const std::vector<MemberCallbacks>& members) {
+void RunSimulationBatch(const std::vector<v1::SimulationSpec>& specs, const RunOptions& options,
+                        const BatchFactory& make_batch, const std::vector<MemberCallbacks>& members,
+                        const MemberResultSink& on_result) {
   const auto wall_start = std::chrono::steady_clock::now();
   if (!members.empty() && members.size() != specs.size()) {
-    return std::vector<absl::StatusOr<v1::SimulationResult>>(
-        specs.size(),
-        absl::InvalidArgumentError(absl::StrCat("RunSimulationBatch: ", members.size(),
-                                                " member callbacks for ", specs.size(), " specs")));
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      on_result(k, absl::InvalidArgumentError(absl::StrCat("RunSimulationBatch: ", members.size(),
+                                                           " member callbacks for ", specs.size(),
+                                                           " specs")));
+    }
+    return;
   }
-  std::vector<absl::StatusOr<v1::SimulationResult>> out(specs.size(),
-                                                        absl::UnknownError("not run"));
   // Each member's own options: the shared ones with its callbacks (the drivers keep references).
   std::vector<RunOptions> own(specs.size(), options);
   for (std::size_t k = 0; k < members.size(); ++k) {
@@ -70,23 +70,23 @@ std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
   std::vector<std::size_t> index;  // driver -> spec
   for (std::size_t k = 0; k < specs.size(); ++k) {
     if (auto st = ValidateSpec(specs[k]); !st.ok()) {
-      out[k] = st;
+      on_result(k, st);
       continue;
     }
     if (!RunsInBatch(specs[k])) {
-      out[k] = RunSimulation(specs[k], own[k]);
+      on_result(k, RunSimulation(specs[k], own[k]));
       continue;
     }
     absl::StatusOr<RunSetup> run = SetUpRun(specs[k], internal::PackingControl(own[k]));
     if (!run.ok()) {
-      out[k] = run.status();
+      on_result(k, run.status());
       continue;
     }
     drivers.push_back(
         std::make_unique<internal::RunDriver>(specs[k], *std::move(run), own[k], wall_start));
     index.push_back(k);
   }
-  if (drivers.empty()) return out;
+  if (drivers.empty()) return;
   std::vector<const SystemSpec*> systems;
   for (const auto& d : drivers) systems.push_back(&d->setup().system);
   std::size_t largest = 0;
@@ -100,26 +100,48 @@ std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
   absl::StatusOr<std::unique_ptr<BatchBackend>> batch =
       make_batch ? make_batch(systems) : CreateCpuBatch(systems, bo);
   if (!batch.ok()) {
-    for (std::size_t k : index) out[k] = batch.status();
-    return out;
+    for (std::size_t k : index) on_result(k, batch.status());
+    return;
   }
   BatchBackend& b = **batch;
-  for (std::size_t m = 0; m < drivers.size(); ++m) drivers[m]->Start(b.member(m));
+  // A member that has stopped gets no more steps (an empty request), so its state stays the
+  // one it stopped in and Finish reads the same bits now as at the end of the batch.
+  std::vector<bool> finished(drivers.size(), false);
+  const auto finish = [&](std::size_t m) {
+    finished[m] = true;
+    on_result(index[m], drivers[m]->Finish(b.member(m)));
+  };
+  for (std::size_t m = 0; m < drivers.size(); ++m) {
+    drivers[m]->Start(b.member(m));
+    if (drivers[m]->done()) finish(m);  // stopped at t = 0
+  }
   std::vector<AdvanceRequest> requests(drivers.size());
   std::vector<AdvanceResult> results(drivers.size());
   for (;;) {
     bool any = false;
     for (std::size_t m = 0; m < drivers.size(); ++m) {
-      requests[m] = drivers[m]->done() ? AdvanceRequest{} : drivers[m]->Request(b.member(m));
-      any = any || !drivers[m]->done();
+      requests[m] = finished[m] ? AdvanceRequest{} : drivers[m]->Request(b.member(m));
+      any = any || !finished[m];
     }
     if (!any) break;
     b.Advance(requests, absl::MakeSpan(results));
     for (std::size_t m = 0; m < drivers.size(); ++m) {
-      if (requests[m].max_steps > 0) drivers[m]->OnAdvanced(b.member(m), results[m]);
+      if (requests[m].max_steps == 0) continue;
+      drivers[m]->OnAdvanced(b.member(m), results[m]);
+      if (drivers[m]->done()) finish(m);
     }
   }
-  for (std::size_t m = 0; m < drivers.size(); ++m) out[index[m]] = drivers[m]->Finish(b.member(m));
+}
+
+std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
+    const std::vector<v1::SimulationSpec>& specs, const RunOptions& options,
+    const BatchFactory& make_batch, const std::vector<MemberCallbacks>& members) {
+  std::vector<absl::StatusOr<v1::SimulationResult>> out(specs.size(),
+                                                        absl::UnknownError("not run"));
+  RunSimulationBatch(specs, options, make_batch, members,
+                     [&out](std::size_t k, absl::StatusOr<v1::SimulationResult> outcome) {
+                       out[k] = std::move(outcome);
+                     });
   return out;
 }
 

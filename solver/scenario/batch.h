@@ -5,6 +5,7 @@
 // code; only the batching differs).
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -41,17 +42,33 @@ struct MemberCallbacks {
 // RunSimulation, with the same options and its own callbacks. Pure.
 bool RunsInBatch(const v1::SimulationSpec& spec);
 
-// Runs every spec; the i-th entry is the i-th spec's result or error (a member that fails its
-// validation or set-up, diverges or is cancelled fails alone; the others go on). Members may
-// be of different kinds (compaction, free motion): each stops on its own rules. Specs for which
-// RunsInBatch is false run alone, before the batch. `make_batch` null = CreateCpuBatch; an
-// error of the factory fails every batched member with it.
+// Receives member k's outcome (its result, or its error) as soon as member k has ended. Called
+// exactly once per member, on RunSimulationBatch's calling thread, between two block advances
+// of the batch: the other members wait while it runs, so it should hand the outcome on rather
+// than block (a worker queues it for its reporting thread, worker/worker.cc). Must not throw.
+using MemberResultSink =
+    std::function<void(std::size_t k, absl::StatusOr<v1::SimulationResult> outcome)>;
+
+// Runs every spec and hands each member's outcome to `on_result` the moment that member ends,
+// while the others go on (a member that fails its validation or set-up, diverges or is
+// cancelled fails alone). The outcome is the same whenever it is handed over: a member that
+// stopped is not advanced again, and its result is read from the state it stopped in, the
+// same bits as the same spec run alone. Order: the members that fail validation or set-up and
+// those for which RunsInBatch is false (run alone, one after the other) first, in spec order,
+// then the batched ones as they end (those that end in the same block in spec order). Members
+// may be of different kinds (compaction, free motion): each stops on its own rules.
+// `make_batch` null = CreateCpuBatch; an error of the factory fails every batched member with it.
 // Callbacks: `members` empty = options' callbacks, shared by all members; otherwise
-// members.size() == specs.size() (else every entry is INVALID_ARGUMENT) and member k's
-// callbacks are members[k]'s alone (options' are not called); that includes the agglomerate
-// packing of its set-up (progress with packing sweeps, cancel), as in RunSimulation.
-// options.threads / exact_threads / backend apply to every member (backend: the members run
-// alone). Runs on the calling thread; no exception escapes the solver's own code.
+// members.size() == specs.size() (else every member's outcome is INVALID_ARGUMENT) and member
+// k's callbacks are members[k]'s alone (options' are not called); that includes the
+// agglomerate packing of its set-up (progress with packing sweeps, cancel), as in
+// RunSimulation. options.threads / exact_threads / backend apply to every member (backend: the
+// members run alone). Runs on the calling thread; no exception escapes the solver's own code.
+void RunSimulationBatch(const std::vector<v1::SimulationSpec>& specs, const RunOptions& options,
+                        const BatchFactory& make_batch, const std::vector<MemberCallbacks>& members,
+                        const MemberResultSink& on_result);
+
+// The same, to the end of the whole batch: the i-th entry is the i-th spec's outcome.
 std::vector<absl::StatusOr<v1::SimulationResult>> RunSimulationBatch(
     const std::vector<v1::SimulationSpec>& specs, const RunOptions& options = {},
     const BatchFactory& make_batch = nullptr, const std::vector<MemberCallbacks>& members = {});
