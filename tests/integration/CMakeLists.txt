@@ -15,7 +15,7 @@ add_executable(bpmcal_integration_test harness.cc jobs_test.cc edge_test.cc cli_
                                        campaign_test.cc bed_campaign_test.cc
                                        job_artifacts_test.cc batch_test.cc)
 target_include_directories(bpmcal_integration_test PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(bpmcal_integration_test PRIVATE bpmcal_grpc SQLite::SQLite3
+target_link_libraries(bpmcal_integration_test PRIVATE bpmcal_grpc bpmcal_physics_testing SQLite::SQLite3
                       absl::strings absl::status absl::statusor GTest::gtest_main)
 target_compile_definitions(bpmcal_integration_test PRIVATE
   BPMCAL_COORDINATOR_BIN="$<TARGET_FILE:bpmcal-coordinator>"

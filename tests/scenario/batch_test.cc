@@ -2,6 +2,7 @@
 // same specs run alone, stop on their own rules, and fail alone.
 #include "solver/scenario/batch.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,50 @@ TEST(BatchTest, EachMembersCallbacksConcernItAlone) {
   EXPECT_EQ(snapshots[0], 0);  // no vtk_interval_s: none
   EXPECT_GE(snapshots[1], 5);  // t = 0, 50, 100, 150, 200 us (and the final state if apart)
   EXPECT_EQ(snapshots[2], 0);
+}
+
+// The streaming form hands each member over the moment it ends: a member that fails
+// validation before anything runs; the short member (4,000 steps) while the long one (10 times
+// its end time, 40,000 steps) still has progress reports to make; the long one last. The outcomes
+// are the bits of lone runs (handing over early changes nothing).
+TEST(BatchTest, EachMemberIsHandedOverWhenItEnds) {
+  std::vector<v1::SimulationSpec> specs(3, Example("bonded-pair"));
+  for (v1::SimulationSpec& s : specs)
+    s.mutable_scenario()->mutable_outputs()->set_progress_interval_steps(500);
+  specs[1].mutable_scenario()->mutable_dynamic()->set_end_time_s(2e-3);  // the long one
+  specs[2].mutable_scenario()->set_time_step_s(-1.0);                    // invalid
+  int progress[3] = {0, 0, 0};
+  std::vector<MemberCallbacks> members(3);
+  for (int k = 0; k < 3; ++k) {
+    members[k].on_progress = [&progress, k](const RunProgress&) { ++progress[k]; };
+  }
+  std::vector<std::size_t> order;
+  std::vector<std::array<int, 3>> progress_then;  // every member's reports at each hand-over
+  std::vector<absl::StatusOr<v1::SimulationResult>> out(3, absl::UnknownError("not handed"));
+  RunSimulationBatch(specs, {}, nullptr, members,
+                     [&](std::size_t k, absl::StatusOr<v1::SimulationResult> r) {
+                       order.push_back(k);
+                       progress_then.push_back({progress[0], progress[1], progress[2]});
+                       out[k] = std::move(r);
+                     });
+  ASSERT_EQ(order, (std::vector<std::size_t>{2, 0, 1}));
+  EXPECT_EQ(out[2].status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(progress_then[0], (std::array<int, 3>{0, 0, 0}));  // before any step
+  // 4,000 steps at a report every 500: the short one's 8th, handed over at once, while the
+  // long one has reports left to make. (Both advance one block per batch step; a block ends
+  // at the next bond statistics, every 1/200 of the end time by default: 20 steps for the
+  // short one, 200 for the long one, so the long one is at ~33,000 steps by then.)
+  EXPECT_EQ(progress_then[1][0], 8);
+  EXPECT_LT(progress_then[1][1], 80);
+  EXPECT_EQ(progress_then[2], (std::array<int, 3>{8, 80, 0}));
+  for (int k = 0; k < 2; ++k) {
+    ASSERT_TRUE(out[k].ok()) << k << ": " << out[k].status();
+    absl::StatusOr<v1::SimulationResult> alone = RunSimulation(specs[k]);
+    ASSERT_TRUE(alone.ok()) << alone.status();
+    EXPECT_EQ(Bytes(*out[k]), Bytes(*alone)) << "member " << k;
+  }
+  EXPECT_EQ(out[0]->facts().steps(), 4000u);
+  EXPECT_EQ(out[1]->facts().steps(), 40000u);
 }
 
 TEST(BatchTest, SpeedUpAndBedSpecsRunAloneAndCallbackCountMustMatch) {
