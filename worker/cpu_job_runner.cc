@@ -33,8 +33,8 @@ class CpuJobRunner final : public JobRunner {
       caps.set_device_memory_bytes(static_cast<uint64_t>(pages) * static_cast<uint64_t>(page_size));
     }
     caps.set_threads(static_cast<uint32_t>(threads_));
-    // A CPU batch advances its members one after the other: no speed to gain, and every
-    // report waits for the whole batch (docs/service.md "Batches").
+    // A CPU batch advances its members one after the other: no speed to gain, each member runs
+    // at 1/K of its lone speed while the others run (docs/service.md "Batches").
     caps.set_max_batch(1);
     caps.set_version(CodeVersion());
     return caps;

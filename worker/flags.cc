@@ -29,7 +29,8 @@ Usage: bpmcal-worker [flags]
   --batch K              acquire up to K jobs at once and run them as one batch (--max-batch
                          is the same flag; default: 1 on the CPU, one job per multiprocessor
                          on a GPU): each job keeps its own progress, cancel, lease and
-                         result; speed-up and bed jobs run alone
+                         result, reported as soon as it ends; speed-up and bed jobs run
+                         alone
   --poll-ms N            long-poll bound of AcquireJob in ms (default 10000)
   --drain-seconds S      on SIGTERM/SIGINT: let the running job finish for S s, then hand it
                          back (default 30)
