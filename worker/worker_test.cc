@@ -398,25 +398,27 @@ TEST_F(WorkerTest, BatchIsOneRunnerCallAndEachLeaseIsReportedInOrder) {
   EXPECT_GE(fake_.heartbeats["L3"], 1);
 }
 
-// A member is reported the moment it ends: member 2 ("waits") runs until the coordinator has
-// member 1's CompleteJob, which the worker sends from its reporting thread while the runner
-// thread is still inside member 2's run. Before early reporting it would wait its full 10 s and
-// L1 would be completed only after it.
+// A member is reported the moment it ends, success and failure alike: member 3 ("waits") runs
+// until the coordinator has member 1's CompleteJob and member 2's FailJob, which the worker
+// sends from its reporting thread while the runner thread is still inside member 3's run.
+// Before early reporting it would wait its full 10 s and L1, L2 would be reported after it.
 TEST_F(WorkerTest, AMemberIsCompletedWhileTheRestOfItsBatchRuns) {
   WorkerConfig config;
-  config.max_batch = 2;
-  fake_.AddBatch({"ok", "waits"});
+  config.max_batch = 3;
+  fake_.AddBatch({"ok", "diverge", "waits"});
   waits_until_ = [this] {
     std::lock_guard<std::mutex> lock(fake_.mu);
-    return !fake_.completed_steps.empty();
+    return !fake_.completed_steps.empty() && !fake_.fails.empty();
   };
   Start(config);
   ASSERT_TRUE(WaitFor([&] { return fake_.completed_steps.size() == 2; }));
   StopAndJoin();
   EXPECT_TRUE(runner_->waited.load());
-  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{2});  // one batch of both
-  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L2"}));
-  EXPECT_TRUE(fake_.fails.empty());
+  EXPECT_EQ(runner_->BatchSizes(), std::vector<std::size_t>{3});  // one batch of all three
+  EXPECT_EQ(fake_.complete_calls, (std::vector<std::string>{"L1", "L3"}));
+  ASSERT_EQ(fake_.fails.size(), 1u);
+  EXPECT_EQ(fake_.fails[0].lease_id, "L2");
+  EXPECT_FALSE(fake_.fails[0].retryable);  // a divergence
 }
 
 // Without --batch the worker takes the backend's suggestion (a GPU runner: its SM count), and
