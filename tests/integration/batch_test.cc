@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "google/protobuf/util/json_util.h"
 #include "tests/integration/fixture.h"
 #include "tests/physics/physics_testing.h"
 
@@ -23,11 +22,8 @@ using std::chrono::seconds;
 // (k + 1) × 10 mm/s, so that the members of a batch differ; progress (and cancel polls) every
 // 1,000 steps.
 v1::SimulationSpec BondedPair(int k) {
-  v1::SimulationSpec spec;
-  const std::string json =
-      ReadFile(std::string(BPMCAL_SOURCE_DIR) + "/examples/bonded-pair/spec.json");
-  const auto status = google::protobuf::util::JsonStringToMessage(json, &spec);
-  EXPECT_TRUE(status.ok()) << status.ToString();
+  v1::SimulationSpec spec = ReadJson<v1::SimulationSpec>(std::string(BPMCAL_SOURCE_DIR) +
+                                                         "/examples/bonded-pair/spec.json");
   spec.mutable_scene()->mutable_particles(1)->mutable_velocity_m_s()->set_x(0.01 * (k + 1));
   spec.mutable_scenario()->mutable_outputs()->set_progress_interval_steps(1000);
   return spec;

@@ -16,7 +16,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "bpmcal/v1/campaign.pb.h"
-#include "google/protobuf/util/json_util.h"
 #include "tests/integration/campaign_site.h"
 #include "tests/integration/fixture.h"
 
@@ -28,14 +27,6 @@ using std::chrono::seconds;
 constexpr int kConfigurations = 2;
 constexpr uint32_t kTrials = 4;
 const std::string kFixtures = std::string(BPMCAL_SOURCE_DIR) + "/tests/fixtures/beds/";
-
-template <typename M>
-M ReadJson(const std::string& path) {
-  M m;
-  const std::string text = ReadFile(path);
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(text, &m).ok()) << path;
-  return m;
-}
 
 // Experimental stress at strains 1..7 %: a made-up stiffening curve (the test compares the
 // engine's objective with one recomputed from the stored curves, not a fit's quality).

@@ -20,6 +20,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
+#include "google/protobuf/util/json_util.h"
 
 extern char** environ;
 
@@ -117,6 +118,14 @@ std::string ReadFile(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+void ReadJsonInto(const std::string& path, google::protobuf::Message* message) {
+  const std::string text = ReadFile(path);
+  const auto status = google::protobuf::util::JsonStringToMessage(text, message);
+  if (text.empty() || !status.ok()) {
+    ADD_FAILURE() << path << ": " << (text.empty() ? "missing or empty" : status.ToString());
+  }
 }
 
 Coordinator::Coordinator(const std::string& db, const std::string& dir,

@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "bpmcal/v1/service.grpc.pb.h"
+#include "google/protobuf/message.h"
 #include "tests/testing/temp_dir.h"
 
 namespace bpmcal::itest {
@@ -46,6 +47,15 @@ class Process {
 
 // Reads a whole file ("" when missing).
 std::string ReadFile(const std::string& path);
+// Parses the JSON file at `path` into *message; a missing or malformed file fails the test
+// (ADD_FAILURE naming the path and the parser's reason) and leaves what parsed.
+void ReadJsonInto(const std::string& path, google::protobuf::Message* message);
+template <typename M>
+M ReadJson(const std::string& path) {
+  M m;
+  ReadJsonInto(path, &m);
+  return m;
+}
 
 // bpmcal-coordinator on 127.0.0.1 (port 0 -> a free one, or the given port for a restart).
 class Coordinator {
