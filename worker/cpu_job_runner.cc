@@ -33,19 +33,20 @@ class CpuJobRunner final : public JobRunner {
       caps.set_device_memory_bytes(static_cast<uint64_t>(pages) * static_cast<uint64_t>(page_size));
     }
     caps.set_threads(static_cast<uint32_t>(threads_));
-    // A CPU batch advances its members one after the other: no speed to gain, and every
-    // report waits for the whole batch (docs/service.md "Batches").
+    // A CPU batch advances its members one after the other: no speed to gain, each member runs
+    // at 1/K of its lone speed while the others run (docs/service.md "Batches").
     caps.set_max_batch(1);
     caps.set_version(CodeVersion());
     return caps;
   }
 
-  std::vector<absl::StatusOr<v1::SimulationResult>> RunBatch(
-      const std::vector<v1::SimulationSpec>& specs,
-      const std::vector<RunControl>& controls) override {
+  using JobRunner::RunBatch;
+  void RunBatch(const std::vector<v1::SimulationSpec>& specs,
+                const std::vector<RunControl>& controls,
+                const MemberOutcomeSink& on_outcome) override {
     RunOptions options;
     options.threads = threads_;
-    return RunSolverJobs(specs, controls, options);  // null factory: CreateCpuBatch
+    RunSolverJobs(specs, controls, options, /*make_batch=*/nullptr, on_outcome);  // CreateCpuBatch
   }
 
  private:
