@@ -28,6 +28,31 @@ step() {  # step NAME LIMIT_S CMD...
 }
 nvidia-smi --query-gpu=name,memory.total,driver_version,clocks.sm,clocks.max.sm --format=csv \
   | tee "$out/nvidia-smi.txt"
+# Optional: libFuzzer targets packed as $pack/bin/bpmcal_fuzz_TARGET with their corpora as
+# $pack/corpus/TARGET.tar.gz run in fork mode on the host's spare CPU cores while the GPU steps
+# run (FUZZ_SECONDS, default 300; FUZZ_FORKS, default 10): the 10M-execution runs of
+# docs/performance.md "Fuzzing" on a 16-core host. Crash inputs come back in $out/fuzz-artifacts.
+fuzz_pids=()
+for fz in "$pack"/bin/bpmcal_fuzz_*; do
+  [[ -x $fz ]] || continue
+  target=${fz##*/bpmcal_fuzz_}
+  corpus="$out/../fuzz-corpus/$target"
+  mkdir -p "$corpus" "$out/fuzz-artifacts"
+  [[ -f $pack/corpus/$target.tar.gz ]] && tar -xzf "$pack/corpus/$target.tar.gz" -C "$corpus"
+  "$fz" -fork="${FUZZ_FORKS:-10}" -max_total_time="${FUZZ_SECONDS:-300}" -max_len=65536 \
+    -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$out/fuzz-artifacts/$target-" "$corpus" \
+    > "$out/fuzz-$target.log" 2>&1 &
+  fuzz_pids+=($!)
+done
+fuzz_report() {  # waits for the fork-mode fuzzers; their last status lines into the summary
+  local pid log
+  for pid in "${fuzz_pids[@]}"; do wait "$pid"; summary+=("fuzz pid $pid rc=$?"); done
+  for log in "$out"/fuzz-*.log; do
+    [[ -f $log ]] || continue
+    summary+=("${log##*/}: $(grep -E '^#[0-9]+: cov' "$log" | tail -n 1)")
+    grep -E 'ERROR|crash-|leak-|property' "$log" | head -n 5
+  done
+}
 # The large-scene mode (one scene over the whole GPU): bits against the CPU, its benchmark,
 # one Nsight Compute profile of its kernel and a memcheck pass.
 large_steps() {
@@ -51,7 +76,8 @@ large_steps() {
 }
 if [[ $mode == large ]]; then
   large_steps
-  printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
+  fuzz_report
+printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
   exit 0
 fi
 step law_agreement 60 run cuda_law_agreement_test
@@ -101,4 +127,5 @@ if [[ -x $pack/bin/bpmcal-coordinator ]]; then
   step pool2 200 python3 scripts/pool-run.py --bin "$pack/bin" --workers 2 --backend cuda \
     --devices 0 --max-evaluations 6 --kill-after 3 --out "$out/pool2"
 fi
+fuzz_report
 printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
