@@ -24,7 +24,7 @@ SystemEnergies CpuSystem::Energies() const {
     if (!(xi > 0.0)) continue;
     const double r_eff = radius_[pr.i] * radius_[pr.j] / rs;
     e.contact += hertz(pp_params_[material_[pr.i] * n_materials_ + material_[pr.j]], r_eff, xi,
-                       pair_spring_[k]);
+                       Vec3{pair_sx_[k], pair_sy_[k], pair_sz_[k]});
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     const WallPair& wp = wall_pairs_[k];

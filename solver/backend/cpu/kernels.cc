@@ -8,14 +8,13 @@
 // scalar law (the CUDA backend) give the same bits. tests/physics/kernel_isa_test.cc runs
 // whole scenes on each and compares them bit for bit.
 //
-// Contacts. A chunk of kPairChunk listed particle pairs (or particle–wall candidates) is
-// processed in two passes: a scalar pass tests which pairs touch (SpheresTouchT; for a wall
-// its overlap, WallOverlap), clears the slots and spring of pairs that separated, and copies
-// what the law needs of each touching pair (d = x_i − x_j or the wall normal and overlap,
-// radii, r*, m*, velocities, spins, spring) into column arrays; the pack pass then loads whole
-// packs from the columns, runs the law and writes each lane's slots and spring. Pairs that do
-// not touch (about 10 % of the list) cost no law evaluation; the tail pack of a chunk is
-// padded with copies of its last pair, whose results are not written.
+// Contacts. Listed particle pairs are processed in list order, a whole pack at a time, from the
+// per-pair arrays (indices, radii, r*, m*, springs: structure of arrays, padded to whole
+// packs): the touching test (SpheresTouchT) is a lane mask, the law runs on every lane, and
+// the halves and springs are stored as whole packs, zero where the pair does not touch (about
+// 10 % of the list: the law on them costs less than copying the touching pairs into columns).
+// Particle–wall candidates, most of which do not touch, are filtered first and copied into
+// columns (WallChunk).
 //
 // flatten: the law is inlined whole into each instruction set's function, so the packs stay in
 // registers and every inlined helper is compiled for that function's target.
@@ -44,16 +43,14 @@ CpuKernelIsa BestSupported() {
   return CpuKernelIsa::kBaseline;
 }
 
-// Columns of the pair pass (kPairChunk touching pairs at most, plus a pack of padding).
-enum PairColumn {
-  kDx,
-  kDy,
-  kDz,
-  kRs,
+// Columns of the wall pass (kPairChunk touching pairs at most, plus a pack of padding).
+enum WallColumn {
+  kNx,
+  kNy,
+  kNz,
+  kXi,
   kRi,
-  kRj,
-  kReff,
-  kMeff,
+  kMi,
   kVix,
   kViy,
   kViz,
@@ -63,9 +60,6 @@ enum PairColumn {
   kVjx,
   kVjy,
   kVjz,
-  kWjx,
-  kWjy,
-  kWjz,
   kSx,
   kSy,
   kSz,
@@ -147,6 +141,25 @@ struct CpuKernels {
     }
   }
 
+  // Half-loads of W interactions: force f and moment mi on their i at h_i .. h_i + W − 1, −f and
+  // mj on their j at h_j ...
+  template <class P>
+  static void StoreHalves(CpuSystem& s, std::size_t h_i, std::size_t h_j, const V3Generic<P>& f,
+                          const V3Generic<P>& mi, const V3Generic<P>& mj) {
+    f.x.Store(&s.half_fx_[h_i]);
+    f.y.Store(&s.half_fy_[h_i]);
+    f.z.Store(&s.half_fz_[h_i]);
+    (-f.x).Store(&s.half_fx_[h_j]);
+    (-f.y).Store(&s.half_fy_[h_j]);
+    (-f.z).Store(&s.half_fz_[h_j]);
+    mi.x.Store(&s.half_mx_[h_i]);
+    mi.y.Store(&s.half_my_[h_i]);
+    mi.z.Store(&s.half_mz_[h_i]);
+    mj.x.Store(&s.half_mx_[h_j]);
+    mj.y.Store(&s.half_my_[h_j]);
+    mj.z.Store(&s.half_mz_[h_j]);
+  }
+
   // Bonds b0 .. b0 + W − 1. True if a bond's state changed.
   template <class P>
   static bool BondPack(CpuSystem& s, std::size_t b0) {
@@ -191,19 +204,7 @@ struct CpuKernels {
     h.state.Store(&a.state[b0]);
     h.plastic.Store(&a.plastic[b0]);
     l.normal_stress.Store(&s.bond_stress_[b0]);
-    const std::size_t bj = s.bond_slots_ + b0;  // the halves on j
-    l.force_i.x.Store(&s.bond_hf_x_[b0]);
-    l.force_i.y.Store(&s.bond_hf_y_[b0]);
-    l.force_i.z.Store(&s.bond_hf_z_[b0]);
-    (-l.force_i.x).Store(&s.bond_hf_x_[bj]);
-    (-l.force_i.y).Store(&s.bond_hf_y_[bj]);
-    (-l.force_i.z).Store(&s.bond_hf_z_[bj]);
-    l.moment_i.x.Store(&s.bond_hm_x_[b0]);
-    l.moment_i.y.Store(&s.bond_hm_y_[b0]);
-    l.moment_i.z.Store(&s.bond_hm_z_[b0]);
-    l.moment_j.x.Store(&s.bond_hm_x_[bj]);
-    l.moment_j.y.Store(&s.bond_hm_y_[bj]);
-    l.moment_j.z.Store(&s.bond_hm_z_[bj]);
+    StoreHalves(s, b0, s.bond_slots_ + b0, l.force_i, l.moment_i, l.moment_j);
     return Not(h.state == state_before).Any();
   }
 
@@ -217,70 +218,128 @@ struct CpuKernels {
     return changed;
   }
 
-  // Listed particle pairs (kWall false) or particle–wall pairs (kWall true) kChunk chunk ..
-  // kChunk (chunk + 1) − 1 (see the file comment).
-  template <class P, bool kWall>
-  static void ContactChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
+  // Listed particle pairs k0 .. k0 + W − 1 (< pair_slots_), in list order: the law on every
+  // lane, kept where the pair touches (a real pair, |d| < r_i + r_j); the halves and spring
+  // of a lane that does not touch are stored as zero (history dropped on separation).
+  template <class P>
+  static void PairPack(CpuSystem& s, std::size_t k0, CpuSystem::OverlapTally* tally) {
+    constexpr int W = P::kWidth;
+    const std::uint32_t* pi = &s.pair_pi_[k0];
+    const std::uint32_t* pj = &s.pair_pj_[k0];
+    ContactKinematicsT<P> c;
+    c.r_i = P::Load(&s.pair_ri_[k0]);
+    c.r_j = P::Load(&s.pair_rj_[k0]);
+    const V3Generic<P> d = GatherPack<P>(s.x_, pi) - GatherPack<P>(s.x_, pj);
+    const P rs = c.r_i + c.r_j;
+    P lane;
+    for (int l = 0; l < W; ++l) lane.v[l] = static_cast<double>(k0 + l);
+    const auto touch =
+        And(SpheresTouchT<P>(d, rs), lane < static_cast<double>(s.pairs_.size()));
+    SphereNormalOverlapT<P>(d, rs, &c.n, &c.overlap);
+    const P ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);  // ξ/r_min, as std::min
+    c.r_eff = P::Load(&s.pair_reff_[k0]);
+    c.m_eff = P::Load(&s.pair_meff_[k0]);
+    c.v_i = GatherPack<P>(s.v_, pi);
+    c.w_i = GatherPack<P>(s.w_, pi);
+    c.v_j = GatherPack<P>(s.v_, pj);
+    c.w_j = GatherPack<P>(s.w_, pj);
+    ContactParamsT<P> p;
+    p.tangential_limit = s.rules_.tangential_limit;
+    p.arm = s.rules_.contact_arm;
+    const std::uint32_t* pp = &s.pair_param_[k0];
+    bool one_type = true;
+    for (int l = 1; l < W; ++l) one_type = one_type && pp[l] == pp[0];
+    if (one_type) {  // the common case: broadcast one contact type
+      const ContactParams& q = s.pp_params_[pp[0]];
+      p.e_star = q.e_star;
+      p.g_star = q.g_star;
+      p.alpha = q.alpha;
+      p.sqrt_kt_kn = q.sqrt_kt_kn;
+      p.mu_s = q.mu_s;
+      p.mu_r = q.mu_r;
+    } else {
+      for (int l = 0; l < W; ++l) {
+        const ContactParams& q = s.pp_params_[pp[l]];
+        p.e_star.v[l] = q.e_star;
+        p.g_star.v[l] = q.g_star;
+        p.alpha.v[l] = q.alpha;
+        p.sqrt_kt_kn.v[l] = q.sqrt_kt_kn;
+        p.mu_s.v[l] = q.mu_s;
+        p.mu_r.v[l] = q.mu_r;
+      }
+    }
+    V3Generic<P> spring{P::Load(&s.pair_sx_[k0]), P::Load(&s.pair_sy_[k0]),
+                        P::Load(&s.pair_sz_[k0])};
+    const ContactLoadsT<P> out = HertzMindlinContactT<P>(p, c, s.history_dt_, &spring);
+    const P zero(0.0);
+    const V3Generic<P> none{zero, zero, zero};
+    spring = Select(touch, spring, none);
+    spring.x.Store(&s.pair_sx_[k0]);
+    spring.y.Store(&s.pair_sy_[k0]);
+    spring.z.Store(&s.pair_sz_[k0]);
+    StoreHalves(s, s.contact_base_ + k0, s.contact_base_ + s.pair_slots_ + k0,
+                Select(touch, out.force_i, none), Select(touch, out.moment_i, none),
+                Select(touch, out.moment_j, none));
+    // Flags and the large-overlap tally, lane by lane (max and count: order-independent).
+    const auto over = ratio > s.rules_.overlap_warning_ratio;
+    for (int l = 0; l < W; ++l) {
+      const std::uint8_t old = s.pair_active_[k0 + l];
+      std::uint8_t flags = 0;
+      if (LaneOn(touch, l)) {
+        tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
+        flags = old | CpuSystem::kActive;
+        if (LaneOn(over, l) && !(old & CpuSystem::kOverlapCounted)) {
+          flags |= CpuSystem::kOverlapCounted;
+          ++tally->contacts;
+        }
+      }
+      s.pair_active_[k0 + l] = flags;
+    }
+  }
+
+  template <class P>
+  static void PairChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
+    const std::size_t k1 = std::min((chunk + 1) * kChunk, s.pair_slots_);
+    for (std::size_t k0 = chunk * kChunk; k0 < k1; k0 += P::kWidth) PairPack<P>(s, k0, tally);
+  }
+
+  // Particle–wall candidates kChunk chunk .. kChunk (chunk + 1) − 1, in two passes: a scalar
+  // pass tests which touch (WallOverlap), clears the half and spring of those that do not and
+  // copies what the law needs of each touching one (the wall normal and overlap, r_i, m_i,
+  // velocities, spin, spring) into column arrays; the pack pass loads whole packs from the
+  // columns, runs the law and writes each lane's half and spring. The tail pack is padded
+  // with copies of its last touching pair, whose results are not written.
+  template <class P>
+  static void WallChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
     constexpr int W = P::kWidth;
     alignas(64) double col[kColumns][kStride];
     std::uint32_t idx[kStride];
     const ContactParams* prm[kStride];
     const std::size_t k0 = chunk * kChunk;
-    const std::size_t k1 = std::min(k0 + kChunk, kWall ? s.wall_pairs_.size() : s.pairs_.size());
-    const std::size_t slot0 = kWall ? 2 * s.pairs_.size() : 0;
+    const std::size_t k1 = std::min(k0 + kChunk, s.wall_pairs_.size());
     std::size_t nt = 0;
     for (std::size_t k = k0; k < k1; ++k) {
-      const std::size_t slot = slot0 + 2 * k;
-      std::uint32_t i, j = 0;
-      // Columns kDx..kRs: d = x_i − x_j and r_i + r_j of a sphere pair, or n and ξ of a wall.
-      Vec3 d, vj, wj, sp;
-      double rs, rj, reff, meff;
-      if constexpr (kWall) {
-        const CpuSystem::WallPair& wp = s.wall_pairs_[k];
-        i = wp.i;
-        rs = s.WallOverlap(wp.wall, i, &d);
-        if (!(rs > 0.0)) {
-          s.wall_spring_[k] = Vec3{};
-          s.wall_counted_[k] = 0;
-          s.slot_f_[slot] = s.slot_m_[slot] = Vec3{};
-          continue;
-        }
-        const CpuWall& wall = s.walls_[wp.wall];
-        // WallKinematics: r_j = 0, r* = r_i, m* = m_i, the plane's velocity, no spin.
-        rj = 0.0;
-        reff = s.radius_[i];
-        meff = s.mass_[i];
-        vj = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
-        sp = s.wall_spring_[k];
-        prm[nt] = &s.pw_params_[wp.wall * s.n_materials_ + s.material_[i]];
-      } else {
-        const CpuSystem::Pair& pr = s.pairs_[k];
-        i = pr.i;
-        j = pr.j;
-        d = s.x_[i] - s.x_[j];
-        rs = s.radius_[i] + s.radius_[j];
-        if (!SpheresTouchT<double>(d, rs)) {
-          // Separated: history dropped, slots zero. A pair that was already inactive has
-          // zero slots and spring, so nothing is written.
-          if (s.pair_active_[k]) {
-            s.pair_active_[k] = 0;
-            s.pair_spring_[k] = Vec3{};
-            s.slot_f_[slot] = s.slot_m_[slot] = s.slot_f_[slot + 1] = s.slot_m_[slot + 1] = Vec3{};
-          }
-          continue;
-        }
-        rj = s.radius_[j];
-        reff = s.pair_reff_[k];
-        meff = s.pair_meff_[k];
-        vj = s.v_[j];
-        wj = s.w_[j];
-        sp = s.pair_spring_[k];
-        prm[nt] = &s.pp_params_[s.pair_param_[k]];
+      const CpuSystem::WallPair& wp = s.wall_pairs_[k];
+      const std::uint32_t i = wp.i;
+      Vec3 nrm;
+      const double xi = s.WallOverlap(wp.wall, i, &nrm);
+      if (!(xi > 0.0)) {
+        const std::size_t h = s.wall_base_ + k;
+        s.wall_spring_[k] = Vec3{};
+        s.wall_counted_[k] = 0;
+        s.half_fx_[h] = s.half_fy_[h] = s.half_fz_[h] = 0.0;
+        s.half_mx_[h] = s.half_my_[h] = s.half_mz_[h] = 0.0;
+        continue;
       }
+      const CpuWall& wall = s.walls_[wp.wall];
+      // WallKinematics: r_j = 0, r* = r_i, m* = m_i, the plane's velocity, no spin.
+      const Vec3 vj = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
+      const Vec3 sp = s.wall_spring_[k];
+      prm[nt] = &s.pw_params_[wp.wall * s.n_materials_ + s.material_[i]];
       const Vec3 vi = s.v_[i], wi = s.w_[i];
-      const double row[kColumns] = {d.x,  d.y,  d.z,  rs,   s.radius_[i], rj,   reff, meff,
-                                    vi.x, vi.y, vi.z, wi.x, wi.y,         wi.z, vj.x, vj.y,
-                                    vj.z, wj.x, wj.y, wj.z, sp.x,         sp.y, sp.z};
+      const double row[kColumns] = {nrm.x, nrm.y, nrm.z, xi,   s.radius_[i], s.mass_[i],
+                                    vi.x,  vi.y,  vi.z,  wi.x, wi.y,         wi.z,
+                                    vj.x,  vj.y,  vj.z,  sp.x, sp.y,         sp.z};
       for (int c = 0; c < kColumns; ++c) col[c][nt] = row[c];
       idx[nt++] = static_cast<std::uint32_t>(k);
     }
@@ -296,23 +355,17 @@ struct CpuKernels {
       auto ld = [&](int c) { return P::Load(&col[c][t0]); };
       auto ld3 = [&](int c) { return V3Generic<P>{ld(c), ld(c + 1), ld(c + 2)}; };
       ContactKinematicsT<P> c;
-      P ratio;
+      c.n = ld3(kNx);
+      c.overlap = ld(kXi);
       c.r_i = ld(kRi);
-      c.r_j = ld(kRj);
-      if constexpr (kWall) {
-        c.n = ld3(kDx);
-        c.overlap = ld(kRs);
-        ratio = c.overlap / c.r_i;
-      } else {
-        SphereNormalOverlapT<P>(ld3(kDx), ld(kRs), &c.n, &c.overlap);
-        ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);  // ξ/r_min, as std::min
-      }
-      c.r_eff = ld(kReff);
-      c.m_eff = ld(kMeff);
+      c.r_j = 0.0;
+      c.r_eff = c.r_i;
+      c.m_eff = ld(kMi);
+      const P ratio = c.overlap / c.r_i;
       c.v_i = ld3(kVix);
       c.w_i = ld3(kWix);
       c.v_j = ld3(kVjx);
-      c.w_j = ld3(kWjx);
+      c.w_j = V3Generic<P>{P(0.0), P(0.0), P(0.0)};
       ContactParamsT<P> p;
       p.tangential_limit = s.rules_.tangential_limit;
       p.arm = s.rules_.contact_arm;
@@ -330,29 +383,19 @@ struct CpuKernels {
       const int lanes = static_cast<int>(std::min<std::size_t>(W, nt - t0));
       for (int l = 0; l < lanes; ++l) {
         const std::size_t k = idx[t0 + l];
-        const std::size_t slot = slot0 + 2 * k;
+        const std::size_t h = s.wall_base_ + k;
         tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
-        const Vec3 sp{spring.x.v[l], spring.y.v[l], spring.z.v[l]};
-        const Vec3 f{out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]};
-        s.slot_f_[slot] = f;
-        s.slot_m_[slot] = {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]};
-        if constexpr (kWall) {
-          if (ratio.v[l] > warn && !s.wall_counted_[k]) {
-            s.wall_counted_[k] = CpuSystem::kOverlapCounted;
-            ++tally->contacts;
-          }
-          s.wall_spring_[k] = sp;
-        } else {
-          std::uint8_t flags = s.pair_active_[k] | CpuSystem::kActive;
-          if (ratio.v[l] > warn && !(flags & CpuSystem::kOverlapCounted)) {
-            flags |= CpuSystem::kOverlapCounted;
-            ++tally->contacts;
-          }
-          s.pair_active_[k] = flags;
-          s.pair_spring_[k] = sp;
-          s.slot_f_[slot + 1] = -f;
-          s.slot_m_[slot + 1] = {out.moment_j.x.v[l], out.moment_j.y.v[l], out.moment_j.z.v[l]};
+        s.half_fx_[h] = out.force_i.x.v[l];
+        s.half_fy_[h] = out.force_i.y.v[l];
+        s.half_fz_[h] = out.force_i.z.v[l];
+        s.half_mx_[h] = out.moment_i.x.v[l];
+        s.half_my_[h] = out.moment_i.y.v[l];
+        s.half_mz_[h] = out.moment_i.z.v[l];
+        if (ratio.v[l] > warn && !s.wall_counted_[k]) {
+          s.wall_counted_[k] = CpuSystem::kOverlapCounted;
+          ++tally->contacts;
         }
+        s.wall_spring_[k] = {spring.x.v[l], spring.y.v[l], spring.z.v[l]};
       }
     }
   }
@@ -369,10 +412,10 @@ struct CpuKernels {
   }
 #define BPMCAL_CONTACT_KERNELS(name, attrs, pack)                                         \
   attrs static void Pair##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
-    ContactChunk<pack, false>(s, c, t);                                                   \
+    PairChunk<pack>(s, c, t);                                                   \
   }                                                                                       \
   attrs static void Wall##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
-    ContactChunk<pack, true>(s, c, t);                                                    \
+    WallChunk<pack>(s, c, t);                                                    \
   }
   BPMCAL_CONTACT_KERNELS(Baseline, __attribute__((flatten)), D4)
   BPMCAL_CONTACT_KERNELS(Avx2, __attribute__((flatten, target("avx2"))), D4)

@@ -66,16 +66,22 @@ void CpuSystem::Rebuild() {
       fresh.push_back({i, j, bond});
     });
   }
-  std::vector<Vec3> springs(fresh.size());
-  // Slots are zeroed below, so every pair starts "active" (its first use writes them); the
-  // large-overlap flag of a persisting contact is carried over with its spring.
-  std::vector<std::uint8_t> active(fresh.size(), kActive);
-  for (std::size_t a = 0, b = 0; a < fresh.size() && b < pairs_.size();) {
+  // Springs of persisting pairs, fresh order; the large-overlap flag of a persisting contact is
+  // carried over with its spring. Slots are zeroed below, so every pair starts "active" (its
+  // first use writes them).
+  const std::size_t np = fresh.size();
+  const std::size_t slots = (np + kPairPack - 1) / kPairPack * kPairPack;
+  std::vector<double> sx(slots, 0.0), sy(slots, 0.0), sz(slots, 0.0);
+  std::vector<std::uint8_t> active(slots, 0);
+  std::fill(active.begin(), active.begin() + np, kActive);
+  for (std::size_t a = 0, b = 0; a < np && b < pairs_.size();) {
     const auto ka = std::make_pair(fresh[a].i, fresh[a].j);
     const auto kb = std::make_pair(pairs_[b].i, pairs_[b].j);
     if (ka == kb) {
       active[a] = kActive | (pair_active_[b] & kOverlapCounted);
-      springs[a++] = pair_spring_[b++];
+      sx[a] = pair_sx_[b];
+      sy[a] = pair_sy_[b];
+      sz[a++] = pair_sz_[b++];
     } else if (ka < kb) {
       ++a;
     } else {
@@ -83,13 +89,23 @@ void CpuSystem::Rebuild() {
     }
   }
   pairs_ = std::move(fresh);
-  pair_spring_ = std::move(springs);
+  pair_slots_ = slots;
+  pair_sx_ = std::move(sx);
+  pair_sy_ = std::move(sy);
+  pair_sz_ = std::move(sz);
   pair_active_ = std::move(active);
-  pair_reff_.resize(pairs_.size());
-  pair_meff_.resize(pairs_.size());
-  pair_param_.resize(pairs_.size());
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const std::uint32_t i = pairs_[k].i, j = pairs_[k].j;
+  for (std::vector<std::uint32_t>* v : {&pair_pi_, &pair_pj_, &pair_param_}) v->resize(slots);
+  for (std::vector<double>* v : {&pair_ri_, &pair_rj_, &pair_reff_, &pair_meff_}) {
+    v->resize(slots);
+  }
+  for (std::size_t k = 0; k < slots; ++k) {
+    // Padding lanes repeat the last pair (any real pair keeps their arithmetic finite).
+    const Pair& pr = pairs_[std::min(k, np - 1)];
+    const std::uint32_t i = pr.i, j = pr.j;
+    pair_pi_[k] = i;
+    pair_pj_[k] = j;
+    pair_ri_[k] = radius_[i];
+    pair_rj_[k] = radius_[j];
     pair_reff_[k] = EffectiveRadius(radius_[i], radius_[j]);
     pair_meff_[k] = EffectiveMass(mass_[i], mass_[j]);
     pair_param_[k] = static_cast<std::uint32_t>(material_[i] * n_materials_ + material_[j]);
@@ -123,18 +139,23 @@ void CpuSystem::Rebuild() {
   x_build_ = x_;
   wall_point_build_.resize(walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) wall_point_build_[w] = WallPoint(w);
-  const std::size_t slots = 2 * (pairs_.size() + wall_pairs_.size());
-  slot_f_.assign(slots, Vec3{});
-  slot_m_.assign(slots, Vec3{});
+  // Contact half-loads start at zero (the bond halves before contact_base_ are kept).
+  wall_base_ = contact_base_ + 2 * pair_slots_;
+  const std::size_t halves = wall_base_ + wall_pairs_.size() + kPairPack;
+  for (std::vector<double>* v : {&half_fx_, &half_fy_, &half_fz_, &half_mx_, &half_my_, &half_mz_}) {
+    v->resize(halves);
+    std::fill(v->begin() + contact_base_, v->end(), 0.0);
+  }
   BuildIncidence();
 }
 
 void CpuSystem::BuildIncidence() {
-  // Contacts only (the bond incidence is fixed, built in Create); each particle's pairs
-  // ascending, then its walls ascending.
+  // Each particle's bond halves (the static bond_inc_ lists), then its pairs ascending, then its
+  // walls ascending.
   const std::size_t n = x_.size();
   const std::size_t np = pairs_.size();
   std::vector<std::uint32_t> count(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) count[i + 1] = bond_inc_start_[i + 1] - bond_inc_start_[i];
   for (const Pair& p : pairs_) {
     ++count[p.i + 1];
     ++count[p.j + 1];
@@ -144,12 +165,17 @@ void CpuSystem::BuildIncidence() {
   for (std::size_t i = 0; i < n; ++i) inc_start_[i + 1] = inc_start_[i] + count[i + 1];
   inc_.resize(inc_start_[n]);
   std::vector<std::uint32_t> fill(inc_start_.begin(), inc_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t e = bond_inc_start_[i]; e < bond_inc_start_[i + 1]; ++e) {
+      inc_[fill[i]++] = bond_inc_[e];
+    }
+  }
   for (std::size_t k = 0; k < np; ++k) {
-    inc_[fill[pairs_[k].i]++] = static_cast<std::uint32_t>(2 * k);
-    inc_[fill[pairs_[k].j]++] = static_cast<std::uint32_t>(2 * k + 1);
+    inc_[fill[pairs_[k].i]++] = static_cast<std::uint32_t>(contact_base_ + k);
+    inc_[fill[pairs_[k].j]++] = static_cast<std::uint32_t>(contact_base_ + pair_slots_ + k);
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-    inc_[fill[wall_pairs_[k].i]++] = static_cast<std::uint32_t>(2 * (np + k));
+    inc_[fill[wall_pairs_[k].i]++] = static_cast<std::uint32_t>(wall_base_ + k);
   }
 }
 

@@ -22,9 +22,9 @@ void CpuSystem::ReadBonds(std::vector<BondRecord>* out) const {
     r.j = bond_j_[b];
     r.state = bond_state(b);
     const std::size_t j = bond_slots_ + b;  // the half on j
-    r.force_i = {bond_hf_x_[b], bond_hf_y_[b], bond_hf_z_[b]};
-    r.moment_i = {bond_hm_x_[b], bond_hm_y_[b], bond_hm_z_[b]};
-    r.moment_j = {bond_hm_x_[j], bond_hm_y_[j], bond_hm_z_[j]};
+    r.force_i = {half_fx_[b], half_fy_[b], half_fz_[b]};
+    r.moment_i = {half_mx_[b], half_my_[b], half_mz_[b]};
+    r.moment_j = {half_mx_[j], half_my_[j], half_mz_[j]};
     r.normal_strain = (Norm(x_[r.i] - x_[r.j]) - bond_.l0[b]) * bond_.inv_l0[b];
     r.normal_stress_pa = bond_stress_[b];
   }
@@ -40,10 +40,10 @@ void CpuSystem::ReadContacts(std::vector<ContactRecord>* out) const {
     r.wall = wall;
     r.normal = n;
     r.overlap_m = overlap;
-    const Vec3 f = slot_f_[slot];
+    const Vec3 f{half_fx_[slot], half_fy_[slot], half_fz_[slot]};
     r.normal_force = Dot(f, n) * n;
     r.tangential_force = f - r.normal_force;
-    r.moment_i = slot_m_[slot];
+    r.moment_i = {half_mx_[slot], half_my_[slot], half_mz_[slot]};
     out->push_back(r);
   };
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
@@ -52,15 +52,14 @@ void CpuSystem::ReadContacts(std::vector<ContactRecord>* out) const {
     Vec3 n;
     double overlap = 0.0;
     if (!SpherePairOverlap(x_[p.i], x_[p.j], radius_[p.i], radius_[p.j], &n, &overlap)) continue;
-    add(p.i, static_cast<std::int32_t>(p.j), -1, n, overlap, 2 * k);
+    add(p.i, static_cast<std::int32_t>(p.j), -1, n, overlap, contact_base_ + k);
   }
-  const std::size_t base = 2 * pairs_.size();
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     const WallPair& wp = wall_pairs_[k];
     Vec3 n;
     const double overlap = WallOverlap(wp.wall, wp.i, &n);
     if (!(overlap > 0.0)) continue;
-    add(wp.i, -1, static_cast<std::int32_t>(wp.wall), n, overlap, base + 2 * k);
+    add(wp.i, -1, static_cast<std::int32_t>(wp.wall), n, overlap, wall_base_ + k);
   }
 }
 

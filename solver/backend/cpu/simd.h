@@ -205,6 +205,12 @@ template <int W>
 inline MPack<W> Not(MPack<W> a) {
   return {~a.v};
 }
+// Lane l of a mask is set.
+template <int W>
+inline bool LaneOn(MPack<W> m, int l) {
+  return m.v[l] != 0;
+}
+inline bool LaneOn(MPack<8> m, int l) { return ((m.m >> l) & 1) != 0; }
 template <int W>
 inline DPack<W> Sqrt(DPack<W> a) {
   DPack<W> r;

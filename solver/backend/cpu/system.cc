@@ -69,9 +69,10 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   s->bond_pi_.assign(s->bond_slots_, 0);
   s->bond_pj_.assign(s->bond_slots_, 0);
   s->bond_stress_.assign(s->bond_slots_, 0.0);
-  for (std::vector<double>* v : {&s->bond_hf_x_, &s->bond_hf_y_, &s->bond_hf_z_, &s->bond_hm_x_,
-                                 &s->bond_hm_y_, &s->bond_hm_z_}) {
-    v->assign(2 * s->bond_slots_, 0.0);
+  s->contact_base_ = 2 * s->bond_slots_;
+  for (std::vector<double>* v : {&s->half_fx_, &s->half_fy_, &s->half_fz_, &s->half_mx_,
+                                 &s->half_my_, &s->half_mz_}) {
+    v->assign(s->contact_base_, 0.0);
   }
   s->block_changed_.assign(s->bond_slots_ / kBondBlock, 0);
   for (std::size_t b = nb; b < s->bond_slots_; ++b) {  // padding: removed, never referenced
@@ -137,7 +138,9 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   s->history_dt_ = 0.0;
   s->ComputeLoads();
   s->history_dt_ = s->dt_;
-  std::fill(s->pair_spring_.begin(), s->pair_spring_.end(), Vec3{});
+  for (std::vector<double>* v : {&s->pair_sx_, &s->pair_sy_, &s->pair_sz_}) {
+    std::fill(v->begin(), v->end(), 0.0);
+  }
   std::fill(s->wall_spring_.begin(), s->wall_spring_.end(), Vec3{});
   return s;
 }
@@ -233,14 +236,10 @@ void CpuSystem::LoadsInRegion() {
 #pragma omp for schedule(static) nowait
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f, m;
-    for (std::uint32_t e = bond_inc_start_[i]; e < bond_inc_start_[i + 1]; ++e) {
-      const std::uint32_t h = bond_inc_[e];
-      f += Vec3{bond_hf_x_[h], bond_hf_y_[h], bond_hf_z_[h]};
-      m += Vec3{bond_hm_x_[h], bond_hm_y_[h], bond_hm_z_[h]};
-    }
     for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
-      f += slot_f_[inc_[e]];
-      m += slot_m_[inc_[e]];
+      const std::uint32_t h = inc_[e];
+      f += Vec3{half_fx_[h], half_fy_[h], half_fz_[h]};
+      m += Vec3{half_mx_[h], half_my_[h], half_mz_[h]};
     }
     AddExternalLoad(motion_[i], external_f_[i], external_m_[i], &f, &m);
     f_[i] = f;
@@ -259,9 +258,9 @@ void CpuSystem::FinishLoads() {
     }
   }
   for (Vec3& wf : wall_force_) wf = Vec3{};
-  const std::size_t base = 2 * pairs_.size();
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-    wall_force_[wall_pairs_[k].wall] -= slot_f_[base + 2 * k];
+    const std::size_t h = wall_base_ + k;
+    wall_force_[wall_pairs_[k].wall] -= Vec3{half_fx_[h], half_fy_[h], half_fz_[h]};
   }
 }
 

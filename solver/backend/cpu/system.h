@@ -155,10 +155,14 @@ class CpuSystem {
   BondArrays bond_;
   std::size_t bond_slots_ = 0;                    // padded bond count
   std::vector<std::uint32_t> bond_pi_, bond_pj_;  // padded copies of bond_i_, bond_j_
-  // Bond half-loads, structure of arrays (so the kernel stores whole packs): half h = b on i,
-  // h = bond_slots_ + b on j; force (on j: −F, stored negated so that the particle sums add
-  // exactly the values they did when bonds had Vec3 slots) and moment components.
-  std::vector<double> bond_hf_x_, bond_hf_y_, bond_hf_z_, bond_hm_x_, bond_hm_y_, bond_hm_z_;
+  // Half-loads of every interaction, structure of arrays (so the kernels store whole packs):
+  // force and moment components. Bond b: half b on i, bond_slots_ + b on j (force −F, stored
+  // negated so that the particle sums add exactly the values they did when every interaction
+  // had Vec3 slots). From contact_base_ = 2 bond_slots_ (fixed), set at each build: listed
+  // pair k on its i at contact_base_ + k, on its j at contact_base_ + pair_slots_ + k; wall
+  // pair k at wall_base_ + k.
+  std::vector<double> half_fx_, half_fy_, half_fz_, half_mx_, half_my_, half_mz_;
+  std::size_t contact_base_ = 0, wall_base_ = 0;
   // Static CSR: particle -> its bond halves h, bonds ascending.
   std::vector<std::uint32_t> bond_inc_start_, bond_inc_;
   std::vector<double> bond_stress_;
@@ -172,11 +176,15 @@ class CpuSystem {
     std::int32_t bond;  // bond joining them, or -1
   };
   std::vector<Pair> pairs_;
-  std::vector<Vec3> pair_spring_;
-  // Per-pair constants, set at each build: r* and m* (EffectiveRadius/Mass) and the index of
-  // the pair's ContactParams in pp_params_.
-  std::vector<double> pair_reff_, pair_meff_;
-  std::vector<std::uint32_t> pair_param_;
+  // Per-pair arrays in pairs_' order, padded to pair_slots_ (a multiple of kPairPack) with
+  // copies of the last pair's constants (the kernel masks lanes k ≥ pairs_.size()): the
+  // particles, their radii, r* and m* (EffectiveRadius/Mass), the index of the pair's
+  // ContactParams in pp_params_ (constants, set at each build) and the tangential spring
+  // (history) [m].
+  std::size_t pair_slots_ = 0;
+  std::vector<std::uint32_t> pair_pi_, pair_pj_, pair_param_;
+  std::vector<double> pair_ri_, pair_rj_, pair_reff_, pair_meff_;
+  std::vector<double> pair_sx_, pair_sy_, pair_sz_;
   // Bit kActive: the pair touched (and wrote loads) last step; bit kOverlapCounted: this contact
   // episode was already counted in the large-overlap tally.
   static constexpr std::uint8_t kActive = 1, kOverlapCounted = 2;
@@ -188,10 +196,9 @@ class CpuSystem {
   std::vector<WallPair> wall_pairs_;
   std::vector<Vec3> wall_spring_;
   std::vector<std::uint8_t> wall_counted_;  // kOverlapCounted per wall pair
-  // Contact load slots: interaction k owns half-loads 2k (on its i) and 2k + 1 (on its j);
-  // pairs first, then wall pairs (whose j half is unused).
-  std::vector<Vec3> slot_f_, slot_m_;
-  std::vector<std::uint32_t> inc_start_, inc_;  // CSR: particle -> its contact slots
+  // CSR, set at each build: particle -> its half-loads, bonds ascending, then pairs ascending,
+  // then walls ascending (the fixed order of each particle's sum).
+  std::vector<std::uint32_t> inc_start_, inc_;
   // Walls.
   std::vector<CpuWall> walls_;
   std::vector<Vec3> wall_point_build_, wall_force_;
@@ -216,6 +223,7 @@ class CpuSystem {
   friend struct CpuKernels;
   static constexpr std::size_t kBondBlock = 8;    // bonds per bond-kernel call (8 = one D8)
   static constexpr std::size_t kPairChunk = 128;  // listed (wall) pairs per contact-kernel call
+  static constexpr std::size_t kPairPack = 8;     // pair_slots_ granularity (one D8)
   CpuKernelIsa isa_ = CpuKernelIsa::kBaseline;
   bool (*bond_kernel_)(CpuSystem&, std::size_t block) = nullptr;  // true: a state changed
   void (*pair_kernel_)(CpuSystem&, std::size_t chunk, OverlapTally*) = nullptr;
