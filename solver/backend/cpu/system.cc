@@ -231,19 +231,45 @@ void CpuSystem::LoadsInRegion() {
   for (std::int64_t c = 0; c < nchunks; ++c) pair_kernel_(*this, c, tally);
 #pragma omp for schedule(static)
   for (std::int64_t c = 0; c < nwchunks; ++c) wall_kernel_(*this, c, tally);
-    // Fixed-order reduction per particle (see the header's determinism note); the enclosing
-    // region's closing barrier ends it.
-#pragma omp for schedule(static) nowait
-  for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 f, m;
-    for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
-      const std::uint32_t h = inc_[e];
-      f += Vec3{half_fx_[h], half_fy_[h], half_fz_[h]};
-      m += Vec3{half_mx_[h], half_my_[h], half_mz_[h]};
-    }
+  // Fixed-order reduction per particle (see the header's determinism note), two particles at
+  // a time: their chains of dependent additions are interleaved (each particle still adds its
+  // halves in its own order, so the bits are those of one particle at a time), which halves
+  // the time the sums wait on the adder's latency. The enclosing region's closing barrier ends
+  // it.
+  const std::uint32_t* inc = inc_.data();
+  const double* hfx = half_fx_.data();
+  const double* hfy = half_fy_.data();
+  const double* hfz = half_fz_.data();
+  const double* hmx = half_mx_.data();
+  const double* hmy = half_my_.data();
+  const double* hmz = half_mz_.data();
+  auto add = [&](std::uint32_t e, Vec3* f, Vec3* m) {
+    const std::uint32_t h = inc[e];
+    *f += Vec3{hfx[h], hfy[h], hfz[h]};
+    *m += Vec3{hmx[h], hmy[h], hmz[h]};
+  };
+  auto finish = [&](std::int64_t i, Vec3 f, Vec3 m) {
     AddExternalLoad(motion_[i], external_f_[i], external_m_[i], &f, &m);
     f_[i] = f;
     m_[i] = m;
+  };
+  const std::int64_t npairs = (n + 1) / 2;
+#pragma omp for schedule(static) nowait
+  for (std::int64_t q = 0; q < npairs; ++q) {
+    const std::int64_t a = 2 * q, b = std::min(a + 1, n - 1);  // b == a: n odd, the last one
+    std::uint32_t ea = inc_start_[a], eb = inc_start_[b];
+    const std::uint32_t ea_end = inc_start_[a + 1], eb_end = inc_start_[b + 1];
+    Vec3 fa, ma, fb, mb;
+    if (b != a) {
+      for (; ea < ea_end && eb < eb_end; ++ea, ++eb) {
+        add(ea, &fa, &ma);
+        add(eb, &fb, &mb);
+      }
+      for (; eb < eb_end; ++eb) add(eb, &fb, &mb);
+      finish(b, fb, mb);
+    }
+    for (; ea < ea_end; ++ea) add(ea, &fa, &ma);
+    finish(a, fa, ma);
   }
 }
 
