@@ -161,10 +161,16 @@ void CpuSystem::StepInRegion(double* max_disp2_out, std::int64_t* bad_out) {
   // Drift: deterministic per particle; max and min reductions are order-independent.
 #pragma omp for schedule(static) reduction(max : max_disp2) reduction(min : bad)
   for (std::int64_t i = 0; i < n; ++i) {
+    // On copies: the checks then read registers, not the stores just made (the compiler cannot
+    // tell x_, v_ and w_ apart), so consecutive particles' checks overlap.
+    Vec3 x = x_[i], v = v_[i], w = w_[i];
     KickDrift(motion_[i], f_[i], m_[i], inv_mass_[i], inv_inertia_[i], g, dt, prescribed_v_[i],
-              prescribed_w_[i], &x_[i], &v_[i], &w_[i]);
-    if (Diverged(x_[i], v_[i], w_[i], domain_min_, domain_max_)) bad = std::min(bad, i);
-    max_disp2 = std::max(max_disp2, Norm2(x_[i] - x_build_[i]));
+              prescribed_w_[i], &x, &v, &w);
+    x_[i] = x;
+    v_[i] = v;
+    w_[i] = w;
+    if (Diverged(x, v, w, domain_min_, domain_max_)) bad = std::min(bad, i);
+    max_disp2 = std::max(max_disp2, Norm2(x - x_build_[i]));
   }
 #pragma omp single
   {
