@@ -21,11 +21,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <cstring>
+#include <type_traits>
 
 #include "solver/backend/cpu/simd.h"
 #include "solver/backend/cpu/system.h"
 #include "solver/model/bond.h"
 #include "solver/model/contact.h"
+#include "solver/model/integrator.h"
 #include "solver/model/kinematics.h"
 
 namespace bpmcal {
@@ -141,23 +144,132 @@ struct CpuKernels {
     }
   }
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  // Rows dst[0 .. 7] = (a0[l], .., a5[l], 0, 0): an 8 x 8 transpose (22 shuffles) and 8 whole
+  // row stores.
+  __attribute__((target("avx512f,avx512dq,avx512vl"))) static void StoreRows8(
+      CpuSystem::HalfRow* dst, D8 a0, D8 a1, D8 a2, D8 a3, D8 a4, D8 a5) {
+    const __m512d zero = _mm512_setzero_pd();
+    // t: pairs of rows interleaved per 128-bit lane (lanes 0 2 4 6 / 1 3 5 7).
+    const __m512d t0 = _mm512_unpacklo_pd(__m512d(a0.v), __m512d(a1.v));
+    const __m512d t1 = _mm512_unpackhi_pd(__m512d(a0.v), __m512d(a1.v));
+    const __m512d t2 = _mm512_unpacklo_pd(__m512d(a2.v), __m512d(a3.v));
+    const __m512d t3 = _mm512_unpackhi_pd(__m512d(a2.v), __m512d(a3.v));
+    const __m512d t4 = _mm512_unpacklo_pd(__m512d(a4.v), __m512d(a5.v));
+    const __m512d t5 = _mm512_unpackhi_pd(__m512d(a4.v), __m512d(a5.v));
+    // u: 128-bit blocks of lanes (0, 4), (2, 6), (1, 5), (3, 7) for columns 0-3 and 4-7.
+    const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
+    const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+    const __m512d u4 = _mm512_shuffle_f64x2(t4, zero, 0x88);
+    const __m512d u5 = _mm512_shuffle_f64x2(t4, zero, 0xDD);
+    const __m512d u6 = _mm512_shuffle_f64x2(t5, zero, 0x88);
+    const __m512d u7 = _mm512_shuffle_f64x2(t5, zero, 0xDD);
+    double* d = &dst[0].f[0];
+    _mm512_store_pd(d + 0, _mm512_shuffle_f64x2(u0, u4, 0x88));   // lane 0
+    _mm512_store_pd(d + 32, _mm512_shuffle_f64x2(u0, u4, 0xDD));  // lane 4
+    _mm512_store_pd(d + 16, _mm512_shuffle_f64x2(u1, u5, 0x88));  // lane 2
+    _mm512_store_pd(d + 48, _mm512_shuffle_f64x2(u1, u5, 0xDD));  // lane 6
+    _mm512_store_pd(d + 8, _mm512_shuffle_f64x2(u2, u6, 0x88));   // lane 1
+    _mm512_store_pd(d + 40, _mm512_shuffle_f64x2(u2, u6, 0xDD));  // lane 5
+    _mm512_store_pd(d + 24, _mm512_shuffle_f64x2(u3, u7, 0x88));  // lane 3
+    _mm512_store_pd(d + 56, _mm512_shuffle_f64x2(u3, u7, 0xDD));  // lane 7
+  }
+#pragma GCC diagnostic pop
+  // 4 lanes: two 4 x 4 transposes with generic shuffles (SSE2 or AVX2 code, as the caller's
+  // target), each row stored as two halves of 4.
+  static void StoreRows4(CpuSystem::HalfRow* dst, D4 a0, D4 a1, D4 a2, D4 a3, D4 a4, D4 a5) {
+    using R = D4::Raw;
+    using I = PackRaw<4>::M;
+    const R zero = {0.0, 0.0, 0.0, 0.0};
+    const I even = {0, 4, 2, 6}, odd = {1, 5, 3, 7}, low = {0, 1, 4, 5}, high = {2, 3, 6, 7};
+    const R t0 = __builtin_shuffle(a0.v, a1.v, even), t1 = __builtin_shuffle(a0.v, a1.v, odd);
+    const R t2 = __builtin_shuffle(a2.v, a3.v, even), t3 = __builtin_shuffle(a2.v, a3.v, odd);
+    const R t4 = __builtin_shuffle(a4.v, a5.v, even), t5 = __builtin_shuffle(a4.v, a5.v, odd);
+    const R rows[4][2] = {
+        {__builtin_shuffle(t0, t2, low), __builtin_shuffle(t4, zero, low)},     // lane 0
+        {__builtin_shuffle(t1, t3, low), __builtin_shuffle(t5, zero, low)},     // lane 1
+        {__builtin_shuffle(t0, t2, high), __builtin_shuffle(t4, zero, high)},   // lane 2
+        {__builtin_shuffle(t1, t3, high), __builtin_shuffle(t5, zero, high)}};  // lane 3
+    std::memcpy(dst, rows, sizeof(rows));
+  }
+  // Rows dst[0 .. W − 1] = (f, m, 0, 0) of each lane.
+  template <class P>
+  static void StoreRows(CpuSystem::HalfRow* dst, const V3Generic<P>& f, const V3Generic<P>& m) {
+    if constexpr (P::kWidth == 8) {
+      StoreRows8(dst, f.x, f.y, f.z, m.x, m.y, m.z);
+    } else {
+      StoreRows4(dst, f.x, f.y, f.z, m.x, m.y, m.z);
+    }
+  }
   // Half-loads of W interactions: force f and moment mi on their i at h_i .. h_i + W − 1, −f and
   // mj on their j at h_j ...
   template <class P>
   static void StoreHalves(CpuSystem& s, std::size_t h_i, std::size_t h_j, const V3Generic<P>& f,
                           const V3Generic<P>& mi, const V3Generic<P>& mj) {
-    f.x.Store(&s.half_fx_[h_i]);
-    f.y.Store(&s.half_fy_[h_i]);
-    f.z.Store(&s.half_fz_[h_i]);
-    (-f.x).Store(&s.half_fx_[h_j]);
-    (-f.y).Store(&s.half_fy_[h_j]);
-    (-f.z).Store(&s.half_fz_[h_j]);
-    mi.x.Store(&s.half_mx_[h_i]);
-    mi.y.Store(&s.half_my_[h_i]);
-    mi.z.Store(&s.half_mz_[h_i]);
-    mj.x.Store(&s.half_mx_[h_j]);
-    mj.y.Store(&s.half_my_[h_j]);
-    mj.z.Store(&s.half_mz_[h_j]);
+    StoreRows<P>(&s.half_[h_i], f, mi);
+    StoreRows<P>(&s.half_[h_j], -f, mj);
+  }
+
+  // Particles 2 q0 .. 2 q1 − 1: each particle's rows added in its incidence order, two
+  // particles at a time (their chains of dependent additions interleaved, each in its own
+  // order, so the bits are those of one particle at a time), one whole row per addition (the
+  // pads stay +0). The accumulators start at +0 as the scalar Vec3 sums did: every lane adds
+  // exactly the values in exactly the order of those sums.
+  // A particle's running sum of rows: one 8-wide vector (AVX-512) or two 4-wide ones.
+  struct RowSum8 {
+    typedef double Row __attribute__((vector_size(64)));
+    Row a = {};  // +0
+    void Add(const CpuSystem::HalfRow& r) {
+      Row x;
+      std::memcpy(&x, &r, sizeof(x));
+      a += x;
+    }
+    double operator[](int k) const { return a[k]; }
+  };
+  struct RowSum4 {
+    typedef double Half __attribute__((vector_size(32)));
+    Half lo = {}, hi = {};  // +0
+    void Add(const CpuSystem::HalfRow& r) {
+      Half x, y;
+      const char* p = reinterpret_cast<const char*>(&r);
+      std::memcpy(&x, p, sizeof(x));
+      std::memcpy(&y, p + sizeof(x), sizeof(y));
+      lo += x;
+      hi += y;
+    }
+    double operator[](int k) const { return k < 4 ? lo[k] : hi[k - 4]; }
+  };
+  template <bool kWide>
+  static void SumRange(CpuSystem& s, std::size_t q0, std::size_t q1) {
+    using Acc = std::conditional_t<kWide, RowSum8, RowSum4>;
+    const std::uint32_t* inc = s.inc_.data();
+    const std::uint32_t* start = s.inc_start_.data();
+    const CpuSystem::HalfRow* rows = s.half_.data();
+    const std::size_t n = s.x_.size();
+    auto add = [&](std::uint32_t e, Acc* acc) { acc->Add(rows[inc[e]]); };
+    auto finish = [&](std::size_t i, const Acc& acc) {
+      Vec3 f{acc[0], acc[1], acc[2]}, m{acc[3], acc[4], acc[5]};
+      AddExternalLoad(s.motion_[i], s.external_f_[i], s.external_m_[i], &f, &m);
+      s.f_[i] = f;
+      s.m_[i] = m;
+    };
+    for (std::size_t q = q0; q < q1; ++q) {
+      const std::size_t a = 2 * q, b = std::min(a + 1, n - 1);  // b == a: n odd, the last one
+      std::uint32_t ea = start[a], eb = start[b];
+      const std::uint32_t ea_end = start[a + 1], eb_end = start[b + 1];
+      Acc acc_a, acc_b;
+      if (b != a) {
+        for (; ea < ea_end && eb < eb_end; ++ea, ++eb) {
+          add(ea, &acc_a);
+          add(eb, &acc_b);
+        }
+        for (; eb < eb_end; ++eb) add(eb, &acc_b);
+        finish(b, acc_b);
+      }
+      for (; ea < ea_end; ++ea) add(ea, &acc_a);
+      finish(a, acc_a);
+    }
   }
 
   // Bonds b0 .. b0 + W − 1. True if a bond's state changed.
@@ -324,11 +436,9 @@ struct CpuKernels {
       Vec3 nrm;
       const double xi = s.WallOverlap(wp.wall, i, &nrm);
       if (!(xi > 0.0)) {
-        const std::size_t h = s.wall_base_ + k;
         s.wall_spring_[k] = Vec3{};
         s.wall_counted_[k] = 0;
-        s.half_fx_[h] = s.half_fy_[h] = s.half_fz_[h] = 0.0;
-        s.half_mx_[h] = s.half_my_[h] = s.half_mz_[h] = 0.0;
+        s.half_[s.wall_base_ + k] = CpuSystem::HalfRow{};
         continue;
       }
       const CpuWall& wall = s.walls_[wp.wall];
@@ -383,14 +493,10 @@ struct CpuKernels {
       const int lanes = static_cast<int>(std::min<std::size_t>(W, nt - t0));
       for (int l = 0; l < lanes; ++l) {
         const std::size_t k = idx[t0 + l];
-        const std::size_t h = s.wall_base_ + k;
         tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
-        s.half_fx_[h] = out.force_i.x.v[l];
-        s.half_fy_[h] = out.force_i.y.v[l];
-        s.half_fz_[h] = out.force_i.z.v[l];
-        s.half_mx_[h] = out.moment_i.x.v[l];
-        s.half_my_[h] = out.moment_i.y.v[l];
-        s.half_mz_[h] = out.moment_i.z.v[l];
+        s.half_[s.wall_base_ + k] = {{out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]},
+                                     {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]},
+                                     {0.0, 0.0}};
         if (ratio.v[l] > warn && !s.wall_counted_[k]) {
           s.wall_counted_[k] = CpuSystem::kOverlapCounted;
           ++tally->contacts;
@@ -417,6 +523,17 @@ struct CpuKernels {
   attrs static void Wall##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
     WallChunk<pack>(s, c, t);                                                    \
   }
+  __attribute__((flatten)) static void SumBaseline(CpuSystem& s, std::size_t q0, std::size_t q1) {
+    SumRange<false>(s, q0, q1);
+  }
+  __attribute__((flatten, target("avx2"))) static void SumAvx2(CpuSystem& s, std::size_t q0,
+                                                                std::size_t q1) {
+    SumRange<false>(s, q0, q1);
+  }
+  __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))) static void SumAvx512(
+      CpuSystem& s, std::size_t q0, std::size_t q1) {
+    SumRange<true>(s, q0, q1);
+  }
   BPMCAL_CONTACT_KERNELS(Baseline, __attribute__((flatten)), D4)
   BPMCAL_CONTACT_KERNELS(Avx2, __attribute__((flatten, target("avx2"))), D4)
   BPMCAL_CONTACT_KERNELS(Avx512, __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))), D8)
@@ -430,17 +547,20 @@ void CpuSystem::SelectKernels() {
       bond_kernel_ = &CpuKernels::BondAvx512;
       pair_kernel_ = &CpuKernels::PairAvx512;
       wall_kernel_ = &CpuKernels::WallAvx512;
+      sum_kernel_ = &CpuKernels::SumAvx512;
       break;
     case CpuKernelIsa::kAvx2:
       bond_kernel_ = &CpuKernels::BondAvx2;
       pair_kernel_ = &CpuKernels::PairAvx2;
       wall_kernel_ = &CpuKernels::WallAvx2;
+      sum_kernel_ = &CpuKernels::SumAvx2;
       break;
     default:
       isa_ = CpuKernelIsa::kBaseline;
       bond_kernel_ = &CpuKernels::BondBaseline;
       pair_kernel_ = &CpuKernels::PairBaseline;
       wall_kernel_ = &CpuKernels::WallBaseline;
+      sum_kernel_ = &CpuKernels::SumBaseline;
       break;
   }
 }

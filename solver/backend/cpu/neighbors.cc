@@ -142,10 +142,8 @@ void CpuSystem::Rebuild() {
   // Contact half-loads start at zero (the bond halves before contact_base_ are kept).
   wall_base_ = contact_base_ + 2 * pair_slots_;
   const std::size_t halves = wall_base_ + wall_pairs_.size() + kPairPack;
-  for (std::vector<double>* v : {&half_fx_, &half_fy_, &half_fz_, &half_mx_, &half_my_, &half_mz_}) {
-    v->resize(halves);
-    std::fill(v->begin() + contact_base_, v->end(), 0.0);
-  }
+  half_.resize(halves);
+  std::fill(half_.begin() + contact_base_, half_.end(), HalfRow{});
   BuildIncidence();
 }
 

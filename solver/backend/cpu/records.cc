@@ -22,9 +22,9 @@ void CpuSystem::ReadBonds(std::vector<BondRecord>* out) const {
     r.j = bond_j_[b];
     r.state = bond_state(b);
     const std::size_t j = bond_slots_ + b;  // the half on j
-    r.force_i = {half_fx_[b], half_fy_[b], half_fz_[b]};
-    r.moment_i = {half_mx_[b], half_my_[b], half_mz_[b]};
-    r.moment_j = {half_mx_[j], half_my_[j], half_mz_[j]};
+    r.force_i = {half_[b].f[0], half_[b].f[1], half_[b].f[2]};
+    r.moment_i = {half_[b].m[0], half_[b].m[1], half_[b].m[2]};
+    r.moment_j = {half_[j].m[0], half_[j].m[1], half_[j].m[2]};
     r.normal_strain = (Norm(x_[r.i] - x_[r.j]) - bond_.l0[b]) * bond_.inv_l0[b];
     r.normal_stress_pa = bond_stress_[b];
   }
@@ -40,10 +40,10 @@ void CpuSystem::ReadContacts(std::vector<ContactRecord>* out) const {
     r.wall = wall;
     r.normal = n;
     r.overlap_m = overlap;
-    const Vec3 f{half_fx_[slot], half_fy_[slot], half_fz_[slot]};
+    const Vec3 f{half_[slot].f[0], half_[slot].f[1], half_[slot].f[2]};
     r.normal_force = Dot(f, n) * n;
     r.tangential_force = f - r.normal_force;
-    r.moment_i = {half_mx_[slot], half_my_[slot], half_mz_[slot]};
+    r.moment_i = {half_[slot].m[0], half_[slot].m[1], half_[slot].m[2]};
     out->push_back(r);
   };
   for (std::size_t k = 0; k < pairs_.size(); ++k) {

@@ -70,10 +70,7 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   s->bond_pj_.assign(s->bond_slots_, 0);
   s->bond_stress_.assign(s->bond_slots_, 0.0);
   s->contact_base_ = 2 * s->bond_slots_;
-  for (std::vector<double>* v : {&s->half_fx_, &s->half_fy_, &s->half_fz_, &s->half_mx_,
-                                 &s->half_my_, &s->half_mz_}) {
-    v->assign(s->contact_base_, 0.0);
-  }
+  s->half_.assign(s->contact_base_, HalfRow{});
   s->block_changed_.assign(s->bond_slots_ / kBondBlock, 0);
   for (std::size_t b = nb; b < s->bond_slots_; ++b) {  // padding: removed, never referenced
     s->bond_.state[b] = kBondRemoved;
@@ -227,7 +224,7 @@ void CpuSystem::LoadsInRegion() {
       static_cast<std::int64_t>((pairs_.size() + kPairChunk - 1) / kPairChunk);
   const std::int64_t nwchunks =
       static_cast<std::int64_t>((wall_pairs_.size() + kPairChunk - 1) / kPairChunk);
-  const std::int64_t n = static_cast<std::int64_t>(x_.size());
+  const std::size_t n = x_.size();
   // Each thread tallies into its own (cache-line aligned) slot; max and sum are
   // order-independent, so the report does not depend on the thread count.
   OverlapTally* tally = &tally_[omp_get_thread_num()];
@@ -237,45 +234,13 @@ void CpuSystem::LoadsInRegion() {
   for (std::int64_t c = 0; c < nchunks; ++c) pair_kernel_(*this, c, tally);
 #pragma omp for schedule(static)
   for (std::int64_t c = 0; c < nwchunks; ++c) wall_kernel_(*this, c, tally);
-  // Fixed-order reduction per particle (see the header's determinism note), two particles at
-  // a time: their chains of dependent additions are interleaved (each particle still adds its
-  // halves in its own order, so the bits are those of one particle at a time), which halves
-  // the time the sums wait on the adder's latency. The enclosing region's closing barrier ends
-  // it.
-  const std::uint32_t* inc = inc_.data();
-  const double* hfx = half_fx_.data();
-  const double* hfy = half_fy_.data();
-  const double* hfz = half_fz_.data();
-  const double* hmx = half_mx_.data();
-  const double* hmy = half_my_.data();
-  const double* hmz = half_mz_.data();
-  auto add = [&](std::uint32_t e, Vec3* f, Vec3* m) {
-    const std::uint32_t h = inc[e];
-    *f += Vec3{hfx[h], hfy[h], hfz[h]};
-    *m += Vec3{hmx[h], hmy[h], hmz[h]};
-  };
-  auto finish = [&](std::int64_t i, Vec3 f, Vec3 m) {
-    AddExternalLoad(motion_[i], external_f_[i], external_m_[i], &f, &m);
-    f_[i] = f;
-    m_[i] = m;
-  };
-  const std::int64_t npairs = (n + 1) / 2;
+  // Fixed-order reduction per particle (see the header's determinism note), in blocks of
+  // kSumBlock particles; the enclosing region's closing barrier ends it.
+  const std::int64_t nsum = static_cast<std::int64_t>((n + kSumBlock - 1) / kSumBlock);
 #pragma omp for schedule(static) nowait
-  for (std::int64_t q = 0; q < npairs; ++q) {
-    const std::int64_t a = 2 * q, b = std::min(a + 1, n - 1);  // b == a: n odd, the last one
-    std::uint32_t ea = inc_start_[a], eb = inc_start_[b];
-    const std::uint32_t ea_end = inc_start_[a + 1], eb_end = inc_start_[b + 1];
-    Vec3 fa, ma, fb, mb;
-    if (b != a) {
-      for (; ea < ea_end && eb < eb_end; ++ea, ++eb) {
-        add(ea, &fa, &ma);
-        add(eb, &fb, &mb);
-      }
-      for (; eb < eb_end; ++eb) add(eb, &fb, &mb);
-      finish(b, fb, mb);
-    }
-    for (; ea < ea_end; ++ea) add(ea, &fa, &ma);
-    finish(a, fa, ma);
+  for (std::int64_t c = 0; c < nsum; ++c) {
+    const std::size_t q0 = c * (kSumBlock / 2);
+    sum_kernel_(*this, q0, std::min(q0 + kSumBlock / 2, (n + 1) / 2));
   }
 }
 
@@ -292,7 +257,7 @@ void CpuSystem::FinishLoads() {
   for (Vec3& wf : wall_force_) wf = Vec3{};
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     const std::size_t h = wall_base_ + k;
-    wall_force_[wall_pairs_[k].wall] -= Vec3{half_fx_[h], half_fy_[h], half_fz_[h]};
+    wall_force_[wall_pairs_[k].wall] -= Vec3{half_[h].f[0], half_[h].f[1], half_[h].f[2]};
   }
 }
 

@@ -155,13 +155,16 @@ class CpuSystem {
   BondArrays bond_;
   std::size_t bond_slots_ = 0;                    // padded bond count
   std::vector<std::uint32_t> bond_pi_, bond_pj_;  // padded copies of bond_i_, bond_j_
-  // Half-loads of every interaction, structure of arrays (so the kernels store whole packs):
-  // force and moment components. Bond b: half b on i, bond_slots_ + b on j (force −F, stored
-  // negated so that the particle sums add exactly the values they did when every interaction
-  // had Vec3 slots). From contact_base_ = 2 bond_slots_ (fixed), set at each build: listed
-  // pair k on its i at contact_base_ + k, on its j at contact_base_ + pair_slots_ + k; wall
-  // pair k at wall_base_ + k.
-  std::vector<double> half_fx_, half_fy_, half_fz_, half_mx_, half_my_, half_mz_;
+  // Half-loads of every interaction, one 64-byte row each (force, moment, two zero pads), so a
+  // particle's sum adds whole rows (kernels.cc SumKernel). Bond b: half b on i, bond_slots_ + b
+  // on j (force −F, stored negated so that the particle sums add exactly the values they did
+  // when every interaction had Vec3 slots). From contact_base_ = 2 bond_slots_ (fixed), set at
+  // each build: listed pair k on its i at contact_base_ + k, on its j at contact_base_ +
+  // pair_slots_ + k; wall pair k at wall_base_ + k. All three bases are multiples of 8.
+  struct alignas(64) HalfRow {
+    double f[3], m[3], pad[2];  // [N], [N m]; pad: always +0
+  };
+  std::vector<HalfRow> half_;
   std::size_t contact_base_ = 0, wall_base_ = 0;
   // Static CSR: particle -> its bond halves h, bonds ascending.
   std::vector<std::uint32_t> bond_inc_start_, bond_inc_;
@@ -224,10 +227,13 @@ class CpuSystem {
   static constexpr std::size_t kBondBlock = 8;    // bonds per bond-kernel call (8 = one D8)
   static constexpr std::size_t kPairChunk = 128;  // listed (wall) pairs per contact-kernel call
   static constexpr std::size_t kPairPack = 8;     // pair_slots_ granularity (one D8)
+  static constexpr std::size_t kSumBlock = 64;    // particles per sum-kernel call (even)
   CpuKernelIsa isa_ = CpuKernelIsa::kBaseline;
   bool (*bond_kernel_)(CpuSystem&, std::size_t block) = nullptr;  // true: a state changed
   void (*pair_kernel_)(CpuSystem&, std::size_t chunk, OverlapTally*) = nullptr;
   void (*wall_kernel_)(CpuSystem&, std::size_t chunk, OverlapTally*) = nullptr;
+  // Sums of particles 2 q0 .. 2 q1 − 1 (LoadsInRegion): f_ and m_.
+  void (*sum_kernel_)(CpuSystem&, std::size_t q0, std::size_t q1) = nullptr;
   void SelectKernels();
 };
 
