@@ -392,21 +392,23 @@ struct CpuKernels {
     StoreHalves(s, s.contact_base_ + k0, s.contact_base_ + s.pair_slots_ + k0,
                 Select(touch, out.force_i, none), Select(touch, out.moment_i, none),
                 Select(touch, out.moment_j, none));
-    // Flags and the large-overlap tally, lane by lane (max and count: order-independent).
-    const auto over = ratio > s.rules_.overlap_warning_ratio;
+    // Flags and the large-overlap tally (max and count: order-independent), without a branch
+    // per lane (which lanes touch varies from pack to pack).
+    const auto over = And(touch, ratio > s.rules_.overlap_warning_ratio);
+    const P ratio_on = Select(touch, ratio, zero);  // the tally's max starts at 0
+    std::uint8_t* flags = &s.pair_active_[k0];
+    std::uint64_t counted = 0;
+    double max_ratio = tally->max_ratio;
     for (int l = 0; l < W; ++l) {
-      const std::uint8_t old = s.pair_active_[k0 + l];
-      std::uint8_t flags = 0;
-      if (LaneOn(touch, l)) {
-        tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
-        flags = old | CpuSystem::kActive;
-        if (LaneOn(over, l) && !(old & CpuSystem::kOverlapCounted)) {
-          flags |= CpuSystem::kOverlapCounted;
-          ++tally->contacts;
-        }
-      }
-      s.pair_active_[k0 + l] = flags;
+      const std::uint8_t on = LaneOn(touch, l) ? 0xFF : 0;
+      const std::uint8_t ov = LaneOn(over, l) ? CpuSystem::kOverlapCounted : 0;
+      const std::uint8_t old = flags[l];
+      counted += (ov & ~old) / CpuSystem::kOverlapCounted;  // 1: newly over the warning ratio
+      flags[l] = (old | CpuSystem::kActive | ov) & on;       // 0 where it does not touch
+      max_ratio = std::max(max_ratio, ratio_on.v[l]);
     }
+    tally->contacts += counted;
+    tally->max_ratio = max_ratio;
   }
 
   template <class P>
