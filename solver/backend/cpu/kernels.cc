@@ -1,6 +1,7 @@
-// The SIMD load kernels of the CPU backend: the bond law on packs of bonds and the contact law
-// on packs of touching particle pairs, each built for three instruction sets (SSE2 and AVX2
-// with 4-wide packs, AVX-512 with 8-wide packs; simd.h).
+// The SIMD load kernels of the CPU backend: the bond law on packs of bonds, the contact law on
+// packs of listed particle pairs and of touching particle–wall pairs, and the per-particle sums,
+// each built for three instruction sets (SSE2 and AVX2 with 4-wide packs, AVX-512 with 8-wide
+// packs; simd.h).
 //
 // Bits. The laws are the shared solver/model/ templates (BeamBondT, HertzMindlinContactT),
 // branch-free, so a lane performs exactly the scalar law's IEEE operations (no FMA:
@@ -15,6 +16,13 @@
 // 10 % of the list: the law on them costs less than copying the touching pairs into columns).
 // Particle–wall candidates, most of which do not touch, are filtered first and copied into
 // columns (WallChunk).
+//
+// Half-loads and sums. Every interaction writes its loads into 64-byte rows of CpuSystem::half_
+// (force, moment, two zero pads): the 8-wide kernels transpose a pack into 8 rows
+// (StoreRows8), the 4-wide ones with generic shuffles (StoreRows4). Each particle's sum in its
+// fixed order (SumRange) then adds one whole row per entry: one load and one vector addition
+// instead of six loads and six scalar additions. Measured (docs/performance.md): the sums went
+// from 15-17 % of the compaction's CPU time to 10 %.
 //
 // flatten: the law is inlined whole into each instruction set's function, so the packs stay in
 // registers and every inlined helper is compiled for that function's target.
@@ -345,8 +353,7 @@ struct CpuKernels {
     const P rs = c.r_i + c.r_j;
     P lane;
     for (int l = 0; l < W; ++l) lane.v[l] = static_cast<double>(k0 + l);
-    const auto touch =
-        And(SpheresTouchT<P>(d, rs), lane < static_cast<double>(s.pairs_.size()));
+    const auto touch = And(SpheresTouchT<P>(d, rs), lane < static_cast<double>(s.pairs_.size()));
     SphereNormalOverlapT<P>(d, rs, &c.n, &c.overlap);
     const P ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);  // ξ/r_min, as std::min
     c.r_eff = P::Load(&s.pair_reff_[k0]);
@@ -404,7 +411,7 @@ struct CpuKernels {
       const std::uint8_t ov = LaneOn(over, l) ? CpuSystem::kOverlapCounted : 0;
       const std::uint8_t old = flags[l];
       counted += (ov & ~old) / CpuSystem::kOverlapCounted;  // 1: newly over the warning ratio
-      flags[l] = (old | CpuSystem::kActive | ov) & on;       // 0 where it does not touch
+      flags[l] = (old | CpuSystem::kActive | ov) & on;      // 0 where it does not touch
       max_ratio = std::max(max_ratio, ratio_on.v[l]);
     }
     tally->contacts += counted;
@@ -496,9 +503,10 @@ struct CpuKernels {
       for (int l = 0; l < lanes; ++l) {
         const std::size_t k = idx[t0 + l];
         tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
-        s.half_[s.wall_base_ + k] = {{out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]},
-                                     {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]},
-                                     {0.0, 0.0}};
+        s.half_[s.wall_base_ + k] = {
+            {out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]},
+            {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]},
+            {0.0, 0.0}};
         if (ratio.v[l] > warn && !s.wall_counted_[k]) {
           s.wall_counted_[k] = CpuSystem::kOverlapCounted;
           ++tally->contacts;
@@ -520,16 +528,16 @@ struct CpuKernels {
   }
 #define BPMCAL_CONTACT_KERNELS(name, attrs, pack)                                         \
   attrs static void Pair##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
-    PairChunk<pack>(s, c, t);                                                   \
+    PairChunk<pack>(s, c, t);                                                             \
   }                                                                                       \
   attrs static void Wall##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
-    WallChunk<pack>(s, c, t);                                                    \
+    WallChunk<pack>(s, c, t);                                                             \
   }
   __attribute__((flatten)) static void SumBaseline(CpuSystem& s, std::size_t q0, std::size_t q1) {
     SumRange<false>(s, q0, q1);
   }
   __attribute__((flatten, target("avx2"))) static void SumAvx2(CpuSystem& s, std::size_t q0,
-                                                                std::size_t q1) {
+                                                               std::size_t q1) {
     SumRange<false>(s, q0, q1);
   }
   __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))) static void SumAvx512(
