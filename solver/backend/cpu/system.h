@@ -156,7 +156,7 @@ class CpuSystem {
   std::size_t bond_slots_ = 0;                    // padded bond count
   std::vector<std::uint32_t> bond_pi_, bond_pj_;  // padded copies of bond_i_, bond_j_
   // Half-loads of every interaction, one 64-byte row each (force, moment, two zero pads), so a
-  // particle's sum adds whole rows (kernels.cc SumKernel). Bond b: half b on i, bond_slots_ + b
+  // particle's sum adds whole rows (kernels.cc SumRange). Bond b: half b on i, bond_slots_ + b
   // on j (force −F, stored negated so that the particle sums add exactly the values they did
   // when every interaction had Vec3 slots). From contact_base_ = 2 bond_slots_ (fixed), set at
   // each build: listed pair k on its i at contact_base_ + k, on its j at contact_base_ +
