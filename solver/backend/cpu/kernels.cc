@@ -194,12 +194,15 @@ struct CpuKernels {
     const R t0 = __builtin_shuffle(a0.v, a1.v, even), t1 = __builtin_shuffle(a0.v, a1.v, odd);
     const R t2 = __builtin_shuffle(a2.v, a3.v, even), t3 = __builtin_shuffle(a2.v, a3.v, odd);
     const R t4 = __builtin_shuffle(a4.v, a5.v, even), t5 = __builtin_shuffle(a4.v, a5.v, odd);
-    const R rows[4][2] = {
-        {__builtin_shuffle(t0, t2, low), __builtin_shuffle(t4, zero, low)},     // lane 0
-        {__builtin_shuffle(t1, t3, low), __builtin_shuffle(t5, zero, low)},     // lane 1
-        {__builtin_shuffle(t0, t2, high), __builtin_shuffle(t4, zero, high)},   // lane 2
-        {__builtin_shuffle(t1, t3, high), __builtin_shuffle(t5, zero, high)}};  // lane 3
-    std::memcpy(dst, rows, sizeof(rows));
+    auto row = [&](int l, R lo, R hi) {  // straight to the row (a local array spilled)
+      char* p = reinterpret_cast<char*>(&dst[l]);
+      std::memcpy(p, &lo, sizeof(lo));
+      std::memcpy(p + sizeof(lo), &hi, sizeof(hi));
+    };
+    row(0, __builtin_shuffle(t0, t2, low), __builtin_shuffle(t4, zero, low));
+    row(1, __builtin_shuffle(t1, t3, low), __builtin_shuffle(t5, zero, low));
+    row(2, __builtin_shuffle(t0, t2, high), __builtin_shuffle(t4, zero, high));
+    row(3, __builtin_shuffle(t1, t3, high), __builtin_shuffle(t5, zero, high));
   }
   // Rows dst[0 .. W − 1] = (f, m, 0, 0) of each lane.
   template <class P>
