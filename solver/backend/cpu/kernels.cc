@@ -1,6 +1,7 @@
-// The SIMD load kernels of the CPU backend: the bond law on packs of bonds and the contact law
-// on packs of touching particle pairs, each built for three instruction sets (SSE2 and AVX2
-// with 4-wide packs, AVX-512 with 8-wide packs; simd.h).
+// The SIMD load kernels of the CPU backend: the bond law on packs of bonds, the contact law on
+// packs of listed particle pairs and of touching particle–wall pairs, and the per-particle sums,
+// each built for three instruction sets (SSE2 and AVX2 with 4-wide packs, AVX-512 with 8-wide
+// packs; simd.h).
 //
 // Bits. The laws are the shared solver/model/ templates (BeamBondT, HertzMindlinContactT),
 // branch-free, so a lane performs exactly the scalar law's IEEE operations (no FMA:
@@ -8,25 +9,34 @@
 // scalar law (the CUDA backend) give the same bits. tests/physics/kernel_isa_test.cc runs
 // whole scenes on each and compares them bit for bit.
 //
-// Contacts. A chunk of kPairChunk listed particle pairs (or particle–wall candidates) is
-// processed in two passes: a scalar pass tests which pairs touch (SpheresTouchT; for a wall
-// its overlap, WallOverlap), clears the slots and spring of pairs that separated, and copies
-// what the law needs of each touching pair (d = x_i − x_j or the wall normal and overlap,
-// radii, r*, m*, velocities, spins, spring) into column arrays; the pack pass then loads whole
-// packs from the columns, runs the law and writes each lane's slots and spring. Pairs that do
-// not touch (about 10 % of the list) cost no law evaluation; the tail pack of a chunk is
-// padded with copies of its last pair, whose results are not written.
+// Contacts. Listed particle pairs are processed in list order, a whole pack at a time, from the
+// per-pair arrays (indices, radii, r*, m*, springs: structure of arrays, padded to whole
+// packs): the touching test (SpheresTouchT) is a lane mask, the law runs on every lane, and
+// the halves and springs are stored as whole packs, zero where the pair does not touch (about
+// 10 % of the list: the law on them costs less than copying the touching pairs into columns).
+// Particle–wall candidates, most of which do not touch, are filtered first and copied into
+// columns (WallChunk).
+//
+// Half-loads and sums. Every interaction writes its loads into 64-byte rows of CpuSystem::half_
+// (force, moment, two zero pads): the 8-wide kernels transpose a pack into 8 rows
+// (StoreRows8), the 4-wide ones with generic shuffles (StoreRows4). Each particle's sum in its
+// fixed order (SumRange) then adds one whole row per entry: one load and one vector addition
+// instead of six loads and six scalar additions. Measured (docs/performance.md): the sums went
+// from 15-17 % of the compaction's CPU time to 10 %.
 //
 // flatten: the law is inlined whole into each instruction set's function, so the packs stay in
 // registers and every inlined helper is compiled for that function's target.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <cstring>
+#include <type_traits>
 
 #include "solver/backend/cpu/simd.h"
 #include "solver/backend/cpu/system.h"
 #include "solver/model/bond.h"
 #include "solver/model/contact.h"
+#include "solver/model/integrator.h"
 #include "solver/model/kinematics.h"
 
 namespace bpmcal {
@@ -44,16 +54,14 @@ CpuKernelIsa BestSupported() {
   return CpuKernelIsa::kBaseline;
 }
 
-// Columns of the pair pass (kPairChunk touching pairs at most, plus a pack of padding).
-enum PairColumn {
-  kDx,
-  kDy,
-  kDz,
-  kRs,
+// Columns of the wall pass (kPairChunk touching pairs at most, plus a pack of padding).
+enum WallColumn {
+  kNx,
+  kNy,
+  kNz,
+  kXi,
   kRi,
-  kRj,
-  kReff,
-  kMeff,
+  kMi,
   kVix,
   kViy,
   kViz,
@@ -63,9 +71,6 @@ enum PairColumn {
   kVjx,
   kVjy,
   kVjz,
-  kWjx,
-  kWjy,
-  kWjz,
   kSx,
   kSy,
   kSz,
@@ -147,6 +152,137 @@ struct CpuKernels {
     }
   }
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  // Rows dst[0 .. 7] = (a0[l], .., a5[l], 0, 0): an 8 x 8 transpose (22 shuffles) and 8 whole
+  // row stores.
+  __attribute__((target("avx512f,avx512dq,avx512vl"))) static void StoreRows8(
+      CpuSystem::HalfRow* dst, D8 a0, D8 a1, D8 a2, D8 a3, D8 a4, D8 a5) {
+    const __m512d zero = _mm512_setzero_pd();
+    // t: pairs of rows interleaved per 128-bit lane (lanes 0 2 4 6 / 1 3 5 7).
+    const __m512d t0 = _mm512_unpacklo_pd(__m512d(a0.v), __m512d(a1.v));
+    const __m512d t1 = _mm512_unpackhi_pd(__m512d(a0.v), __m512d(a1.v));
+    const __m512d t2 = _mm512_unpacklo_pd(__m512d(a2.v), __m512d(a3.v));
+    const __m512d t3 = _mm512_unpackhi_pd(__m512d(a2.v), __m512d(a3.v));
+    const __m512d t4 = _mm512_unpacklo_pd(__m512d(a4.v), __m512d(a5.v));
+    const __m512d t5 = _mm512_unpackhi_pd(__m512d(a4.v), __m512d(a5.v));
+    // u: 128-bit blocks of lanes (0, 4), (2, 6), (1, 5), (3, 7) for columns 0-3 and 4-7.
+    const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
+    const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+    const __m512d u4 = _mm512_shuffle_f64x2(t4, zero, 0x88);
+    const __m512d u5 = _mm512_shuffle_f64x2(t4, zero, 0xDD);
+    const __m512d u6 = _mm512_shuffle_f64x2(t5, zero, 0x88);
+    const __m512d u7 = _mm512_shuffle_f64x2(t5, zero, 0xDD);
+    double* d = &dst[0].f[0];
+    _mm512_store_pd(d + 0, _mm512_shuffle_f64x2(u0, u4, 0x88));   // lane 0
+    _mm512_store_pd(d + 32, _mm512_shuffle_f64x2(u0, u4, 0xDD));  // lane 4
+    _mm512_store_pd(d + 16, _mm512_shuffle_f64x2(u1, u5, 0x88));  // lane 2
+    _mm512_store_pd(d + 48, _mm512_shuffle_f64x2(u1, u5, 0xDD));  // lane 6
+    _mm512_store_pd(d + 8, _mm512_shuffle_f64x2(u2, u6, 0x88));   // lane 1
+    _mm512_store_pd(d + 40, _mm512_shuffle_f64x2(u2, u6, 0xDD));  // lane 5
+    _mm512_store_pd(d + 24, _mm512_shuffle_f64x2(u3, u7, 0x88));  // lane 3
+    _mm512_store_pd(d + 56, _mm512_shuffle_f64x2(u3, u7, 0xDD));  // lane 7
+  }
+#pragma GCC diagnostic pop
+  // 4 lanes: two 4 x 4 transposes with generic shuffles (SSE2 or AVX2 code, as the caller's
+  // target), each row stored as two halves of 4.
+  static void StoreRows4(CpuSystem::HalfRow* dst, D4 a0, D4 a1, D4 a2, D4 a3, D4 a4, D4 a5) {
+    using R = D4::Raw;
+    using I = PackRaw<4>::M;
+    const R zero = {0.0, 0.0, 0.0, 0.0};
+    const I even = {0, 4, 2, 6}, odd = {1, 5, 3, 7}, low = {0, 1, 4, 5}, high = {2, 3, 6, 7};
+    const R t0 = __builtin_shuffle(a0.v, a1.v, even), t1 = __builtin_shuffle(a0.v, a1.v, odd);
+    const R t2 = __builtin_shuffle(a2.v, a3.v, even), t3 = __builtin_shuffle(a2.v, a3.v, odd);
+    const R t4 = __builtin_shuffle(a4.v, a5.v, even), t5 = __builtin_shuffle(a4.v, a5.v, odd);
+    auto row = [&](int l, R lo, R hi) {  // straight to the row (a local array spilled)
+      char* p = reinterpret_cast<char*>(&dst[l]);
+      std::memcpy(p, &lo, sizeof(lo));
+      std::memcpy(p + sizeof(lo), &hi, sizeof(hi));
+    };
+    row(0, __builtin_shuffle(t0, t2, low), __builtin_shuffle(t4, zero, low));
+    row(1, __builtin_shuffle(t1, t3, low), __builtin_shuffle(t5, zero, low));
+    row(2, __builtin_shuffle(t0, t2, high), __builtin_shuffle(t4, zero, high));
+    row(3, __builtin_shuffle(t1, t3, high), __builtin_shuffle(t5, zero, high));
+  }
+  // Rows dst[0 .. W − 1] = (f, m, 0, 0) of each lane.
+  template <class P>
+  static void StoreRows(CpuSystem::HalfRow* dst, const V3Generic<P>& f, const V3Generic<P>& m) {
+    if constexpr (P::kWidth == 8) {
+      StoreRows8(dst, f.x, f.y, f.z, m.x, m.y, m.z);
+    } else {
+      StoreRows4(dst, f.x, f.y, f.z, m.x, m.y, m.z);
+    }
+  }
+  // Half-loads of W interactions: force f and moment mi on their i at h_i .. h_i + W − 1, −f and
+  // mj on their j at h_j ...
+  template <class P>
+  static void StoreHalves(CpuSystem& s, std::size_t h_i, std::size_t h_j, const V3Generic<P>& f,
+                          const V3Generic<P>& mi, const V3Generic<P>& mj) {
+    StoreRows<P>(&s.half_[h_i], f, mi);
+    StoreRows<P>(&s.half_[h_j], -f, mj);
+  }
+
+  // Particles 2 q0 .. 2 q1 − 1: each particle's rows added in its incidence order, two
+  // particles at a time (their chains of dependent additions interleaved, each in its own
+  // order, so the bits are those of one particle at a time), one whole row per addition (the
+  // pads stay +0). The accumulators start at +0 as the scalar Vec3 sums did: every lane adds
+  // exactly the values in exactly the order of those sums.
+  // A particle's running sum of rows: one 8-wide vector (AVX-512) or two 4-wide ones.
+  struct RowSum8 {
+    typedef double Row __attribute__((vector_size(64)));
+    Row a = {};  // +0
+    void Add(const CpuSystem::HalfRow& r) {
+      Row x;
+      std::memcpy(&x, &r, sizeof(x));
+      a += x;
+    }
+    double operator[](int k) const { return a[k]; }
+  };
+  struct RowSum4 {
+    typedef double Half __attribute__((vector_size(32)));
+    Half lo = {}, hi = {};  // +0
+    void Add(const CpuSystem::HalfRow& r) {
+      Half x, y;
+      const char* p = reinterpret_cast<const char*>(&r);
+      std::memcpy(&x, p, sizeof(x));
+      std::memcpy(&y, p + sizeof(x), sizeof(y));
+      lo += x;
+      hi += y;
+    }
+    double operator[](int k) const { return k < 4 ? lo[k] : hi[k - 4]; }
+  };
+  template <bool kWide>
+  static void SumRange(CpuSystem& s, std::size_t q0, std::size_t q1) {
+    using Acc = std::conditional_t<kWide, RowSum8, RowSum4>;
+    const std::uint32_t* inc = s.inc_.data();
+    const std::uint32_t* start = s.inc_start_.data();
+    const CpuSystem::HalfRow* rows = s.half_.data();
+    const std::size_t n = s.x_.size();
+    auto add = [&](std::uint32_t e, Acc* acc) { acc->Add(rows[inc[e]]); };
+    auto finish = [&](std::size_t i, const Acc& acc) {
+      Vec3 f{acc[0], acc[1], acc[2]}, m{acc[3], acc[4], acc[5]};
+      AddExternalLoad(s.motion_[i], s.external_f_[i], s.external_m_[i], &f, &m);
+      s.f_[i] = f;
+      s.m_[i] = m;
+    };
+    for (std::size_t q = q0; q < q1; ++q) {
+      const std::size_t a = 2 * q, b = std::min(a + 1, n - 1);  // b == a: n odd, the last one
+      std::uint32_t ea = start[a], eb = start[b];
+      const std::uint32_t ea_end = start[a + 1], eb_end = start[b + 1];
+      Acc acc_a, acc_b;
+      if (b != a) {
+        for (; ea < ea_end && eb < eb_end; ++ea, ++eb) {
+          add(ea, &acc_a);
+          add(eb, &acc_b);
+        }
+        for (; eb < eb_end; ++eb) add(eb, &acc_b);
+        finish(b, acc_b);
+      }
+      for (; ea < ea_end; ++ea) add(ea, &acc_a);
+      finish(a, acc_a);
+    }
+  }
+
   // Bonds b0 .. b0 + W − 1. True if a bond's state changed.
   template <class P>
   static bool BondPack(CpuSystem& s, std::size_t b0) {
@@ -191,19 +327,7 @@ struct CpuKernels {
     h.state.Store(&a.state[b0]);
     h.plastic.Store(&a.plastic[b0]);
     l.normal_stress.Store(&s.bond_stress_[b0]);
-    const std::size_t bj = s.bond_slots_ + b0;  // the halves on j
-    l.force_i.x.Store(&s.bond_hf_x_[b0]);
-    l.force_i.y.Store(&s.bond_hf_y_[b0]);
-    l.force_i.z.Store(&s.bond_hf_z_[b0]);
-    (-l.force_i.x).Store(&s.bond_hf_x_[bj]);
-    (-l.force_i.y).Store(&s.bond_hf_y_[bj]);
-    (-l.force_i.z).Store(&s.bond_hf_z_[bj]);
-    l.moment_i.x.Store(&s.bond_hm_x_[b0]);
-    l.moment_i.y.Store(&s.bond_hm_y_[b0]);
-    l.moment_i.z.Store(&s.bond_hm_z_[b0]);
-    l.moment_j.x.Store(&s.bond_hm_x_[bj]);
-    l.moment_j.y.Store(&s.bond_hm_y_[bj]);
-    l.moment_j.z.Store(&s.bond_hm_z_[bj]);
+    StoreHalves(s, b0, s.bond_slots_ + b0, l.force_i, l.moment_i, l.moment_j);
     return Not(h.state == state_before).Any();
   }
 
@@ -217,70 +341,127 @@ struct CpuKernels {
     return changed;
   }
 
-  // Listed particle pairs (kWall false) or particle–wall pairs (kWall true) kChunk chunk ..
-  // kChunk (chunk + 1) − 1 (see the file comment).
-  template <class P, bool kWall>
-  static void ContactChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
+  // Listed particle pairs k0 .. k0 + W − 1 (< pair_slots_), in list order: the law on every
+  // lane, kept where the pair touches (a real pair, |d| < r_i + r_j); the halves and spring
+  // of a lane that does not touch are stored as zero (history dropped on separation).
+  template <class P>
+  static void PairPack(CpuSystem& s, std::size_t k0, CpuSystem::OverlapTally* tally) {
+    constexpr int W = P::kWidth;
+    const std::uint32_t* pi = &s.pair_pi_[k0];
+    const std::uint32_t* pj = &s.pair_pj_[k0];
+    ContactKinematicsT<P> c;
+    c.r_i = P::Load(&s.pair_ri_[k0]);
+    c.r_j = P::Load(&s.pair_rj_[k0]);
+    const V3Generic<P> d = GatherPack<P>(s.x_, pi) - GatherPack<P>(s.x_, pj);
+    const P rs = c.r_i + c.r_j;
+    P lane;
+    for (int l = 0; l < W; ++l) lane.v[l] = static_cast<double>(k0 + l);
+    const auto touch = And(SpheresTouchT<P>(d, rs), lane < static_cast<double>(s.pairs_.size()));
+    SphereNormalOverlapT<P>(d, rs, &c.n, &c.overlap);
+    const P ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);  // ξ/r_min, as std::min
+    c.r_eff = P::Load(&s.pair_reff_[k0]);
+    c.m_eff = P::Load(&s.pair_meff_[k0]);
+    c.v_i = GatherPack<P>(s.v_, pi);
+    c.w_i = GatherPack<P>(s.w_, pi);
+    c.v_j = GatherPack<P>(s.v_, pj);
+    c.w_j = GatherPack<P>(s.w_, pj);
+    ContactParamsT<P> p;
+    p.tangential_limit = s.rules_.tangential_limit;
+    p.arm = s.rules_.contact_arm;
+    const std::uint32_t* pp = &s.pair_param_[k0];
+    bool one_type = true;
+    for (int l = 1; l < W; ++l) one_type = one_type && pp[l] == pp[0];
+    if (one_type) {  // the common case: broadcast one contact type
+      const ContactParams& q = s.pp_params_[pp[0]];
+      p.e_star = q.e_star;
+      p.g_star = q.g_star;
+      p.alpha = q.alpha;
+      p.sqrt_kt_kn = q.sqrt_kt_kn;
+      p.mu_s = q.mu_s;
+      p.mu_r = q.mu_r;
+    } else {
+      for (int l = 0; l < W; ++l) {
+        const ContactParams& q = s.pp_params_[pp[l]];
+        p.e_star.v[l] = q.e_star;
+        p.g_star.v[l] = q.g_star;
+        p.alpha.v[l] = q.alpha;
+        p.sqrt_kt_kn.v[l] = q.sqrt_kt_kn;
+        p.mu_s.v[l] = q.mu_s;
+        p.mu_r.v[l] = q.mu_r;
+      }
+    }
+    V3Generic<P> spring{P::Load(&s.pair_sx_[k0]), P::Load(&s.pair_sy_[k0]),
+                        P::Load(&s.pair_sz_[k0])};
+    const ContactLoadsT<P> out = HertzMindlinContactT<P>(p, c, s.history_dt_, &spring);
+    const P zero(0.0);
+    const V3Generic<P> none{zero, zero, zero};
+    spring = Select(touch, spring, none);
+    spring.x.Store(&s.pair_sx_[k0]);
+    spring.y.Store(&s.pair_sy_[k0]);
+    spring.z.Store(&s.pair_sz_[k0]);
+    StoreHalves(s, s.contact_base_ + k0, s.contact_base_ + s.pair_slots_ + k0,
+                Select(touch, out.force_i, none), Select(touch, out.moment_i, none),
+                Select(touch, out.moment_j, none));
+    // Flags and the large-overlap tally (max and count: order-independent), without a branch
+    // per lane (which lanes touch varies from pack to pack).
+    const auto over = And(touch, ratio > s.rules_.overlap_warning_ratio);
+    const P ratio_on = Select(touch, ratio, zero);  // the tally's max starts at 0
+    std::uint8_t* flags = &s.pair_active_[k0];
+    std::uint64_t counted = 0;
+    double max_ratio = tally->max_ratio;
+    for (int l = 0; l < W; ++l) {
+      const std::uint8_t on = LaneOn(touch, l) ? 0xFF : 0;
+      const std::uint8_t ov = LaneOn(over, l) ? CpuSystem::kOverlapCounted : 0;
+      const std::uint8_t old = flags[l];
+      counted += (ov & ~old) / CpuSystem::kOverlapCounted;  // 1: newly over the warning ratio
+      flags[l] = (old | CpuSystem::kActive | ov) & on;      // 0 where it does not touch
+      max_ratio = std::max(max_ratio, ratio_on.v[l]);
+    }
+    tally->contacts += counted;
+    tally->max_ratio = max_ratio;
+  }
+
+  template <class P>
+  static void PairChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
+    const std::size_t k1 = std::min((chunk + 1) * kChunk, s.pair_slots_);
+    for (std::size_t k0 = chunk * kChunk; k0 < k1; k0 += P::kWidth) PairPack<P>(s, k0, tally);
+  }
+
+  // Particle–wall candidates kChunk chunk .. kChunk (chunk + 1) − 1, in two passes: a scalar
+  // pass tests which touch (WallOverlap), clears the half and spring of those that do not and
+  // copies what the law needs of each touching one (the wall normal and overlap, r_i, m_i,
+  // velocities, spin, spring) into column arrays; the pack pass loads whole packs from the
+  // columns, runs the law and writes each lane's half and spring. The tail pack is padded
+  // with copies of its last touching pair, whose results are not written.
+  template <class P>
+  static void WallChunk(CpuSystem& s, std::size_t chunk, CpuSystem::OverlapTally* tally) {
     constexpr int W = P::kWidth;
     alignas(64) double col[kColumns][kStride];
     std::uint32_t idx[kStride];
     const ContactParams* prm[kStride];
     const std::size_t k0 = chunk * kChunk;
-    const std::size_t k1 = std::min(k0 + kChunk, kWall ? s.wall_pairs_.size() : s.pairs_.size());
-    const std::size_t slot0 = kWall ? 2 * s.pairs_.size() : 0;
+    const std::size_t k1 = std::min(k0 + kChunk, s.wall_pairs_.size());
     std::size_t nt = 0;
     for (std::size_t k = k0; k < k1; ++k) {
-      const std::size_t slot = slot0 + 2 * k;
-      std::uint32_t i, j = 0;
-      // Columns kDx..kRs: d = x_i − x_j and r_i + r_j of a sphere pair, or n and ξ of a wall.
-      Vec3 d, vj, wj, sp;
-      double rs, rj, reff, meff;
-      if constexpr (kWall) {
-        const CpuSystem::WallPair& wp = s.wall_pairs_[k];
-        i = wp.i;
-        rs = s.WallOverlap(wp.wall, i, &d);
-        if (!(rs > 0.0)) {
-          s.wall_spring_[k] = Vec3{};
-          s.wall_counted_[k] = 0;
-          s.slot_f_[slot] = s.slot_m_[slot] = Vec3{};
-          continue;
-        }
-        const CpuWall& wall = s.walls_[wp.wall];
-        // WallKinematics: r_j = 0, r* = r_i, m* = m_i, the plane's velocity, no spin.
-        rj = 0.0;
-        reff = s.radius_[i];
-        meff = s.mass_[i];
-        vj = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
-        sp = s.wall_spring_[k];
-        prm[nt] = &s.pw_params_[wp.wall * s.n_materials_ + s.material_[i]];
-      } else {
-        const CpuSystem::Pair& pr = s.pairs_[k];
-        i = pr.i;
-        j = pr.j;
-        d = s.x_[i] - s.x_[j];
-        rs = s.radius_[i] + s.radius_[j];
-        if (!SpheresTouchT<double>(d, rs)) {
-          // Separated: history dropped, slots zero. A pair that was already inactive has
-          // zero slots and spring, so nothing is written.
-          if (s.pair_active_[k]) {
-            s.pair_active_[k] = 0;
-            s.pair_spring_[k] = Vec3{};
-            s.slot_f_[slot] = s.slot_m_[slot] = s.slot_f_[slot + 1] = s.slot_m_[slot + 1] = Vec3{};
-          }
-          continue;
-        }
-        rj = s.radius_[j];
-        reff = s.pair_reff_[k];
-        meff = s.pair_meff_[k];
-        vj = s.v_[j];
-        wj = s.w_[j];
-        sp = s.pair_spring_[k];
-        prm[nt] = &s.pp_params_[s.pair_param_[k]];
+      const CpuSystem::WallPair& wp = s.wall_pairs_[k];
+      const std::uint32_t i = wp.i;
+      Vec3 nrm;
+      const double xi = s.WallOverlap(wp.wall, i, &nrm);
+      if (!(xi > 0.0)) {
+        s.wall_spring_[k] = Vec3{};
+        s.wall_counted_[k] = 0;
+        s.half_[s.wall_base_ + k] = CpuSystem::HalfRow{};
+        continue;
       }
+      const CpuWall& wall = s.walls_[wp.wall];
+      // WallKinematics: r_j = 0, r* = r_i, m* = m_i, the plane's velocity, no spin.
+      const Vec3 vj = wall.kind == CpuWall::kPlane ? wall.velocity : Vec3{};
+      const Vec3 sp = s.wall_spring_[k];
+      prm[nt] = &s.pw_params_[wp.wall * s.n_materials_ + s.material_[i]];
       const Vec3 vi = s.v_[i], wi = s.w_[i];
-      const double row[kColumns] = {d.x,  d.y,  d.z,  rs,   s.radius_[i], rj,   reff, meff,
-                                    vi.x, vi.y, vi.z, wi.x, wi.y,         wi.z, vj.x, vj.y,
-                                    vj.z, wj.x, wj.y, wj.z, sp.x,         sp.y, sp.z};
+      const double row[kColumns] = {nrm.x, nrm.y, nrm.z, xi,   s.radius_[i], s.mass_[i],
+                                    vi.x,  vi.y,  vi.z,  wi.x, wi.y,         wi.z,
+                                    vj.x,  vj.y,  vj.z,  sp.x, sp.y,         sp.z};
       for (int c = 0; c < kColumns; ++c) col[c][nt] = row[c];
       idx[nt++] = static_cast<std::uint32_t>(k);
     }
@@ -296,23 +477,17 @@ struct CpuKernels {
       auto ld = [&](int c) { return P::Load(&col[c][t0]); };
       auto ld3 = [&](int c) { return V3Generic<P>{ld(c), ld(c + 1), ld(c + 2)}; };
       ContactKinematicsT<P> c;
-      P ratio;
+      c.n = ld3(kNx);
+      c.overlap = ld(kXi);
       c.r_i = ld(kRi);
-      c.r_j = ld(kRj);
-      if constexpr (kWall) {
-        c.n = ld3(kDx);
-        c.overlap = ld(kRs);
-        ratio = c.overlap / c.r_i;
-      } else {
-        SphereNormalOverlapT<P>(ld3(kDx), ld(kRs), &c.n, &c.overlap);
-        ratio = c.overlap / Select(c.r_j < c.r_i, c.r_j, c.r_i);  // ξ/r_min, as std::min
-      }
-      c.r_eff = ld(kReff);
-      c.m_eff = ld(kMeff);
+      c.r_j = 0.0;
+      c.r_eff = c.r_i;
+      c.m_eff = ld(kMi);
+      const P ratio = c.overlap / c.r_i;
       c.v_i = ld3(kVix);
       c.w_i = ld3(kWix);
       c.v_j = ld3(kVjx);
-      c.w_j = ld3(kWjx);
+      c.w_j = V3Generic<P>{P(0.0), P(0.0), P(0.0)};
       ContactParamsT<P> p;
       p.tangential_limit = s.rules_.tangential_limit;
       p.arm = s.rules_.contact_arm;
@@ -330,29 +505,16 @@ struct CpuKernels {
       const int lanes = static_cast<int>(std::min<std::size_t>(W, nt - t0));
       for (int l = 0; l < lanes; ++l) {
         const std::size_t k = idx[t0 + l];
-        const std::size_t slot = slot0 + 2 * k;
         tally->max_ratio = std::max(tally->max_ratio, ratio.v[l]);
-        const Vec3 sp{spring.x.v[l], spring.y.v[l], spring.z.v[l]};
-        const Vec3 f{out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]};
-        s.slot_f_[slot] = f;
-        s.slot_m_[slot] = {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]};
-        if constexpr (kWall) {
-          if (ratio.v[l] > warn && !s.wall_counted_[k]) {
-            s.wall_counted_[k] = CpuSystem::kOverlapCounted;
-            ++tally->contacts;
-          }
-          s.wall_spring_[k] = sp;
-        } else {
-          std::uint8_t flags = s.pair_active_[k] | CpuSystem::kActive;
-          if (ratio.v[l] > warn && !(flags & CpuSystem::kOverlapCounted)) {
-            flags |= CpuSystem::kOverlapCounted;
-            ++tally->contacts;
-          }
-          s.pair_active_[k] = flags;
-          s.pair_spring_[k] = sp;
-          s.slot_f_[slot + 1] = -f;
-          s.slot_m_[slot + 1] = {out.moment_j.x.v[l], out.moment_j.y.v[l], out.moment_j.z.v[l]};
+        s.half_[s.wall_base_ + k] = {
+            {out.force_i.x.v[l], out.force_i.y.v[l], out.force_i.z.v[l]},
+            {out.moment_i.x.v[l], out.moment_i.y.v[l], out.moment_i.z.v[l]},
+            {0.0, 0.0}};
+        if (ratio.v[l] > warn && !s.wall_counted_[k]) {
+          s.wall_counted_[k] = CpuSystem::kOverlapCounted;
+          ++tally->contacts;
         }
+        s.wall_spring_[k] = {spring.x.v[l], spring.y.v[l], spring.z.v[l]};
       }
     }
   }
@@ -369,10 +531,21 @@ struct CpuKernels {
   }
 #define BPMCAL_CONTACT_KERNELS(name, attrs, pack)                                         \
   attrs static void Pair##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
-    ContactChunk<pack, false>(s, c, t);                                                   \
+    PairChunk<pack>(s, c, t);                                                             \
   }                                                                                       \
   attrs static void Wall##name(CpuSystem& s, std::size_t c, CpuSystem::OverlapTally* t) { \
-    ContactChunk<pack, true>(s, c, t);                                                    \
+    WallChunk<pack>(s, c, t);                                                             \
+  }
+  __attribute__((flatten)) static void SumBaseline(CpuSystem& s, std::size_t q0, std::size_t q1) {
+    SumRange<false>(s, q0, q1);
+  }
+  __attribute__((flatten, target("avx2"))) static void SumAvx2(CpuSystem& s, std::size_t q0,
+                                                               std::size_t q1) {
+    SumRange<false>(s, q0, q1);
+  }
+  __attribute__((flatten, target("avx512f,avx512dq,avx512vl"))) static void SumAvx512(
+      CpuSystem& s, std::size_t q0, std::size_t q1) {
+    SumRange<true>(s, q0, q1);
   }
   BPMCAL_CONTACT_KERNELS(Baseline, __attribute__((flatten)), D4)
   BPMCAL_CONTACT_KERNELS(Avx2, __attribute__((flatten, target("avx2"))), D4)
@@ -387,17 +560,20 @@ void CpuSystem::SelectKernels() {
       bond_kernel_ = &CpuKernels::BondAvx512;
       pair_kernel_ = &CpuKernels::PairAvx512;
       wall_kernel_ = &CpuKernels::WallAvx512;
+      sum_kernel_ = &CpuKernels::SumAvx512;
       break;
     case CpuKernelIsa::kAvx2:
       bond_kernel_ = &CpuKernels::BondAvx2;
       pair_kernel_ = &CpuKernels::PairAvx2;
       wall_kernel_ = &CpuKernels::WallAvx2;
+      sum_kernel_ = &CpuKernels::SumAvx2;
       break;
     default:
       isa_ = CpuKernelIsa::kBaseline;
       bond_kernel_ = &CpuKernels::BondBaseline;
       pair_kernel_ = &CpuKernels::PairBaseline;
       wall_kernel_ = &CpuKernels::WallBaseline;
+      sum_kernel_ = &CpuKernels::SumBaseline;
       break;
   }
 }

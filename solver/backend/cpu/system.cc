@@ -69,10 +69,8 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   s->bond_pi_.assign(s->bond_slots_, 0);
   s->bond_pj_.assign(s->bond_slots_, 0);
   s->bond_stress_.assign(s->bond_slots_, 0.0);
-  for (std::vector<double>* v : {&s->bond_hf_x_, &s->bond_hf_y_, &s->bond_hf_z_, &s->bond_hm_x_,
-                                 &s->bond_hm_y_, &s->bond_hm_z_}) {
-    v->assign(2 * s->bond_slots_, 0.0);
-  }
+  s->contact_base_ = 2 * s->bond_slots_;
+  s->half_.assign(s->contact_base_, HalfRow{});
   s->block_changed_.assign(s->bond_slots_ / kBondBlock, 0);
   for (std::size_t b = nb; b < s->bond_slots_; ++b) {  // padding: removed, never referenced
     s->bond_.state[b] = kBondRemoved;
@@ -137,7 +135,9 @@ absl::StatusOr<std::unique_ptr<CpuSystem>> CpuSystem::Create(const SystemSpec& s
   s->history_dt_ = 0.0;
   s->ComputeLoads();
   s->history_dt_ = s->dt_;
-  std::fill(s->pair_spring_.begin(), s->pair_spring_.end(), Vec3{});
+  for (std::vector<double>* v : {&s->pair_sx_, &s->pair_sy_, &s->pair_sz_}) {
+    std::fill(v->begin(), v->end(), 0.0);
+  }
   std::fill(s->wall_spring_.begin(), s->wall_spring_.end(), Vec3{});
   return s;
 }
@@ -158,10 +158,16 @@ void CpuSystem::StepInRegion(double* max_disp2_out, std::int64_t* bad_out) {
   // Drift: deterministic per particle; max and min reductions are order-independent.
 #pragma omp for schedule(static) reduction(max : max_disp2) reduction(min : bad)
   for (std::int64_t i = 0; i < n; ++i) {
+    // On copies: the checks then read registers, not the stores just made (the compiler cannot
+    // tell x_, v_ and w_ apart), so consecutive particles' checks overlap.
+    Vec3 x = x_[i], v = v_[i], w = w_[i];
     KickDrift(motion_[i], f_[i], m_[i], inv_mass_[i], inv_inertia_[i], g, dt, prescribed_v_[i],
-              prescribed_w_[i], &x_[i], &v_[i], &w_[i]);
-    if (Diverged(x_[i], v_[i], w_[i], domain_min_, domain_max_)) bad = std::min(bad, i);
-    max_disp2 = std::max(max_disp2, Norm2(x_[i] - x_build_[i]));
+              prescribed_w_[i], &x, &v, &w);
+    x_[i] = x;
+    v_[i] = v;
+    w_[i] = w;
+    if (Diverged(x, v, w, domain_min_, domain_max_)) bad = std::min(bad, i);
+    max_disp2 = std::max(max_disp2, Norm2(x - x_build_[i]));
   }
 #pragma omp single
   {
@@ -218,7 +224,7 @@ void CpuSystem::LoadsInRegion() {
       static_cast<std::int64_t>((pairs_.size() + kPairChunk - 1) / kPairChunk);
   const std::int64_t nwchunks =
       static_cast<std::int64_t>((wall_pairs_.size() + kPairChunk - 1) / kPairChunk);
-  const std::int64_t n = static_cast<std::int64_t>(x_.size());
+  const std::size_t n = x_.size();
   // Each thread tallies into its own (cache-line aligned) slot; max and sum are
   // order-independent, so the report does not depend on the thread count.
   OverlapTally* tally = &tally_[omp_get_thread_num()];
@@ -228,23 +234,13 @@ void CpuSystem::LoadsInRegion() {
   for (std::int64_t c = 0; c < nchunks; ++c) pair_kernel_(*this, c, tally);
 #pragma omp for schedule(static)
   for (std::int64_t c = 0; c < nwchunks; ++c) wall_kernel_(*this, c, tally);
-    // Fixed-order reduction per particle (see the header's determinism note); the enclosing
-    // region's closing barrier ends it.
+  // Fixed-order reduction per particle (see the header's determinism note), in blocks of
+  // kSumBlock particles; the enclosing region's closing barrier ends it.
+  const std::int64_t nsum = static_cast<std::int64_t>((n + kSumBlock - 1) / kSumBlock);
 #pragma omp for schedule(static) nowait
-  for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 f, m;
-    for (std::uint32_t e = bond_inc_start_[i]; e < bond_inc_start_[i + 1]; ++e) {
-      const std::uint32_t h = bond_inc_[e];
-      f += Vec3{bond_hf_x_[h], bond_hf_y_[h], bond_hf_z_[h]};
-      m += Vec3{bond_hm_x_[h], bond_hm_y_[h], bond_hm_z_[h]};
-    }
-    for (std::uint32_t e = inc_start_[i]; e < inc_start_[i + 1]; ++e) {
-      f += slot_f_[inc_[e]];
-      m += slot_m_[inc_[e]];
-    }
-    AddExternalLoad(motion_[i], external_f_[i], external_m_[i], &f, &m);
-    f_[i] = f;
-    m_[i] = m;
+  for (std::int64_t c = 0; c < nsum; ++c) {
+    const std::size_t q0 = c * (kSumBlock / 2);
+    sum_kernel_(*this, q0, std::min(q0 + kSumBlock / 2, (n + 1) / 2));
   }
 }
 
@@ -259,9 +255,9 @@ void CpuSystem::FinishLoads() {
     }
   }
   for (Vec3& wf : wall_force_) wf = Vec3{};
-  const std::size_t base = 2 * pairs_.size();
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-    wall_force_[wall_pairs_[k].wall] -= slot_f_[base + 2 * k];
+    const std::size_t h = wall_base_ + k;
+    wall_force_[wall_pairs_[k].wall] -= Vec3{half_[h].f[0], half_[h].f[1], half_[h].f[2]};
   }
 }
 
