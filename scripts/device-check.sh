@@ -4,13 +4,14 @@
 # scripts/pack-device.sh. Every step has its own time limit so that one hang cannot eat the
 # call; logs go to $OUT (or ./device-out).
 #
-#   scripts/device-check.sh PACK_DIR [quick|full|large]
+#   scripts/device-check.sh PACK_DIR [short|quick|full|large]
 #
+# short: the tests and short benchmarks only (< 6 min; for a call with little budget left);
 # quick: tests + benchmarks + whole runs; full: also ncu, compute-sanitizer and the pool;
 # large: the large-scene steps alone (test, benchmark, ncu, memcheck; < 10 min). Prints a
 # summary table last. The pack: docs/performance.md, "Device check".
 set -uo pipefail
-pack=$(cd "${1:?usage: device-check.sh PACK_DIR [quick|full|large]}" && pwd)
+pack=$(cd "${1:?usage: device-check.sh PACK_DIR [short|quick|full|large]}" && pwd)
 mode=${2:-full}
 out=${OUT:-$PWD/device-out}
 mkdir -p "$out"
@@ -57,6 +58,10 @@ fuzz_report() {  # waits for the fork-mode fuzzers; their last status lines into
 # one Nsight Compute profile of its kernel and a memcheck pass.
 large_steps() {
   step large_scene 150 run cuda_large_scene_test
+  if [[ $mode == short ]]; then
+    step bench_large 60 run bpmcal_bench_cuda_large 1000 500
+    return
+  fi
   step bench_large 120 run bpmcal_bench_cuda_large 5000 1000
   [[ $mode == quick ]] && return
   local ncu cs
@@ -86,6 +91,13 @@ step batch 150 run cuda_batch_test
 # The worker's CUDA runner: the jobs of one acquire as one batch, members equal to lone jobs.
 if [[ -x $pack/bin/cuda_worker_batch_test ]]; then
   step worker_batch 150 run cuda_worker_batch_test
+fi
+if [[ $mode == short ]]; then
+  step bench 60 run bpmcal_bench_cuda 1000 1 132 1056
+  large_steps
+  fuzz_report
+  printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
+  exit 0
 fi
 step bench 180 run bpmcal_bench_cuda 2000 1 132 528 1056
 large_steps
