@@ -129,14 +129,7 @@ class BatchWorkerTest : public ServiceTest {
     }
     return progress;
   }
-  void Cancel(const std::string& id) {
-    v1::CancelJobRequest req;
-    req.set_id(id);
-    v1::CancelJobResponse resp;
-    grpc::ClientContext ctx;
-    Authorize(&ctx, "");
-    ASSERT_TRUE(clients_->calibration->CancelJob(&ctx, req, &resp).ok());
-  }
+  void Cancel(const std::string& id) { ASSERT_TRUE(CancelJob(*clients_->calibration, id).ok()); }
 
   std::unique_ptr<Process> worker_;  // the stall batch's worker
 };

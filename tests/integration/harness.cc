@@ -297,6 +297,16 @@ v1::Job GetJob(v1::CalibrationService::Stub& stub, const std::string& id,
   return resp.job();
 }
 
+grpc::Status CancelJob(v1::CalibrationService::Stub& stub, const std::string& id,
+                       const std::string& token) {
+  v1::CancelJobRequest req;
+  req.set_id(id);
+  v1::CancelJobResponse resp;
+  grpc::ClientContext ctx;
+  Authorize(&ctx, token);
+  return stub.CancelJob(&ctx, req, &resp);
+}
+
 std::vector<v1::Job> WaitTerminal(v1::CalibrationService::Stub& stub,
                                   const std::vector<std::string>& ids, milliseconds timeout,
                                   const std::string& token) {

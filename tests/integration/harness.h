@@ -108,6 +108,9 @@ std::string Submit(v1::CalibrationService::Stub& stub, const v1::SimulationSpec&
 // GetJob; state UNSPECIFIED on error.
 v1::Job GetJob(v1::CalibrationService::Stub& stub, const std::string& id,
                const std::string& token = "");
+// CancelJob; the RPC's status (the job's own state changes later, through the worker).
+grpc::Status CancelJob(v1::CalibrationService::Stub& stub, const std::string& id,
+                       const std::string& token = "");
 // Polls until every job is in a terminal state or `timeout` passes; returns the last view.
 std::vector<v1::Job> WaitTerminal(v1::CalibrationService::Stub& stub,
                                   const std::vector<std::string>& ids,

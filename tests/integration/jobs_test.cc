@@ -231,12 +231,7 @@ TEST_F(ServiceTest, CancelReachesTheWorkerThroughItsHeartbeat) {
   const std::string id = Submit(*clients_->calibration, TinySpec("long", kLongSteps), "long");
   ASSERT_TRUE(Eventually([&] { return GetJob(*clients_->calibration, id).progress().steps() > 0; },
                          seconds(60)));
-  v1::CancelJobRequest req;
-  req.set_id(id);
-  v1::CancelJobResponse resp;
-  grpc::ClientContext ctx;
-  Authorize(&ctx, "");
-  ASSERT_TRUE(clients_->calibration->CancelJob(&ctx, req, &resp).ok());
+  ASSERT_TRUE(CancelJob(*clients_->calibration, id).ok());
   auto jobs = WaitTerminal(*clients_->calibration, {id}, seconds(60));
   EXPECT_EQ(jobs[0].state(), v1::JOB_STATE_CANCELLED);
   EXPECT_TRUE(a->Running());  // the worker lives on

@@ -106,6 +106,16 @@ struct CpuKernels {
   static constexpr std::size_t kChunk = CpuSystem::kPairChunk;
   static constexpr std::size_t kStride = kChunk + 8;  // room for one padded pack of 8
 
+  // Lane l of a pack of contact constants: one pair's constants.
+  template <class P>
+  static void SetLane(ContactParamsT<P>& p, int l, const ContactParams& q) {
+    p.e_star.v[l] = q.e_star;
+    p.g_star.v[l] = q.g_star;
+    p.alpha.v[l] = q.alpha;
+    p.sqrt_kt_kn.v[l] = q.sqrt_kt_kn;
+    p.mu_s.v[l] = q.mu_s;
+    p.mu_r.v[l] = q.mu_r;
+  }
   template <class P>
   static V3Generic<P> Gather(const std::vector<Vec3>& a, const std::uint32_t* idx) {
     V3Generic<P> r;
@@ -380,15 +390,7 @@ struct CpuKernels {
       p.mu_s = q.mu_s;
       p.mu_r = q.mu_r;
     } else {
-      for (int l = 0; l < W; ++l) {
-        const ContactParams& q = s.pp_params_[pp[l]];
-        p.e_star.v[l] = q.e_star;
-        p.g_star.v[l] = q.g_star;
-        p.alpha.v[l] = q.alpha;
-        p.sqrt_kt_kn.v[l] = q.sqrt_kt_kn;
-        p.mu_s.v[l] = q.mu_s;
-        p.mu_r.v[l] = q.mu_r;
-      }
+      for (int l = 0; l < W; ++l) SetLane(p, l, s.pp_params_[pp[l]]);
     }
     V3Generic<P> spring{P::Load(&s.pair_sx_[k0]), P::Load(&s.pair_sy_[k0]),
                         P::Load(&s.pair_sz_[k0])};
@@ -491,15 +493,7 @@ struct CpuKernels {
       ContactParamsT<P> p;
       p.tangential_limit = s.rules_.tangential_limit;
       p.arm = s.rules_.contact_arm;
-      for (int l = 0; l < W; ++l) {
-        const ContactParams& q = *prm[t0 + l];
-        p.e_star.v[l] = q.e_star;
-        p.g_star.v[l] = q.g_star;
-        p.alpha.v[l] = q.alpha;
-        p.sqrt_kt_kn.v[l] = q.sqrt_kt_kn;
-        p.mu_s.v[l] = q.mu_s;
-        p.mu_r.v[l] = q.mu_r;
-      }
+      for (int l = 0; l < W; ++l) SetLane(p, l, *prm[t0 + l]);
       V3Generic<P> spring = ld3(kSx);
       const ContactLoadsT<P> out = HertzMindlinContactT<P>(p, c, s.history_dt_, &spring);
       const int lanes = static_cast<int>(std::min<std::size_t>(W, nt - t0));
