@@ -7,6 +7,7 @@
 # OUT_DIR/bin holds the binaries, OUT_DIR/lib every library ldd resolves except the C
 # runtime and the CUDA driver (those must come from the target machine), OUT_DIR/run.sh runs
 # a packed binary with LD_LIBRARY_PATH set: OUT_DIR/run.sh bpmcal_bench_solver --flag ...
+# The packed binaries are stripped (the carry limit); keep build/ for symbolised backtraces.
 set -euo pipefail
 out=${1:?usage: pack-device.sh OUT_DIR BINARY...}
 shift
@@ -15,6 +16,8 @@ mkdir -p "$out/bin" "$out/lib"
 skip='^(linux-vdso|ld-linux|libc\.so|libm\.so|libdl\.so|libpthread\.so|librt\.so|libcuda\.so|libnvidia)'
 for bin in "$@"; do
   cp -L "$bin" "$out/bin/"
+  # Symbols off: the device tool carries at most 64 MiB (the whole pack: ~61 MB -> ~53 MB).
+  strip --strip-unneeded "$out/bin/${bin##*/}"
   ldd "$bin" | awk '/=> \//{print $1" "$3}' | while read -r name path; do
     [[ $name =~ $skip ]] && continue
     [[ -e "$out/lib/$name" ]] || cp -L "$path" "$out/lib/$name"
