@@ -13,7 +13,6 @@ pack=$(cd "${1:?usage: device-beds.sh PACK_DIR [SEED] [PREPARE_LIMIT_S] [COMPACT
 seed=${2:-1}
 out=${OUT:-$PWD/device-out}
 mkdir -p "$out"
-sim() { "$pack/run.sh" bpmcal-sim "$@"; }
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,memory.total,clocks.sm --format=csv | tee "$out/nvidia-smi.txt"
 python3 - "$seed" "${BED_SPEC:-examples/bed-100/bed.json}" > "$out/bed-100-s$seed.json" <<'PY'
 import json, sys
