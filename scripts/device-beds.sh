@@ -6,7 +6,8 @@
 # $OUT (or ./device-out); each step has its own time limit.
 #
 #   scripts/device-beds.sh PACK_DIR [SEED] [PREPARE_LIMIT_S] [COMPACT_LIMIT_S]
-# BED_SPEC, COMPACT_SPEC and BACKEND override the bed, the compaction and cuda (a CPU dry run:
+# SETTLE_MAX_S caps the settling time (bed.settling.max_time_s; an unsettled bed is written
+# and flagged).  BED_SPEC, COMPACT_SPEC and BACKEND override the bed, the compaction and cuda (a CPU dry run:
 #   BED_SPEC=tests/fixtures/beds/bed8.json COMPACT_SPEC=tests/fixtures/beds/compact8.json BACKEND=cpu)
 set -uo pipefail
 pack=$(cd "${1:?usage: device-beds.sh PACK_DIR [SEED] [PREPARE_LIMIT_S] [COMPACT_LIMIT_S]}" && pwd)
@@ -15,9 +16,11 @@ out=${OUT:-$PWD/device-out}
 mkdir -p "$out"
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,memory.total,clocks.sm --format=csv | tee "$out/nvidia-smi.txt"
 python3 - "$seed" "${BED_SPEC:-examples/bed-100/bed.json}" > "$out/bed-100-s$seed.json" <<'PY'
-import json, sys
+import json, os, sys
 s = json.load(open(sys.argv[2]))
 s["seed"] = int(sys.argv[1])
+if os.environ.get("SETTLE_MAX_S"):  # a bed that has not settled by then is written, flagged
+    s.setdefault("settling", {})["max_time_s"] = float(os.environ["SETTLE_MAX_S"])
 print(json.dumps(s, indent=1))
 PY
 t0=$SECONDS
