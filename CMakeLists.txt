@@ -58,15 +58,15 @@ if(BPMCAL_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
-# Code version baked into run facts.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE BPMCAL_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT BPMCAL_GIT_VERSION)
-  set(BPMCAL_GIT_VERSION "unknown")
-endif()
-set(BPMCAL_CODE_VERSION "${PROJECT_VERSION}+${BPMCAL_GIT_VERSION}")
+# Code version baked into run facts: stamped at every build (cmake/version_stamp.cmake), so an
+# incremental build names the commit it was built from.
+set(BPMCAL_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/bpmcal_version_stamp.h)
+add_custom_target(bpmcal_version_stamp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${BPMCAL_VERSION_HEADER}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version_stamp.cmake
+  BYPRODUCTS ${BPMCAL_VERSION_HEADER}
+  COMMENT "Stamping the code version"
+  VERBATIM)
 
 if(BPMCAL_FUZZ)
   # Every target of a fuzz build is instrumented: coverage guides libFuzzer through our code

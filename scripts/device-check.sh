@@ -4,11 +4,12 @@
 # scripts/pack-device.sh. Every step has its own time limit so that one hang cannot eat the
 # call; logs go to $OUT (or ./device-out).
 #
-#   scripts/device-check.sh PACK_DIR [short|quick|full|large]
+#   scripts/device-check.sh PACK_DIR [short|quick|full|large|profile]
 #
 # short: the tests and short benchmarks only (< 6 min; for a call with little budget left);
 # quick: tests + benchmarks + whole runs; full: also ncu, compute-sanitizer and the pool;
-# large: the large-scene steps alone (test, benchmark, ncu, memcheck; < 10 min). Prints a
+# large: the large-scene steps alone (test, benchmark, ncu, memcheck; < 10 min); profile: the
+# stall sections of Nsight Compute for both kernels (< 3 min). Prints a
 # summary table last. The pack: docs/performance.md, "Device check".
 set -uo pipefail
 pack=$(cd "${1:?usage: device-check.sh PACK_DIR [short|quick|full|large]}" && pwd)
@@ -79,6 +80,21 @@ large_steps() {
       "$pack/bin/cuda_large_scene_test" --gtest_filter='*CoarseBeadEqualsBatchModeAndCpu*'
   fi
 }
+# profile: where the batch and large-scene kernels stall (Nsight Compute's warp-state and
+# scheduler sections) for one bead alone, 132 beads and the 100-bead scene (< 3 min).
+if [[ $mode == profile ]]; then
+  ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
+  deep=(--clock-control none --launch-skip 1 --launch-count 1 --section SpeedOfLight
+        --section WarpStateStats --section SchedulerStats --section MemoryWorkloadAnalysis
+        --section MemoryWorkloadAnalysis_Tables --section ComputeWorkloadAnalysis
+        --section InstructionStats)
+  step ncu_bead1 90 "$ncu" "${deep[@]}" -k regex:BatchKernel "$pack/bin/bpmcal_bench_cuda" 1000 1
+  step ncu_bead132 90 "$ncu" "${deep[@]}" -k regex:BatchKernel "$pack/bin/bpmcal_bench_cuda" 1000 132
+  step ncu_large_deep 90 "$ncu" "${deep[@]}" -k regex:LargeKernel \
+    "$pack/bin/bpmcal_bench_cuda_large" 200 200
+  printf '%s\n' "${summary[@]}" | tee "$out/summary.txt"
+  exit 0
+fi
 if [[ $mode == large ]]; then
   large_steps
   fuzz_report

@@ -1,8 +1,6 @@
 #include "common/base/version.h"
 
-#ifndef BPMCAL_CODE_VERSION
-#define BPMCAL_CODE_VERSION "unknown"
-#endif
+#include "bpmcal_version_stamp.h"  // BPMCAL_CODE_VERSION, stamped at every build
 
 namespace bpmcal {
 const char* CodeVersion() { return BPMCAL_CODE_VERSION; }
