@@ -9,10 +9,10 @@
 # short: the tests and short benchmarks only (< 6 min; for a call with little budget left);
 # quick: tests + benchmarks + whole runs; full: also ncu, compute-sanitizer and the pool;
 # large: the large-scene steps alone (test, benchmark, ncu, memcheck; < 10 min); profile: the
-# stall sections of Nsight Compute for both kernels (< 3 min). Prints a
+# physics suite on CUDA and the stall sections of Nsight Compute for both kernels (< 5 min). Prints a
 # summary table last. The pack: docs/performance.md, "Device check".
 set -uo pipefail
-pack=$(cd "${1:?usage: device-check.sh PACK_DIR [short|quick|full|large]}" && pwd)
+pack=$(cd "${1:?usage: device-check.sh PACK_DIR [short|quick|full|large|profile]}" && pwd)
 mode=${2:-full}
 out=${OUT:-$PWD/device-out}
 mkdir -p "$out"
@@ -82,7 +82,11 @@ large_steps() {
 }
 # profile: where the batch and large-scene kernels stall (Nsight Compute's warp-state and
 # scheduler sections) for one bead alone, 132 beads and the 100-bead scene (< 3 min).
+physics_steps() {  # the physics suite on the CUDA backend (tests/physics, cuda_physics_test)
+  [[ -x $pack/bin/cuda_physics_test ]] && step physics_cuda 240 run cuda_physics_test
+}
 if [[ $mode == profile ]]; then
+  physics_steps
   ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
   deep=(--clock-control none --launch-skip 1 --launch-count 1 --section SpeedOfLight
         --section WarpStateStats --section SchedulerStats --section MemoryWorkloadAnalysis
@@ -108,6 +112,7 @@ step batch 150 run cuda_batch_test
 if [[ -x $pack/bin/cuda_worker_batch_test ]]; then
   step worker_batch 150 run cuda_worker_batch_test
 fi
+physics_steps
 if [[ $mode == short ]]; then
   step bench 60 run bpmcal_bench_cuda 1000 1 132 1056
   large_steps

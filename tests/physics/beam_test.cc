@@ -76,7 +76,7 @@ Measured TipDeflection(int n, double p) {
   for (int k = 0; k < 8000; ++k) times.push_back(end - window + k * window / 8000.0);
   v1::SimulationSpec spec = physics_testing::MakeDynamicSpec(scene, dt, end, times);
   spec.mutable_scenario()->mutable_dynamic()->add_particles(n);  // the tip only
-  auto result = RunSimulation(spec);
+  auto result = RunSimulation(spec, physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   if (!result.ok()) return {};
   Measured out;

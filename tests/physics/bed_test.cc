@@ -73,7 +73,7 @@ TEST(BedPrepare, SmallBedSettlesInsideTheDieDeterministically) {
   RunOptions one;
   one.threads = 1;
   one.exact_threads = true;
-  absl::StatusOr<PreparedBed> a = PrepareBed(spec, one);
+  absl::StatusOr<PreparedBed> a = PrepareBed(spec, physics_testing::OnTestBackend(one));
   ASSERT_TRUE(a.ok()) << a.status();
   const v1::BedFacts& f = a->bed.facts();
   EXPECT_TRUE(f.settled());
@@ -102,7 +102,7 @@ TEST(BedPrepare, SmallBedSettlesInsideTheDieDeterministically) {
   RunOptions two;
   two.threads = 2;
   two.exact_threads = true;
-  absl::StatusOr<PreparedBed> b = PrepareBed(spec, two);
+  absl::StatusOr<PreparedBed> b = PrepareBed(spec, physics_testing::OnTestBackend(two));
   ASSERT_TRUE(b.ok()) << b.status();
   const std::string bytes = SerializeBedFile(a->bed);
   EXPECT_EQ(bytes, SerializeBedFile(b->bed)) << "1 and 2 threads gave different beds";
@@ -136,7 +136,7 @@ TEST(BedCompaction, StressAndStrainFollowFromForceAndDisplacement) {
   const double d = bed->facts().die_diameter_m(), h0 = bed->facts().height_max_m();
   EXPECT_EQ(spec.scenario().compaction().die_diameter_m(), d);
   EXPECT_EQ(spec.scenario().compaction().bed_height_m(), h0);
-  absl::StatusOr<v1::SimulationResult> r = RunSimulation(spec);
+  absl::StatusOr<v1::SimulationResult> r = RunSimulation(spec, physics_testing::OnTestBackend());
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->facts().stop_reason(), v1::STOP_REASON_STRAIN);
   ASSERT_GT(r->curve_size(), 100);
@@ -191,7 +191,7 @@ Balance MeasureBalance(const v1::SimulationResult& r) {
 }
 
 TEST(BedCompaction, WithoutWallFrictionTheBottomCarriesThePistonForce) {
-  absl::StatusOr<v1::SimulationResult> r = RunSimulation(Compaction(0.01, 0.0, 0.2));
+  absl::StatusOr<v1::SimulationResult> r = RunSimulation(Compaction(0.01, 0.0, 0.2), physics_testing::OnTestBackend());
   ASSERT_TRUE(r.ok()) << r.status();
   const Balance b = MeasureBalance(*r);
   EXPECT_LT(b.imbalance, 0.01);
@@ -201,7 +201,7 @@ TEST(BedCompaction, WithoutWallFrictionTheBottomCarriesThePistonForce) {
 }
 
 TEST(BedCompaction, WithWallFrictionPistonEqualsBottomPlusDieWall) {
-  absl::StatusOr<v1::SimulationResult> r = RunSimulation(Compaction(0.01, 0.5, 0.2));
+  absl::StatusOr<v1::SimulationResult> r = RunSimulation(Compaction(0.01, 0.5, 0.2), physics_testing::OnTestBackend());
   ASSERT_TRUE(r.ok()) << r.status();
   const Balance b = MeasureBalance(*r);
   EXPECT_LT(b.imbalance, 0.01);

@@ -99,7 +99,7 @@ Series RunAndRecord(v1::SimulationSpec spec) {
     spec.mutable_scenario()->mutable_dynamic()->add_output_times_s(t);
   }
   Series s;
-  auto result = RunSimulation(spec);
+  auto result = RunSimulation(spec, physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   if (!result.ok()) return s;
   for (const v1::StateSample& sample : result->states()) {

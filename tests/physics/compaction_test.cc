@@ -75,7 +75,7 @@ TEST(CompactionTest, CoarseBeadLoadsYieldsAndStopsAtForce) {
   // Bond statistics every 20 µs of model time (2 µm of piston travel), to locate the first yield.
   sc->mutable_outputs()->set_bond_stats_interval_s(2e-5);
 
-  auto result = RunSimulation(spec);
+  auto result = RunSimulation(spec, physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   const v1::RunFacts& facts = result->facts();
   ASSERT_GT(result->curve_size(), 20);
@@ -187,7 +187,7 @@ TEST(CompactionTest, SingleSphereBetweenPlatesFollowsHertz) {
   sc->mutable_compaction()->set_initial_gap_m(1e-6);
   sc->mutable_compaction()->set_sample_displacement_m(1e-7);
   sc->mutable_stop()->set_max_displacement_m(20e-6);
-  auto result = RunSimulation(spec);
+  auto result = RunSimulation(spec, physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_EQ(result->facts().stop_reason(), v1::STOP_REASON_DISPLACEMENT);
   // First contact when the piston has closed the 1 µm gap: t = gap / v_p = 1 ms, to one step.

@@ -64,7 +64,7 @@ RunOptions WithThreads(int threads) {
 }
 
 std::string RunBytes(const v1::SimulationSpec& spec, int threads) {
-  auto result = RunSimulation(spec, WithThreads(threads));
+  auto result = RunSimulation(spec, physics_testing::OnTestBackend(WithThreads(threads)));
   EXPECT_TRUE(result.ok()) << result.status();
   if (!result.ok()) return "";
   EXPECT_GT(result->curve_size(), 10);  // the comparison is about a real curve
@@ -112,11 +112,11 @@ TEST(DeterminismTest, ThreadCountDoesNotChangeDynamicStates) {
   const double dt = 5e-8;
   const v1::SimulationSpec spec =
       physics_testing::MakeDynamicSpec(*prepared, dt, 600 * dt, {200 * dt, 600 * dt});
-  auto one = RunSimulation(spec, WithThreads(1));
+  auto one = RunSimulation(spec, physics_testing::OnTestBackend(WithThreads(1)));
   ASSERT_TRUE(one.ok()) << one.status();
   ASSERT_EQ(one->states_size(), 2);
   for (int threads : {2, 4}) {
-    auto many = RunSimulation(spec, WithThreads(threads));
+    auto many = RunSimulation(spec, physics_testing::OnTestBackend(WithThreads(threads)));
     ASSERT_TRUE(many.ok()) << many.status();
     ASSERT_EQ(many->states_size(), 2);
     for (int k = 0; k < 2; ++k) {
@@ -146,8 +146,8 @@ TEST(DeterminismTest, AgglomerateSeedDecidesTheStructure) {
 }
 
 TEST(DeterminismTest, OtherSeedGivesOtherCurve) {
-  auto a = RunSimulation(CompactionSpec(3), WithThreads(1));
-  auto c = RunSimulation(CompactionSpec(4), WithThreads(1));
+  auto a = RunSimulation(CompactionSpec(3), physics_testing::OnTestBackend(WithThreads(1)));
+  auto c = RunSimulation(CompactionSpec(4), physics_testing::OnTestBackend(WithThreads(1)));
   ASSERT_TRUE(a.ok()) << a.status();
   ASSERT_TRUE(c.ok()) << c.status();
   bool differ = a->curve_size() != c->curve_size();

@@ -14,6 +14,7 @@
 #include "bpmcal/v1/result.pb.h"
 #include "bpmcal/v1/scenario.pb.h"
 #include "solver/model/vec3.h"
+#include "solver/scenario/run.h"
 
 namespace bpmcal::physics_testing {
 
@@ -23,6 +24,14 @@ inline constexpr double kG = 9.81;  // m/s², the standard value physics.md uses
 // ---- proto <-> Vec3 ------------------------------------------------------------------
 v1::Vec3 ToProto(Vec3 v);
 Vec3 FromProto(const v1::Vec3& v);
+
+// ---- the backend under test -----------------------------------------------------------
+// `options` with the backend the physics suite runs on in this binary: unchanged (the CPU
+// backend) in the physics_* tests, the CUDA backend on device 0 in their cuda_physics_* twins
+// (the same sources built with BPMCAL_PHYSICS_ON_CUDA; tests/physics/test_backend.cc). Every
+// RunSimulation and PrepareBed of the suite passes its options through this, so one source
+// checks both backends against the same theory and tolerances. Thread-safe (pure).
+RunOptions OnTestBackend(RunOptions options = {});
 
 // ---- scene builders (append to `scene`; return the new element's index) ---------------
 // E in Pa, nu dimensionless, rho in kg/m³.
