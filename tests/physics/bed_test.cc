@@ -191,7 +191,8 @@ Balance MeasureBalance(const v1::SimulationResult& r) {
 }
 
 TEST(BedCompaction, WithoutWallFrictionTheBottomCarriesThePistonForce) {
-  absl::StatusOr<v1::SimulationResult> r = RunSimulation(Compaction(0.01, 0.0, 0.2), physics_testing::OnTestBackend());
+  absl::StatusOr<v1::SimulationResult> r =
+      RunSimulation(Compaction(0.01, 0.0, 0.2), physics_testing::OnTestBackend());
   ASSERT_TRUE(r.ok()) << r.status();
   const Balance b = MeasureBalance(*r);
   EXPECT_LT(b.imbalance, 0.01);
@@ -201,7 +202,8 @@ TEST(BedCompaction, WithoutWallFrictionTheBottomCarriesThePistonForce) {
 }
 
 TEST(BedCompaction, WithWallFrictionPistonEqualsBottomPlusDieWall) {
-  absl::StatusOr<v1::SimulationResult> r = RunSimulation(Compaction(0.01, 0.5, 0.2), physics_testing::OnTestBackend());
+  absl::StatusOr<v1::SimulationResult> r =
+      RunSimulation(Compaction(0.01, 0.5, 0.2), physics_testing::OnTestBackend());
   ASSERT_TRUE(r.ok()) << r.status();
   const Balance b = MeasureBalance(*r);
   EXPECT_LT(b.imbalance, 0.01);

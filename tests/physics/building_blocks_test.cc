@@ -43,7 +43,8 @@ TEST(BuildingBlocksTest, ConstantExternalForceAndMomentFollowTheLeapfrogSolution
   *scene.mutable_particles(0)->mutable_external_moment_n_m() = ToProto(moment);
   const std::uint64_t n = 1000;
   const double end = (n - 0.5) * kDt;
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, end, {end}), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, end, {end}),
+                              physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_EQ(result->states_size(), 1);
   const v1::ParticleState* p = FindParticle(result->states(0), 0);
@@ -76,7 +77,8 @@ TEST(BuildingBlocksTest, FixedParticleHoldsAgainstLoadsAndReportsTheReaction) {
   scene.mutable_particles(0)->set_fixed(true);
   AddParticle(&scene, {0, 0, 2 * kR}, {}, {}, kR, 0);
   const double end = 0.02;
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, 2e-7, end, {0.5 * end, end}), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, 2e-7, end, {0.5 * end, end}),
+                              physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   const v1::ParticleState* fixed = FindParticle(result->states(1), 0);
   EXPECT_EQ(FromProto(fixed->position_m()).z, 0.0);
@@ -101,7 +103,8 @@ TEST(BuildingBlocksTest, PrescribedVelocityAndSpinAreHeldAgainstContact) {
   // Gap 10 µm closes after 500 steps; 500 steps later the Hertz impact (~1e-4 s) still loads.
   const std::uint64_t n = 1000;
   const double end = (n - 0.5) * kDt;
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, end, {end}), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, end, {end}),
+                              physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   const v1::ParticleState* p = FindParticle(result->states(0), 0);
   const v1::ParticleState* q = FindParticle(result->states(0), 1);
@@ -116,7 +119,8 @@ TEST(BuildingBlocksTest, PrescribedVelocityAndSpinAreHeldAgainstContact) {
 TEST(BuildingBlocksTest, InitialSpinOfAFreeParticleIsKept) {
   v1::Scene scene = Base();
   AddParticle(&scene, {0, 0, 0}, {}, {3, -4, 12}, kR, 0);
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, 1e-4, {1e-4}), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, 1e-4, {1e-4}),
+                              physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   const v1::ParticleState* p = FindParticle(result->states(0), 0);
   EXPECT_EQ(p->angular_velocity_rad_s().x(), 3.0);

@@ -45,7 +45,8 @@ Plane MakeFloor(Vec3 gravity, double mu_s, double mu_r, double restitution) {
 }
 
 v1::SimulationResult RunScene(const v1::Scene& scene, const std::vector<double>& times) {
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, times.back(), times), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, kDt, times.back(), times),
+                              physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   return result.ok() ? *std::move(result) : v1::SimulationResult();
 }

@@ -38,7 +38,8 @@ TEST(HistoryStartTest, BondTwistAfterKStepsIsMinusKtwTimesKOmegaDt) {
   for (double t : physics_testing::StepAlignedTimes(dt, 1, 1, (k_max + 0.25) * dt))
     times.push_back(t);
   auto result =
-      RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, (k_max + 0.25) * dt, times), physics_testing::OnTestBackend());
+      RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, (k_max + 0.25) * dt, times),
+                    physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_EQ(result->states_size(), k_max + 1);
 
@@ -80,7 +81,8 @@ TEST(HistoryStartTest, ContactSpringStartsEmptyAndHoldsOneIncrementAfterOneStep)
   AddParticle(&scene, {0, 0, 0}, {-0.5 * u, 0, 0}, {}, r, 0);
   AddParticle(&scene, {0, 0, 2 * r - xi0}, {0.5 * u, 0, 0}, {}, r, 0);
   auto result =
-      RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, 1.25 * dt, {0.0, 0.5 * dt}), physics_testing::OnTestBackend());
+      RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, 1.25 * dt, {0.0, 0.5 * dt}),
+                    physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_EQ(result->states_size(), 2);
   EXPECT_EQ(FromProto(physics_testing::FindParticle(result->states(0), 0)->force_n()).x, 0.0);

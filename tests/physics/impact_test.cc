@@ -86,7 +86,8 @@ ImpactRun RunSphereSphere(double r1, double r2, double v0, double restitution, b
   const double end = gap / v0 + 1.6 * run.theory.contact_time_s;
   const auto times =
       every_step ? physics_testing::StepAlignedTimes(run.dt, 1, 1, end) : std::vector<double>{end};
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, run.dt, end, times), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, run.dt, end, times),
+                              physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   if (result.ok()) run.result = *std::move(result);
   return run;
@@ -112,7 +113,8 @@ ImpactRun RunSphereWall(double r, double v0, double restitution, bool every_step
   const double end = gap / v0 + 1.6 * run.theory.contact_time_s;
   const auto times =
       every_step ? physics_testing::StepAlignedTimes(run.dt, 1, 1, end) : std::vector<double>{end};
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, run.dt, end, times), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, run.dt, end, times),
+                              physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   if (result.ok()) run.result = *std::move(result);
   return run;
@@ -144,8 +146,10 @@ ImpactRun RunSphereCylinder(double r, double v0) {
   die->set_material(1);
   die->mutable_cylinder()->set_radius_m(kCylinderRadius);
   const double end = gap / v0 + 1.6 * run.theory.contact_time_s;
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(
-      scene, run.dt, end, physics_testing::StepAlignedTimes(run.dt, 1, 1, end)), physics_testing::OnTestBackend());
+  auto result =
+      RunSimulation(physics_testing::MakeDynamicSpec(
+                        scene, run.dt, end, physics_testing::StepAlignedTimes(run.dt, 1, 1, end)),
+                    physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   if (result.ok()) run.result = *std::move(result);
   return run;
@@ -352,7 +356,8 @@ TEST(ObliqueImpactTest, GrossSlidingTangentialImpulseIsMuTimesNormalImpulse) {
   AddParticle(&scene, {0, 0, r + gap}, {vt0, 0, -vn}, {}, r, 0);
   AddPlane(&scene, "floor", {0, 0, 0}, {0, 0, 1}, 1);
   const double end = gap / vn + 1.5 * theory.contact_time_s;
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, end, {end}), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, end, {end}),
+                              physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_EQ(result->states_size(), 1);
   const auto* p = physics_testing::FindParticle(result->states(0), 0);

@@ -68,7 +68,8 @@ TEST(LawRulesTest, MusenCompatibilityLetsAnIntactBondedPairTouch) {
     AddParticle(&scene, {0, 0, 0}, {}, {}, r, 0);
     AddParticle(&scene, {0, 0, 2 * r - xi}, {}, {}, r, 0);
     physics_testing::AddBond(&scene, 0, 1, 0.5 * r, 0.0);
-    auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, 1e-9, 1e-9, {0.0}), physics_testing::OnTestBackend());
+    auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, 1e-9, 1e-9, {0.0}),
+                                physics_testing::OnTestBackend());
     ASSERT_TRUE(result.ok()) << result.status();
     const double fz = FromProto(result->states(0).particles(1).force_n()).z;
     const double hertz =

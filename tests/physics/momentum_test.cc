@@ -107,7 +107,8 @@ TEST(MomentumTest, FreeSpinningAgglomerateConservesMomentumAndAngularMomentum) {
   // Δt = 5e-8 s (the paper's), ~130 steps per bond period; 2000 steps.
   const double dt = 5e-8, end = 2000 * dt;
   const std::vector<double> times = {500 * dt, 1000 * dt, end};
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(s, dt, end, times), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(s, dt, end, times),
+                              physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_EQ(result->states_size(), 3);
 
@@ -142,7 +143,8 @@ TEST(MomentumTest, FreeSpinningAgglomerateConservesMomentumAndAngularMomentum) {
   // (bonded_contact = never) ends in a different state.
   v1::Scene no_contacts = s;
   no_contacts.set_bonded_contact(v1::BONDED_CONTACT_NEVER);
-  auto other = RunSimulation(physics_testing::MakeDynamicSpec(no_contacts, dt, end, {end}), physics_testing::OnTestBackend());
+  auto other = RunSimulation(physics_testing::MakeDynamicSpec(no_contacts, dt, end, {end}),
+                             physics_testing::OnTestBackend());
   ASSERT_TRUE(other.ok()) << other.status();
   ASSERT_EQ(other->states_size(), 1);
   EXPECT_NE(physics_testing::DeterministicBytes(other->states(0)),

@@ -62,7 +62,8 @@ v1::SimulationResult RunWall(double vt, double wy, bool every_step, v1::Tangenti
   const double end = gap / kVn + 1.6 * ContactTimeWall();
   const auto times =
       every_step ? physics_testing::StepAlignedTimes(dt, 1, 1, end) : std::vector<double>{end};
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, end, times), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, dt, end, times),
+                              physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   return result.ok() ? *std::move(result) : v1::SimulationResult{};
 }
@@ -224,7 +225,8 @@ TEST(ChungOoiGrossSlidingTest, TwoIdenticalSpheresFollowTheRelationInRelativeVel
   AddParticle(&scene, {-x_mid, 0, 2 * kR + gap}, {0.5 * u, 0, -0.5 * vn}, {}, kR, 0);
   const double end = gap / vn + 1.6 * tc;
   auto result = RunSimulation(physics_testing::MakeDynamicSpec(
-      scene, dt, end, physics_testing::StepAlignedTimes(dt, 1, 1, end)), physics_testing::OnTestBackend());
+                                  scene, dt, end, physics_testing::StepAlignedTimes(dt, 1, 1, end)),
+                              physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   const v1::StateSample& last = result->states(result->states_size() - 1);
   const v1::ParticleState& p0 = *physics_testing::FindParticle(last, 0);

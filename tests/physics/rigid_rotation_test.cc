@@ -51,8 +51,10 @@ TEST(RigidRotationTest, PreloadedBondedPairKeepsItsLoadsOverTenTurns) {
   AddParticle(&scene, {0.5 * l, 0, 0}, {v * sn, v * c, 0}, {0, 0, omega}, r, 0);
   AddParticle(&scene, {-0.5 * l, 0, 0}, {-v * sn, -v * c, 0}, {0, 0, omega}, r, 0);
   physics_testing::AddBond(&scene, 0, 1, rb, l0);
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(
-      scene, dt, end, physics_testing::StepAlignedTimes(dt, 100, 100, end)), physics_testing::OnTestBackend());
+  auto result =
+      RunSimulation(physics_testing::MakeDynamicSpec(
+                        scene, dt, end, physics_testing::StepAlignedTimes(dt, 100, 100, end)),
+                    physics_testing::OnTestBackend());
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_GT(result->states_size(), 600);
 

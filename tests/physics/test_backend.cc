@@ -17,7 +17,8 @@ namespace {
 class NeedsCudaDevice : public ::testing::Environment {
  public:
   void SetUp() override {
-    if (cuda::DeviceCount() == 0) GTEST_SKIP() << "no CUDA device: the physics suite on CUDA skipped";
+    if (cuda::DeviceCount() == 0)
+      GTEST_SKIP() << "no CUDA device: the physics suite on CUDA skipped";
   }
 };
 // Registered before main() runs RUN_ALL_TESTS (gtest_main); referenced through OnTestBackend,

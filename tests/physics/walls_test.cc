@@ -32,7 +32,8 @@ v1::SimulationResult RunAt(double h, v1::Compatibility compat, v1::WallContactRu
   scene.set_overlap_warning_ratio(warning_ratio);
   AddParticle(&scene, {0, 0, h}, {}, {}, kR, 0);
   AddPlane(&scene, "plate", {0, 0, 0}, {0, 0, 1}, 1);
-  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, 1e-9, 1e-9, {0.0}, true), physics_testing::OnTestBackend());
+  auto result = RunSimulation(physics_testing::MakeDynamicSpec(scene, 1e-9, 1e-9, {0.0}, true),
+                              physics_testing::OnTestBackend());
   EXPECT_TRUE(result.ok()) << result.status();
   return result.ok() ? *std::move(result) : v1::SimulationResult{};
 }
