@@ -83,7 +83,7 @@ large_steps() {
 # profile: where the batch and large-scene kernels stall (Nsight Compute's warp-state and
 # scheduler sections) for one bead alone, 132 beads and the 100-bead scene (< 3 min).
 physics_steps() {  # the physics suite on the CUDA backend (tests/physics, cuda_physics_test)
-  [[ -x $pack/bin/cuda_physics_test ]] && step physics_cuda 240 run cuda_physics_test
+  [[ -x $pack/bin/cuda_physics_test ]] && step physics_cuda 150 run cuda_physics_test
 }
 if [[ $mode == profile ]]; then
   physics_steps
