@@ -1,0 +1,26 @@
+# Injected into MUSEN's CMake run with -DCMAKE_PROJECT_INCLUDE (bench/musen/build-musen.sh), so
+# that MUSEN's own sources and CMakeLists.txt stay untouched.
+#
+# Why: MUSEN 1.74.2's CMakeLists.txt SETs CMAKE_CUDA_ARCHITECTURES to 50..90 for any CUDA >= 11.8
+# (a normal variable, so -DCMAKE_CUDA_ARCHITECTURES cannot win) and CMAKE_CUDA_STANDARD to 14.
+# CUDA 13 has dropped every architecture below 75 (nvcc: "Unsupported gpu architecture") and its
+# CCCL (thrust, cub) needs C++17. A deferred call runs after MUSEN's CMakeLists.txt has been read
+# and sets the target properties that the generator actually uses.
+#
+# CUDA 13 also removed cudaDeviceProp::singleToDoublePrecisionPerfRatio, which MUSEN reads once;
+# cuda13-compat.h (force-included) maps it to the device attribute of the same meaning.
+set(BPMCAL_MUSEN_CUDA_ARCH "90" CACHE STRING "CUDA architectures to build MUSEN for")
+set(BPMCAL_MUSEN_COMPAT_H "${CMAKE_CURRENT_LIST_DIR}/cuda13-compat.h")
+function(bpmcal_musen_override)
+  foreach(t libmusen_static CMUSEN)
+    if(TARGET ${t})
+      set_property(TARGET ${t} PROPERTY CUDA_ARCHITECTURES ${BPMCAL_MUSEN_CUDA_ARCH})
+      set_property(TARGET ${t} PROPERTY CUDA_STANDARD 17)
+      target_compile_options(${t} PRIVATE
+        "$<$<COMPILE_LANGUAGE:CXX>:SHELL:-include ${BPMCAL_MUSEN_COMPAT_H}>"
+        "$<$<COMPILE_LANGUAGE:CUDA>:SHELL:--pre-include ${BPMCAL_MUSEN_COMPAT_H}>")
+    endif()
+  endforeach()
+  message(STATUS "bpmcal: MUSEN CUDA architectures ${BPMCAL_MUSEN_CUDA_ARCH}, CUDA standard 17")
+endfunction()
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL bpmcal_musen_override)
