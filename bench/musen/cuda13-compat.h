@@ -1,22 +1,33 @@
 // Force-included into every MUSEN translation unit by musen-overrides.cmake (ours, not MUSEN's).
-// CUDA 13 removed cudaDeviceProp::singleToDoublePrecisionPerfRatio, which MUSEN 1.74.2 reads once
-// (CCUDADefines::GetSettings(int _iDevice) in Modules/GeneralSources/BasicGPUFunctions.cuh) to
-// choose 256 or 512 threads per block. The same number is still the device attribute
-// cudaDevAttrSingleToDoublePrecisionPerfRatio, so the member name becomes an expression that
-// reads it: `prop.major * 0 + BpmcalMusenSingleToDoubleRatio(_iDevice)`. MUSEN then picks what it
-// picks under CUDA 12 (an H100 reports 2 -> 512 threads per block). No other token of that name
-// exists in CUDA 13's headers (the attribute's enumerator is a different identifier).
+// CUDA 13 removed two cudaDeviceProp members that MUSEN 1.74.2 reads:
+//   singleToDoublePrecisionPerfRatio  CCUDADefines::GetSettings (BasicGPUFunctions.cuh): 256 or
+//                                     512 threads per block for every MUSEN kernel;
+//   memoryClockRate                   CConsoleSimulator::PrintGPUInfo: printed only.
+// Both values are still device attributes. MUSEN's `cudaDeviceProp` becomes a struct derived
+// from CUDA's with these two members, and cudaGetDeviceProperties on it also fills them from
+// the attributes, so MUSEN sees what CUDA 12 reported (an H100: ratio 2 -> 512 threads/block).
 #pragma once
-#include <cuda_runtime_api.h>
+#include <cuda_runtime.h>
 
-// Returns the device's FP32:FP64 throughput ratio, 0 if the query fails (no device: MUSEN's
-// CPU path never calls this).
-inline int BpmcalMusenSingleToDoubleRatio(int device) {
-  int ratio = 0;
-  if (cudaDeviceGetAttribute(&ratio, cudaDevAttrSingleToDoublePrecisionPerfRatio, device) !=
-      cudaSuccess) {
-    return 0;
+#ifdef __cplusplus
+struct BpmcalMusenDeviceProp : ::cudaDeviceProp {
+  int singleToDoublePrecisionPerfRatio = 0;  // FP32:FP64 throughput; 0 if the query failed
+  int memoryClockRate = 0;                   // kHz; 0 if the query failed
+};
+
+// Same contract as CUDA's: fills *prop for `device`, returns CUDA's error (the two extra
+// members stay 0 where their attribute query fails, e.g. without a device).
+inline cudaError_t cudaGetDeviceProperties(BpmcalMusenDeviceProp* prop, int device) {
+  const cudaError_t err = ::cudaGetDeviceProperties(static_cast<::cudaDeviceProp*>(prop), device);
+  if (cudaDeviceGetAttribute(&prop->singleToDoublePrecisionPerfRatio,
+                             cudaDevAttrSingleToDoublePrecisionPerfRatio, device) != cudaSuccess) {
+    prop->singleToDoublePrecisionPerfRatio = 0;
   }
-  return ratio;
+  if (cudaDeviceGetAttribute(&prop->memoryClockRate, cudaDevAttrMemoryClockRate, device) !=
+      cudaSuccess) {
+    prop->memoryClockRate = 0;
+  }
+  return err;
 }
-#define singleToDoublePrecisionPerfRatio major * 0 + BpmcalMusenSingleToDoubleRatio(_iDevice)
+#define cudaDeviceProp BpmcalMusenDeviceProp
+#endif

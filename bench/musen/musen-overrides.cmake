@@ -7,8 +7,8 @@
 # CCCL (thrust, cub) needs C++17. A deferred call runs after MUSEN's CMakeLists.txt has been read
 # and sets the target properties that the generator actually uses.
 #
-# CUDA 13 also removed cudaDeviceProp::singleToDoublePrecisionPerfRatio, which MUSEN reads once;
-# cuda13-compat.h (force-included) maps it to the device attribute of the same meaning.
+# CUDA 13 also removed two cudaDeviceProp members that MUSEN reads (singleToDoublePrecisionPerfRatio,
+# memoryClockRate); cuda13-compat.h (force-included) gives them back from the device attributes.
 set(BPMCAL_MUSEN_CUDA_ARCH "90" CACHE STRING "CUDA architectures to build MUSEN for")
 set(BPMCAL_MUSEN_COMPAT_H "${CMAKE_CURRENT_LIST_DIR}/cuda13-compat.h")
 function(bpmcal_musen_override)
