@@ -10,8 +10,9 @@ DIR gets
   scene.txt          MUSEN's text scene format (the one CImportFromText reads and docs/musen.md maps):
                      compounds, interactions, particles, solid bonds, the bottom plate and the piston;
   import-script.txt  CMusen job: scene.txt -> scene.mdem (IMPORT_FROM_TEXT);
-  sim-script.in      CMusen SIMULATOR job with @TYPE@ (CPU or GPU), @END_TIME@ and @RESULT@ left
-                     for device-run.sh to fill in;
+  sim-script.in      CMusen SIMULATOR job with @TYPE@ (CPU or GPU), @END_TIME@, @SAVING_STEP@ and
+                     @RESULT@ left for device-run.sh to fill in; it monitors the piston force
+                     (piston-TYPE.csv: time, total force on the piston at every saving step);
   scene-info.txt     what was written (counts, wall positions, the full-compaction end time).
 
 The compaction is bpmcal's (solver/scenario/protocol.cc): the bottom plate at the lowest particle
@@ -164,6 +165,8 @@ def main():
         f"SIMULATION_STEP {f(dt)}", "VARIABLE_TIME_STEP NO",
         "END_TIME @END_TIME@", "SAVING_STEP @SAVING_STEP@",
         f"EXT_ACCEL {' '.join(f(c) for c in g)}",
+        # the piston force at every saving step: a check that the run did the physics
+        "MONITOR GeometriesAnalyzer ForceTotal Piston ./piston-@TYPE@.csv",
     ]
     open(os.path.join(a.out, "sim-script.in"), "w").write("\n".join(sim) + "\n")
     info = [

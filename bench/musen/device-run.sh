@@ -15,7 +15,10 @@
 # what it printed. Environment (defaults): GPU_END_TIME (the full compaction, scene-info.txt),
 # CPU_END_TIME (a quarter of it), PRINTS (40 saving steps over the full compaction),
 # CPU_THREADS (nproc), GPU_TIMEOUT (110 s), CPU_TIMEOUT (80 s), SKIP_GPU / SKIP_CPU (1 skips).
-# Exit status: 0 when every run that was not skipped printed a figure, else 1.
+# Each run also monitors the piston force (piston-TYPE.csv); its last value is printed, and at the
+# end of the CPU window for both, as a check that the run did the physics (GPU and CPU agree).
+# Exit status: 0 when every run that was not skipped printed a figure and a positive piston
+# force, else 1.
 set -uo pipefail
 [[ $# -eq 1 ]] || { echo "usage: $0 PACK" >&2; exit 2; }
 pack=$(realpath "$1")
@@ -52,19 +55,32 @@ if [[ ! -s scene.mdem ]]; then echo "device-run: IMPORT_FROM_TEXT failed:"; tail
 status=0
 run() {  # run TYPE END_TIME TIMEOUT [CMusen options]
   local type=$1 end=$2 limit=$3; shift 3
-  sed -e "s/@TYPE@/$type/" -e "s/@END_TIME@/$end/" -e "s/@SAVING_STEP@/$saving/" \
-      -e "s/@RESULT@/result-$type.mdem/" sim-script.in > "sim-$type.txt"
+  sed -e "s/@TYPE@/$type/g" -e "s/@END_TIME@/$end/g" -e "s/@SAVING_STEP@/$saving/g" \
+      -e "s/@RESULT@/result-$type.mdem/g" sim-script.in > "sim-$type.txt"
   echo "== $type simulator: END_TIME $end s, SAVING_STEP $saving s, timeout ${limit} s $*"
   local w0=$EPOCHREALTIME
   timeout -s INT -k 10 "$limit" "$pack/bin/CMUSEN" -script="sim-$type.txt" "$@" 2>&1 | stamp > "sim-$type.log"
   local rc=${PIPESTATUS[0]} w1=$EPOCHREALTIME
   grep -E "GPU|Simulator type|Elapsed|rror|arning" "sim-$type.log" | cut -d' ' -f2- | head -20
   awk -v a="$w0" -v b="$w1" -v rc="$rc" 'BEGIN { printf "CMusen exit %d after %.1f s wall\n", rc, b - a }'
+  if grep -q "No suitable GPU devices found" "sim-$type.log"; then
+    echo "$type: no figure: CMusen found no CUDA device on this host"; status=1; return
+  fi
   echo -n "$type: "; rate "sim-$type.log" || status=1
+  # MUSEN checks no CUDA error: a run whose kernels never ran reads zero force on the piston.
+  echo -n "$type piston force: "
+  force "piston-$type.csv" 1e300 || { echo "$type: no piston force: the run did no physics"; status=1; }
+}
+# Prints the total piston force [N] of a monitor CSV at the last row with time <= $2.
+force() {
+  awk -F';' -v tmax="$2" 'NR > 1 && $1 + 0 <= tmax * (1 + 1e-9) { t = $1 + 0; fz = $5 + 0 }
+    END { if (t == "") exit 1; printf "%.6g N at t = %.6g s\n", fz, t; exit !(fz > 0) }' "$1"
 }
 [[ "${SKIP_GPU:-0}" == 1 ]] || run GPU "$gpu_end" "${GPU_TIMEOUT:-110}"
 [[ "${SKIP_CPU:-0}" == 1 ]] || run CPU "$cpu_end" "${CPU_TIMEOUT:-80}" -threads="${CPU_THREADS:-$(nproc)}"
 if [[ "${SKIP_GPU:-0}" != 1 && "${SKIP_CPU:-0}" != 1 ]]; then
   echo -n "GPU over the CPU window: "; rate sim-GPU.log "$cpu_end" || status=1
+  echo -n "piston force at the CPU window's end: GPU "; force piston-GPU.csv "$cpu_end"
+  echo -n "                                      CPU "; force piston-CPU.csv "$cpu_end"
 fi
 exit $status
