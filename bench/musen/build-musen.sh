@@ -7,7 +7,7 @@
 #       Modules Version LICENSE | tar -x -C SRC
 #   (only these paths: the snapshot lacks some large installer files, which the build never reads)
 # BUILD_DIR: where CMake builds; the binary is BUILD_DIR/CMUSEN.
-# Environment: JOBS (default 2), CUDA_ARCH (default 90: H100), CUDA_HOME (default /usr/local/cuda).
+# Environment: JOBS (default 2), CUDA_ARCH (one architecture, default 90: H100), CUDA_HOME (default /usr/local/cuda).
 # Needs bench/musen/install-deps.sh's packages and a CUDA toolkit. Nothing of MUSEN is copied
 # into our repository.
 set -euo pipefail
@@ -28,5 +28,6 @@ cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CUDA_COMPILER="$cuda/bin/nvcc" -DCMAKE_CUDA_ARCHITECTURES="${CUDA_ARCH:-90}" \
   -DBPMCAL_MUSEN_CUDA_ARCH="${CUDA_ARCH:-90}" \
   -DCMAKE_PROJECT_INCLUDE="$here/musen-overrides.cmake" "${launcher[@]}"
-cmake --build "$build" -j "${JOBS:-2}" --target CMUSEN
+# -k 0: on a failure, still build everything else (one pass shows every error)
+cmake --build "$build" -j "${JOBS:-2}" --target CMUSEN -- -k 0
 ls -l "$build/CMUSEN"
