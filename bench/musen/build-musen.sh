@@ -7,7 +7,8 @@
 #       Modules Version LICENSE | tar -x -C SRC
 #   (only these paths: the snapshot lacks some large installer files, which the build never reads)
 # BUILD_DIR: where CMake builds; the binary is BUILD_DIR/CMUSEN.
-# Environment: JOBS (default 2), CUDA_ARCH (one architecture, default 90: H100), CUDA_HOME (default /usr/local/cuda).
+# Environment: MUSEN_COMMIT (the snapshot's commit, written to BUILD_DIR/MUSEN_COMMIT and packed),
+#   JOBS (default 2), CUDA_ARCH (one architecture, default 90: H100), CUDA_HOME (default /usr/local/cuda).
 # Needs bench/musen/install-deps.sh's packages and a CUDA toolkit. Nothing of MUSEN is copied
 # into our repository.
 set -euo pipefail
@@ -18,16 +19,20 @@ here=$(dirname "$(realpath "$0")")
 cuda=${CUDA_HOME:-/usr/local/cuda}
 [[ -x "$cuda/bin/nvcc" ]] || { echo "build-musen: no nvcc at $cuda/bin/nvcc" >&2; exit 2; }
 export PATH="$cuda/bin:$PATH"
+# MUSEN's CMake run stamps the build with `git rev-parse` in the current directory, which inside
+# another checkout (ours) gives that checkout's commit; GIT_DIR=/nonexistent leaves it empty
+# (CMusen -version then names no commit; MUSEN_COMMIT below records the snapshot's).
 launcher=()
 if command -v ccache >/dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_CUDA_COMPILER_LAUNCHER=ccache)
 fi
 # BUILD_GUI=OFF: CMusen needs no Qt. INSTALL_AUX_DATA=OFF: nothing is installed.
-cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+GIT_DIR=/nonexistent cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DBUILD_GUI=OFF -DBUILD_CLI=ON -DINSTALL_AUX_DATA=OFF \
   -DCMAKE_CUDA_COMPILER="$cuda/bin/nvcc" -DCMAKE_CUDA_ARCHITECTURES="${CUDA_ARCH:-90}" \
   -DBPMCAL_MUSEN_CUDA_ARCH="${CUDA_ARCH:-90}" \
   -DCMAKE_PROJECT_INCLUDE="$here/musen-overrides.cmake" "${launcher[@]}"
 # -k 0: on a failure, still build everything else (one pass shows every error)
 cmake --build "$build" -j "${JOBS:-2}" --target CMUSEN -- -k 0
+[[ -n "${MUSEN_COMMIT:-}" ]] && echo "$MUSEN_COMMIT" > "$build/MUSEN_COMMIT"
 ls -l "$build/CMUSEN"

@@ -35,6 +35,7 @@ cd "$work" || exit 2
 echo "== MUSEN on $(hostname), $(nproc) cores, pack $pack, work dir $work"
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
 "$pack/bin/CMUSEN" -version 2>&1 | grep -E "Version|Build" | tr -s ' \t' ' '
+[[ -f "$pack/MUSEN_COMMIT" ]] && echo "MUSEN source: msolids/musen $(cat "$pack/MUSEN_COMMIT")"
 sed 's/^/scene: /' scene-info.txt
 
 stamp() { while IFS= read -r line; do printf '%s %s\n' "$EPOCHREALTIME" "$line"; done; }
@@ -63,8 +64,10 @@ run() {  # run TYPE END_TIME TIMEOUT [CMusen options]
   local rc=${PIPESTATUS[0]} w1=$EPOCHREALTIME
   grep -E "GPU|Simulator type|Elapsed|rror|arning" "sim-$type.log" | cut -d' ' -f2- | head -20
   awk -v a="$w0" -v b="$w1" -v rc="$rc" 'BEGIN { printf "CMusen exit %d after %.1f s wall\n", rc, b - a }'
-  if grep -q "No suitable GPU devices found" "sim-$type.log"; then
-    echo "$type: no figure: CMusen found no CUDA device on this host"; status=1; return
+  if [[ $type == GPU ]] && ! grep -Eq "GPU name: +[^ ]" "sim-$type.log"; then
+    # MUSEN checks no CUDA error: without a driver its cudaMallocHost buffers are null and it
+    # segfaults copying the bonds to them (CSimplifiedSceneGPU::CUDABondsCPU2GPU).
+    echo "$type: no figure: CMusen sees no CUDA device (no GPU name; exit $rc)"; status=1; return
   fi
   echo -n "$type: "; rate "sim-$type.log" || status=1
   # MUSEN checks no CUDA error: a run whose kernels never ran reads zero force on the piston.
@@ -76,9 +79,13 @@ force() {
   awk -F';' -v tmax="$2" 'NR > 1 && $1 + 0 <= tmax * (1 + 1e-9) { t = $1 + 0; fz = $5 + 0 }
     END { if (t == "") exit 1; printf "%.6g N at t = %.6g s\n", fz, t; exit !(fz > 0) }' "$1"
 }
+if [[ "${SKIP_GPU:-0}" != 1 ]] && ! nvidia-smi -L 2>/dev/null | grep -q "^GPU"; then
+  echo "== GPU simulator: no figure: nvidia-smi lists no GPU on this host; running it anyway"
+  status=1
+fi
 [[ "${SKIP_GPU:-0}" == 1 ]] || run GPU "$gpu_end" "${GPU_TIMEOUT:-110}"
 [[ "${SKIP_CPU:-0}" == 1 ]] || run CPU "$cpu_end" "${CPU_TIMEOUT:-80}" -threads="${CPU_THREADS:-$(nproc)}"
-if [[ "${SKIP_GPU:-0}" != 1 && "${SKIP_CPU:-0}" != 1 ]]; then
+if [[ "${SKIP_GPU:-0}" != 1 && "${SKIP_CPU:-0}" != 1 && -s piston-GPU.csv ]]; then
   echo -n "GPU over the CPU window: "; rate sim-GPU.log "$cpu_end" || status=1
   echo -n "piston force at the CPU window's end: GPU "; force piston-GPU.csv "$cpu_end"
   echo -n "                                      CPU "; force piston-CPU.csv "$cpu_end"

@@ -37,6 +37,7 @@ python3 "$here/bead_to_musen.py" --spec "$spec" --scene "$out/scene/bead-scene.j
 rm "$out/scene/bead-scene.json"
 cp "$spec" "$out/scene/bpmcal-spec.json"
 cp "$here/device-run.sh" "$out/device-run.sh"
+[[ -f "$build/MUSEN_COMMIT" ]] && cp "$build/MUSEN_COMMIT" "$out/MUSEN_COMMIT"
 echo "pack: libraries: $(ls "$out/lib" | tr '\n' ' ')"
 size=$(du -sb "$out" | cut -f1)
 echo "pack: $out, $((size / 1024)) KiB"
