@@ -69,11 +69,13 @@ run() {  # run TYPE END_TIME TIMEOUT [CMusen options]
     # segfaults copying the bonds to them (CSimplifiedSceneGPU::CUDABondsCPU2GPU).
     echo "$type: no figure: CMusen sees no CUDA device (no GPU name; exit $rc)"; status=1; return
   fi
-  echo -n "$type: "; rate "sim-$type.log" || status=1
+  echo -n "$type: "; rate "sim-$type.log" || { status=1; return; }
   # MUSEN checks no CUDA error: a run whose kernels never ran reads zero force on the piston.
   echo -n "$type piston force: "
-  force "piston-$type.csv" 1e300 || { echo "$type: no piston force: the run did no physics"; status=1; }
+  force "piston-$type.csv" 1e300 || { echo "$type: no piston force: the run did no physics"; status=1; return; }
+  measured+=" $type"
 }
+measured=""
 # Prints the total piston force [N] of a monitor CSV at the last row with time <= $2.
 force() {
   awk -F';' -v tmax="$2" 'NR > 1 && $1 + 0 <= tmax * (1 + 1e-9) { t = $1 + 0; fz = $5 + 0 }
@@ -85,7 +87,7 @@ if [[ "${SKIP_GPU:-0}" != 1 ]] && ! nvidia-smi -L 2>/dev/null | grep -q "^GPU"; 
 fi
 [[ "${SKIP_GPU:-0}" == 1 ]] || run GPU "$gpu_end" "${GPU_TIMEOUT:-110}"
 [[ "${SKIP_CPU:-0}" == 1 ]] || run CPU "$cpu_end" "${CPU_TIMEOUT:-80}" -threads="${CPU_THREADS:-$(nproc)}"
-if [[ "${SKIP_GPU:-0}" != 1 && "${SKIP_CPU:-0}" != 1 && -s piston-GPU.csv ]]; then
+if [[ "$measured" == " GPU CPU" ]]; then
   echo -n "GPU over the CPU window: "; rate sim-GPU.log "$cpu_end" || status=1
   echo -n "piston force at the CPU window's end: GPU "; force piston-GPU.csv "$cpu_end"
   echo -n "                                      CPU "; force piston-CPU.csv "$cpu_end"
