@@ -11,8 +11,8 @@
 # which leaves out start-up, scene loading and the first saving interval (the warm-up); the
 # window [t_first, t_last] is printed with it. For the GPU the same figure is also given over the
 # CPU's window, so both are compared on the same part of the compaction.
-# A run that reaches its timeout is stopped with SIGINT (CMusen stops cleanly) and measured over
-# what it printed. Environment (defaults): GPU_END_TIME (the full compaction, scene-info.txt),
+# A run that reaches its timeout gets SIGTERM (CMusen's handler ends the step loop and closes its
+# files) and is measured over what it printed. Environment (defaults): GPU_END_TIME (the full compaction, scene-info.txt),
 # CPU_END_TIME (a quarter of it), PRINTS (40 saving steps over the full compaction),
 # CPU_THREADS (nproc), GPU_TIMEOUT (110 s), CPU_TIMEOUT (80 s), SKIP_GPU / SKIP_CPU (1 skips).
 # Each run also monitors the piston force (piston-TYPE.csv); its last value is printed, and at the
@@ -60,7 +60,7 @@ run() {  # run TYPE END_TIME TIMEOUT [CMusen options]
       -e "s/@RESULT@/result-$type.mdem/g" sim-script.in > "sim-$type.txt"
   echo "== $type simulator: END_TIME $end s, SAVING_STEP $saving s, timeout ${limit} s $*"
   local w0=$EPOCHREALTIME
-  timeout -s INT -k 10 "$limit" "$pack/bin/CMUSEN" -script="sim-$type.txt" "$@" 2>&1 | stamp > "sim-$type.log"
+  timeout -s TERM -k 10 "$limit" "$pack/bin/CMUSEN" -script="sim-$type.txt" "$@" 2>&1 | stamp > "sim-$type.log"
   local rc=${PIPESTATUS[0]} w1=$EPOCHREALTIME
   grep -E "GPU|Simulator type|Elapsed|rror|arning" "sim-$type.log" | cut -d' ' -f2- | head -20
   awk -v a="$w0" -v b="$w1" -v rc="$rc" 'BEGIN { printf "CMusen exit %d after %.1f s wall\n", rc, b - a }'
