@@ -14,7 +14,8 @@
 # A run that reaches its timeout gets SIGTERM (CMusen's handler ends the step loop and closes its
 # files) and is measured over what it printed. Environment (defaults): GPU_END_TIME (the full compaction, scene-info.txt),
 # CPU_END_TIME (a quarter of it), PRINTS (40 saving steps over the full compaction),
-# CPU_THREADS (nproc), GPU_TIMEOUT (110 s), CPU_TIMEOUT (80 s), SKIP_GPU / SKIP_CPU (1 skips).
+# CPU_THREADS (nproc), GPU_TIMEOUT (110 s), CPU_TIMEOUT (80 s), SKIP_GPU / SKIP_CPU (1 skips),
+# KEEP_MDEM (1 keeps MUSEN's result files).
 # Each run also monitors the piston force (piston-TYPE.csv); its last value is printed, and at the
 # end of the CPU window for both, as a check that the run did the physics (GPU and CPU agree).
 # Exit status: 0 when every run that was not skipped printed a figure and a positive piston
@@ -62,6 +63,8 @@ run() {  # run TYPE END_TIME TIMEOUT [CMusen options]
   local w0=$EPOCHREALTIME
   timeout -s TERM -k 10 "$limit" "$pack/bin/CMUSEN" -script="sim-$type.txt" "$@" 2>&1 | stamp > "sim-$type.log"
   local rc=${PIPESTATUS[0]} w1=$EPOCHREALTIME
+  # ~0.3 MB per saved time point; only the logs and the piston CSV are kept (KEEP_MDEM=1 keeps it)
+  [[ "${KEEP_MDEM:-0}" == 1 ]] || rm -f "result-$type.mdem"
   grep -E "GPU|Simulator type|Elapsed|rror|arning" "sim-$type.log" | cut -d' ' -f2- | head -20
   awk -v a="$w0" -v b="$w1" -v rc="$rc" 'BEGIN { printf "CMusen exit %d after %.1f s wall\n", rc, b - a }'
   if [[ $type == GPU ]] && ! grep -Eq "GPU name: +[^ ]" "sim-$type.log"; then
