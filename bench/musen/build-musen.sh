@@ -5,7 +5,9 @@
 #   e.g. from the fetched snapshot:
 #     mkdir -p SRC && git --git-dir=MIRROR archive HEAD CMakeLists.txt CMusen Databases Models \
 #       Modules Version LICENSE | tar -x -C SRC
-#   (only these paths: the snapshot lacks some large installer files, which the build never reads)
+#   (only these paths: the snapshot lacks some large installer files, which the build never reads;
+#   git archive still prints "invalid object ... Installers/..." once, and the listed paths are
+#   complete: 430 files at e0ff360, as many as `git ls-tree -r HEAD` lists for them)
 # BUILD_DIR: where CMake builds; the binary is BUILD_DIR/CMUSEN.
 # Environment: MUSEN_COMMIT (the snapshot's commit, written to BUILD_DIR/MUSEN_COMMIT and packed),
 #   JOBS (default 2), CUDA_ARCH (one architecture, default 90: H100), CUDA_HOME (default /usr/local/cuda).
