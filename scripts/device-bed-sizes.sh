@@ -3,7 +3,8 @@
 # 150 coarse 14-particle beads (bench/beds/die_diameter.py's coarse14 bead, D 16.8 mm, seed SEED)
 # are prepared and then compacted at 100x the paper's piston speed
 # (bench/beds/coarse14_speedup100.json) on BACKEND, one after the other, so each wall time is
-# that bed's alone (on cpu the three sizes run at once, one thread each, on separate cores).
+# that bed's alone (on cpu the three sizes run at once, one thread each, on separate cores;
+# JOBS=1 runs them one after the other).
 # A table of particles, steps, wall time and us/step is printed last and written to
 # $OUT/beds-BACKEND.txt (or ./device-out).
 #
@@ -47,7 +48,7 @@ export -f one; export out seed limit sim backend
 {
   echo "beads particles bonds  H0[mm] prep_wall_s settled  compact_steps wall_s us/step stop"
   if [[ $backend == cpu ]]; then
-    printf '%s\n' 100 125 150 | xargs -P 3 -I{} bash -c 'one {}'
+    printf '%s\n' 100 125 150 | xargs -P "${JOBS:-3}" -I{} bash -c 'one {}'
   else
     for n in 100 125 150; do one "$n"; done
   fi
