@@ -20,6 +20,9 @@ run() { "$pack/run.sh" "$@"; }
 export -f run; export out pack
 export LD_LIBRARY_PATH="$pack/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 summary=()
+# Nsight Compute and compute-sanitizer, where the machine has them (empty: their steps are left out).
+ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
+cs=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null)
 step() {  # step NAME LIMIT_S CMD...
   local name=$1 limit=$2; shift 2
   local t0=$SECONDS
@@ -65,8 +68,6 @@ large_steps() {
   fi
   step bench_large 120 run bpmcal_bench_cuda_large 5000 1000
   [[ $mode == quick ]] && return
-  local ncu cs
-  ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
   if [[ -n $ncu ]]; then
     # The 200-step warm-up launch of the 1-block/SM variant.
     step ncu_large 150 "$ncu" --clock-control none -k regex:LargeKernel --launch-skip 1 \
@@ -74,7 +75,6 @@ large_steps() {
       --section Occupancy --section LaunchStats --section ComputeWorkloadAnalysis \
       "$pack/bin/bpmcal_bench_cuda_large" 200 200
   fi
-  cs=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null)
   if [[ -n $cs ]]; then
     step memcheck_large 150 "$cs" --tool memcheck --error-exitcode 9 \
       "$pack/bin/cuda_large_scene_test" --gtest_filter='*CoarseBeadEqualsBatchModeAndCpu*'
@@ -87,7 +87,6 @@ physics_steps() {  # the physics suite on the CUDA backend (tests/physics, cuda_
 }
 if [[ $mode == profile ]]; then
   physics_steps
-  ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
   deep=(--clock-control none --launch-skip 1 --launch-count 1 --section SpeedOfLight
         --section WarpStateStats --section SchedulerStats --section MemoryWorkloadAnalysis
         --section MemoryWorkloadAnalysis_Tables --section ComputeWorkloadAnalysis
@@ -139,14 +138,12 @@ export -f whole
 step whole_coarse 150 whole coarse examples/coarse-aerogel/spec.json
 step whole_paper 240 whole paper bench/cuda/paper_bead_0p3.json
 if [[ $mode == full ]]; then
-  ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
   if [[ -n $ncu ]]; then
     step ncu 120 "$ncu" --clock-control none --launch-skip 1 --launch-count 1 \
       --section SpeedOfLight --section MemoryWorkloadAnalysis --section Occupancy \
       --section LaunchStats --section ComputeWorkloadAnalysis \
       "$pack/bin/bpmcal_bench_cuda" 1000 132
   fi
-  cs=$(command -v compute-sanitizer || ls /usr/local/cuda/bin/compute-sanitizer 2>/dev/null)
   if [[ -n $cs ]]; then
     step memcheck 120 "$cs" --tool memcheck --error-exitcode 9 \
       "$pack/bin/cuda_batch_test" --gtest_filter='*MembersGiveTheSameBits*'

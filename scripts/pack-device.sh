@@ -7,7 +7,8 @@
 # OUT_DIR/bin holds the binaries, OUT_DIR/lib every library ldd resolves except the C
 # runtime and the CUDA driver (those must come from the target machine), OUT_DIR/run.sh runs
 # a packed binary with LD_LIBRARY_PATH set: OUT_DIR/run.sh bpmcal_bench_solver --flag ...
-# The packed binaries are stripped (the carry limit); keep build/ for symbolised backtraces.
+# The packed binaries and libraries are stripped (the carry limit); keep build/ for
+# symbolised backtraces. bench/musen/pack.sh packs MUSEN's CMusen with this script too.
 set -euo pipefail
 out=${1:?usage: pack-device.sh OUT_DIR BINARY...}
 shift
@@ -20,7 +21,9 @@ for bin in "$@"; do
   strip --strip-unneeded "$out/bin/${bin##*/}"
   ldd "$bin" | awk '/=> \//{print $1" "$3}' | while read -r name path; do
     [[ $name =~ $skip ]] && continue
-    [[ -e "$out/lib/$name" ]] || cp -L "$path" "$out/lib/$name"
+    [[ -e "$out/lib/$name" ]] && continue
+    cp -L "$path" "$out/lib/$name"
+    strip --strip-unneeded "$out/lib/$name"
   done
 done
 cat > "$out/run.sh" <<'RUN'

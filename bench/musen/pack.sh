@@ -2,10 +2,10 @@
 # Packs MUSEN's CMusen (built by bench/musen/build-musen.sh) with the paper bead for a GPU host.
 #   bench/musen/pack.sh BUILD_DIR OUT_DIR
 # OUT_DIR (replaced; e.g. .devpack/musen, ignored by git) gets
-#   bin/CMUSEN          stripped;
-#   lib/                every shared library CMUSEN loads (ldd) except the C library family
-#                       (libc, libm, libpthread, libdl, librt, ld-linux) and libcuda, which the GPU
-#                       host's driver provides;
+#   bin/CMUSEN, lib/    scripts/pack-device.sh's pack of CMUSEN: stripped, with every shared
+#                       library it loads (ldd) except the C library family (libc, libm,
+#                       libpthread, libdl, librt, ld-linux) and the driver (libcuda, libnvidia*),
+#                       which the GPU host provides (and its run.sh, unused here);
 #   scene/              bench/musen/bead_to_musen.py's output for SPEC: bpmcal's own bead
 #                       (`bpmcal-sim generate`), the import and simulator scripts;
 #   device-run.sh       the timing script: bash OUT_DIR/device-run.sh OUT_DIR.
@@ -22,16 +22,9 @@ spec=${SPEC:-$repo/bench/cuda/paper_bead_0p3.json}
 sim=${BPMCAL_SIM:-$repo/build/solver/bpmcal-sim}
 [[ -x "$sim" ]] || { echo "pack: no bpmcal-sim at $sim (build target bpmcal-sim or set BPMCAL_SIM)" >&2; exit 2; }
 
-rm -rf "$out"; mkdir -p "$out/bin" "$out/lib" "$out/scene"
-cp "$bin" "$out/bin/CMUSEN"; strip "$out/bin/CMUSEN"
-# ldd lines: "name => /path (addr)" or "/path (addr)"; the C library family and the driver stay.
-ldd "$bin" | awk '{ for (i = 1; i <= NF; i++) if ($i ~ /^\//) print $i }' | sort -u |
-  while read -r lib; do
-    case "$(basename "$lib")" in
-      libc.so*|libm.so*|libpthread.so*|libdl.so*|librt.so*|ld-linux*|libcuda.so*) continue ;;
-    esac
-    cp -L "$lib" "$out/lib/"; strip --strip-unneeded "$out/lib/$(basename "$lib")"
-  done
+rm -rf "$out"; mkdir -p "$out/scene"
+# bin/CMUSEN and lib/, both stripped, without the C library family and the driver.
+"$repo/scripts/pack-device.sh" "$out" "$bin"
 "$sim" generate "$spec" --out "$out/scene/bead-scene.json"
 python3 "$here/bead_to_musen.py" --spec "$spec" --scene "$out/scene/bead-scene.json" --out "$out/scene"
 rm "$out/scene/bead-scene.json"

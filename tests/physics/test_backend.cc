@@ -21,14 +21,13 @@ class NeedsCudaDevice : public ::testing::Environment {
       GTEST_SKIP() << "no CUDA device: the physics suite on CUDA skipped";
   }
 };
-// Registered before main() runs RUN_ALL_TESTS (gtest_main); referenced through OnTestBackend,
-// so the linker keeps this object file.
+// Registered before main() runs RUN_ALL_TESTS (gtest_main); this file is compiled into the
+// test binary itself (not a library), so the registration is always linked.
 ::testing::Environment* const kNeedsCudaDevice =
     ::testing::AddGlobalTestEnvironment(new NeedsCudaDevice);
 }  // namespace
 
 RunOptions OnTestBackend(RunOptions options) {
-  (void)kNeedsCudaDevice;
   options.backend = [](const SystemSpec& spec, const BackendOptions& o) {
     return CreateCudaBackend(spec, o);  // device 0, the mode ChooseSceneMode picks
   };
